@@ -1,0 +1,47 @@
+# quatconv: `make demo` runs the main job on a bundled fixture, `make test` runs the whole suite.
+# Both create .venv themselves; `make test` also installs the Khronos glTF-Validator from npm.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+VALIDATOR := tools/validator/node_modules/gltf-validator/package.json
+
+.PHONY: demo test lint format bench clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+# Stamp files: reinstall when pyproject.toml changes.
+$(VENV)/.installed: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e .
+	touch $@
+
+$(VENV)/.installed-test: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+	touch $@ $(VENV)/.installed
+
+$(VALIDATOR): tools/validator/package.json tools/validator/package-lock.json
+	cd tools/validator && npm ci --no-audit --no-fund --loglevel=error
+	touch $@
+
+demo: $(VENV)/.installed
+	@mkdir -p build
+	$(BIN)/quatconv convert fixtures/door_euler.csv -o build/demo.glb --euler XYZ --degrees --fps 30
+	@echo "wrote build/demo.glb (open it in any glTF viewer)"
+
+test: $(VENV)/.installed-test $(VALIDATOR)
+	$(BIN)/python -m pytest
+
+lint: $(VENV)/.installed-test
+	$(BIN)/ruff check quatconv tests bench fixtures
+	$(BIN)/ruff format --check quatconv tests bench fixtures
+
+format: $(VENV)/.installed-test
+	$(BIN)/ruff format quatconv tests bench fixtures
+	$(BIN)/ruff check --fix quatconv tests bench fixtures
+
+bench: $(VENV)/.installed-test
+	$(BIN)/python bench/run.py
+
+clean:
+	rm -rf build .pytest_cache .hypothesis

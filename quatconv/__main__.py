@@ -1,0 +1,5 @@
+"""python -m quatconv"""
+
+from .cli import main
+
+main()

@@ -1,0 +1,56 @@
+"""Exceptions that reach the user, each with the exit code the CLI returns for it.
+
+Exit codes: 0 success, 1 unexpected failure (a bug), 2 usage error (click), 3 bad input data,
+4 input uses something quatconv does not support, 5 the output cannot be written.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+
+class QuatconvError(Exception):
+    """A failure reported to the user; the CLI exits with exit_code."""
+
+    exit_code: ClassVar[int] = 1
+
+
+class InputDataError(QuatconvError, ValueError):
+    """The input holds bad values or a bad structure (exit code 3)."""
+
+    exit_code = 3
+
+
+class UnsupportedError(QuatconvError):
+    """The input uses something quatconv does not support (exit code 4)."""
+
+    exit_code = 4
+
+
+class OutputError(QuatconvError, OSError):
+    """The output cannot be written (exit code 5)."""
+
+    exit_code = 5
+
+
+class RotationValueError(InputDataError):
+    """Some elements of an array are not valid rotations.
+
+    The core knows array indices, not file lines: `indices` lists the offending elements (first ones
+    first) so a reader can translate them into locations, and `reason` says what is wrong without a place.
+    """
+
+    def __init__(self, reason: str, indices: list[int]):
+        self.reason = reason
+        self.indices = indices
+        where = f"element {indices[0]}" if indices else "input"
+        super().__init__(f"{where}: {reason}")
+
+
+class QuatconvWarning(UserWarning):
+    """A warning with a stable code such as W-RADIANS-LOOK-LIKE-DEGREES."""
+
+    def __init__(self, code: str, message: str):
+        self.code = code
+        self.message = message
+        super().__init__(f"{code}: {message}")

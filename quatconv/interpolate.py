@@ -1,0 +1,150 @@
+"""Interpolation with glTF semantics: slerp, STEP, linear, CUBICSPLINE; sampling and resampling grids.
+
+Sampling follows glTF 2.0 Appendix C: a time exactly on a key gives that key's value, times outside the
+keys clamp to the first or last value, LINEAR rotation is slerp on the short arc, CUBICSPLINE is the
+Hermite spline with tangents scaled by the segment duration (rotations normalized afterwards).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .model import Clip, Track
+from .rotations import make_continuous
+
+NLERP_ANGLE = 1e-6
+"""Half-angle (radians) below which slerp falls back to normalized lerp: sin(phi) is too small to divide by."""
+
+GRID_MARGIN_FRAMES = 1e-3
+"""A grid frame closer than this (in frames) to the exact first or last key time is dropped for it."""
+
+
+def slerp(q0: ArrayLike, q1: ArrayLike, u: ArrayLike) -> np.ndarray:
+    """Spherical linear interpolation on the short arc, u in [0, 1]; q(0) = q0, q(1) = +-q1.
+
+    >>> slerp([0, 0, 0, 1], [0, 0, 1, 0], 0.5).round(4)
+    array([0.    , 0.    , 0.7071, 0.7071])
+    """
+    q0 = np.asarray(q0, dtype=np.float64)
+    q1 = np.asarray(q1, dtype=np.float64)
+    u = np.asarray(u, dtype=np.float64)[..., None]
+    dot = np.einsum("...i,...i->...", q0, q1)[..., None]
+    # q and -q are the same rotation: go the short way by flipping q1 into q0's hemisphere.
+    q1 = np.where(dot < 0, -q1, q1)
+    # phi from the chord lengths is accurate for tiny and large angles alike, unlike acos(dot).
+    phi = 2.0 * np.arctan2(np.linalg.norm(q1 - q0, axis=-1), np.linalg.norm(q1 + q0, axis=-1))[..., None]
+    small = phi < NLERP_ANGLE
+    sin_phi = np.where(small, 1.0, np.sin(phi))
+    w0 = np.where(small, 1.0 - u, np.sin((1.0 - u) * phi) / sin_phi)
+    w1 = np.where(small, u, np.sin(u * phi) / sin_phi)
+    q = w0 * q0 + w1 * q1
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def _segments(key_times: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Segment index k (t_k <= t < t_k+1, clamped to the keys) and the local parameter u in [0, 1]."""
+    k = np.clip(np.searchsorted(key_times, times, side="right") - 1, 0, key_times.size - 2)
+    t0 = key_times[k]
+    u = np.clip((times - t0) / (key_times[k + 1] - t0), 0.0, 1.0)
+    return k, u
+
+
+def sample(track: Track, times: ArrayLike) -> np.ndarray:
+    """Evaluate a track at the given times (seconds) as a glTF player does.
+
+    >>> t = Track("n", "translation", [0.0, 2.0], [[0, 0, 0], [2, 0, 0]])
+    >>> sample(t, [-1.0, 0.5, 3.0])
+    array([[0. , 0. , 0. ],
+           [0.5, 0. , 0. ],
+           [2. , 0. , 0. ]])
+    """
+    times = np.asarray(times, dtype=np.float64)
+    key_times = track.times
+    values = track.key_values
+    if key_times.size == 1:
+        return np.repeat(values, times.size, axis=0).reshape(times.shape + values.shape[1:])
+    if track.interpolation == "STEP":
+        k = np.clip(np.searchsorted(key_times, times, side="right") - 1, 0, key_times.size - 1)
+        return values[k]
+    k, u = _segments(key_times, times)
+    if track.interpolation == "CUBICSPLINE":
+        return _hermite(track, k, u)
+    v0, v1 = values[k], values[k + 1]
+    if track.path == "rotation":
+        out = slerp(v0, v1, u)
+    else:
+        out = v0 + u[..., None] * (v1 - v0)
+    # Exactly on a key (and clamped outside the keys) the key's own value, not a recomputed one.
+    out = np.where((u == 0.0)[..., None], v0, out)
+    return np.where((u == 1.0)[..., None], v1, out)
+
+
+def _hermite(track: Track, k: np.ndarray, u: np.ndarray) -> np.ndarray:
+    key_times = track.times
+    a, v, b = track.values[:, 0], track.values[:, 1], track.values[:, 2]
+    # Tangents are per second: they scale by the segment duration (glTF issue #1055 is leaving this out).
+    td = (key_times[k + 1] - key_times[k])[..., None]
+    u = u[..., None]
+    u2, u3 = u * u, u * u * u
+    out = (
+        (2 * u3 - 3 * u2 + 1) * v[k]
+        + td * (u3 - 2 * u2 + u) * b[k]
+        + (-2 * u3 + 3 * u2) * v[k + 1]
+        + td * (u3 - u2) * a[k + 1]
+    )
+    if track.path == "rotation":
+        out = out / np.linalg.norm(out, axis=-1, keepdims=True)
+    return out
+
+
+def frame_times(start: float, end: float, fps: float) -> np.ndarray:
+    """Sampling times for [start, end] at fps: the frames n / fps inside, plus exactly start and end.
+
+    Frames are integer frame numbers divided by the rate in float64, so the grid does not drift with
+    accumulated round-off and tracks of one clip share frames. Frames within GRID_MARGIN_FRAMES of an
+    end are dropped so no two times nearly coincide.
+
+    >>> frame_times(0.05, 0.2, 10)
+    array([0.05, 0.1 , 0.2 ])
+    """
+    if not (math.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps must be a positive number, got {fps!r}")
+    if not end >= start:
+        raise ValueError(f"end {end!r} is before start {start!r}")
+    first = math.ceil(start * fps - GRID_MARGIN_FRAMES)
+    last = math.floor(end * fps + GRID_MARGIN_FRAMES)
+    frames = np.arange(first, last + 1, dtype=np.float64) / fps
+    margin = GRID_MARGIN_FRAMES / fps
+    inside = frames[(frames > start + margin) & (frames < end - margin)]
+    if end > start:
+        return np.concatenate([[start], inside, [end]])
+    return np.array([start])
+
+
+def resample(track: Track, fps: float) -> Track:
+    """Sample a track at fps over its own key range (see frame_times); CUBICSPLINE becomes LINEAR.
+
+    Rotations come out sign-continuous. STEP tracks stay STEP and hold their key values exactly.
+
+    >>> resample(Track("n", "scale", [0.0, 1.0], [[1, 1, 1], [2, 2, 2]]), 4).times
+    array([0.  , 0.25, 0.5 , 0.75, 1.  ])
+    """
+    times = frame_times(float(track.times[0]), float(track.times[-1]), fps)
+    values = sample(track, times)
+    if track.path == "rotation":
+        values = make_continuous(values)
+    interpolation = "LINEAR" if track.interpolation == "CUBICSPLINE" else track.interpolation
+    return Track(track.node, track.path, times, values, interpolation)
+
+
+def resample_clip(clip: Clip, fps: float) -> Clip:
+    """resample() every track of a clip.
+
+    >>> c = Clip("c", [Track("n", "scale", [0.0, 1.0], [[1, 1, 1], [2, 2, 2]])])
+    >>> resample_clip(c, 2).key_count
+    3
+    """
+    return Clip(clip.name, [resample(track, fps) for track in clip.tracks])

@@ -1,0 +1,516 @@
+"""Rotation conversions on numpy arrays, vectorized over leading axes, float64.
+
+Quaternions are (..., 4) arrays in (x, y, z, w) order (glTF's and scipy's), unit length. A rotation acts
+on a vector actively: v' = q v conj(q) (not conj(q) v q, which turns the other way). Matrices are (..., 3, 3)
+in the column-vector convention, v' = M v. Euler sequences are named as scipy names them: three letters
+from x, y, z, UPPERCASE intrinsic (rotating axes), lowercase extrinsic (fixed axes), with the angles given
+in the order of the letters.
+
+Functions that can meet invalid data raise RotationValueError, which carries the indices of the offending
+elements (flattened over the leading axes) so a reader can turn them into file locations.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .errors import RotationValueError
+
+MATRIX_TOLERANCE = 1e-3
+"""Default largest accepted |M^T M - I| (max abs element) before a matrix is refused as not a rotation."""
+
+GIMBAL_EPSILON = 1e-7
+"""Middle Euler angle (radians) this close to a singular value counts as gimbal lock in as_euler."""
+
+_AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+EULER_SEQUENCES = tuple(
+    s
+    for a in "xyz"
+    for b in "xyz"
+    for c in "xyz"
+    if a != b and b != c
+    for s in (a + b + c, (a + b + c).upper())
+)
+"""All 24 sequences: 12 extrinsic (lowercase) and 12 intrinsic (uppercase)."""
+
+
+def _first_indices(mask: np.ndarray, limit: int = 5) -> list[int]:
+    return [int(i) for i in np.flatnonzero(mask.reshape(-1))[:limit]]
+
+
+def _levi_civita(i: int, j: int, k: int) -> int:
+    return (i - j) * (j - k) * (k - i) // 2
+
+
+def parse_euler_seq(seq: str) -> tuple[tuple[int, int, int], bool]:
+    """Check an Euler sequence name; return its axis indices and whether it is intrinsic.
+
+    >>> parse_euler_seq("ZYX")
+    ((2, 1, 0), True)
+    """
+    if not isinstance(seq, str) or len(seq) != 3 or not (seq.isupper() or seq.islower()):
+        raise ValueError(
+            f"{seq!r} is not an Euler sequence: expected three letters from x, y, z, all uppercase "
+            "(intrinsic, e.g. 'XYZ') or all lowercase (extrinsic, e.g. 'xyz')"
+        )
+    low = seq.lower()
+    if any(c not in _AXIS_INDEX for c in low):
+        raise ValueError(f"{seq!r} is not an Euler sequence: letters must be x, y or z")
+    if low[0] == low[1] or low[1] == low[2]:
+        raise ValueError(
+            f"{seq!r} is not an Euler sequence: consecutive axes must differ "
+            "(Tait-Bryan like 'xyz' or proper Euler like 'zxz')"
+        )
+    axes = (_AXIS_INDEX[low[0]], _AXIS_INDEX[low[1]], _AXIS_INDEX[low[2]])
+    return axes, seq.isupper()
+
+
+def normalize(q: ArrayLike) -> np.ndarray:
+    """Scale quaternions to unit length; refuse zero-length and non-finite ones.
+
+    >>> normalize([0, 0, 0, 2])
+    array([0., 0., 0., 1.])
+    """
+    q = np.asarray(q, dtype=np.float64)
+    if q.shape[-1:] != (4,):
+        raise ValueError(f"quaternions must have shape (..., 4), got {q.shape}")
+    bad = ~np.all(np.isfinite(q), axis=-1)
+    if bad.any():
+        raise RotationValueError("quaternion has a NaN or infinite component", _first_indices(bad))
+    norm = np.sqrt(np.einsum("...i,...i->...", q, q))
+    # A length this small has no direction worth trusting (float64 noise on a zero quaternion).
+    zero = norm < 1e-12
+    if zero.any():
+        raise RotationValueError("quaternion has zero length, which is no rotation", _first_indices(zero))
+    return q / norm[..., None]
+
+
+def from_quat(q: ArrayLike, *, scalar_first: bool = False) -> np.ndarray:
+    """Quaternions in (x, y, z, w) order, or (w, x, y, z) with scalar_first -> unit (x, y, z, w).
+
+    >>> from_quat([1, 0, 0, 0], scalar_first=True)
+    array([0., 0., 0., 1.])
+    """
+    q = np.asarray(q, dtype=np.float64)
+    if scalar_first:
+        q = np.roll(q, -1, axis=-1)
+    return normalize(q)
+
+
+def as_quat(q: ArrayLike, *, scalar_first: bool = False) -> np.ndarray:
+    """Unit (x, y, z, w) quaternions -> (x, y, z, w), or (w, x, y, z) with scalar_first.
+
+    >>> as_quat([0, 0, 0, 1], scalar_first=True)
+    array([1., 0., 0., 0.])
+    """
+    q = np.asarray(q, dtype=np.float64)
+    return np.roll(q, 1, axis=-1) if scalar_first else q.copy()
+
+
+def multiply(p: ArrayLike, q: ArrayLike) -> np.ndarray:
+    """Hamilton product p q: the rotation q first, then p.
+
+    >>> multiply([0, 0, 0.7071068, 0.7071068], [0, 0, 0.7071068, 0.7071068]).round(6)
+    array([0., 0., 1., 0.])
+    """
+    p = np.asarray(p, dtype=np.float64)
+    q = np.asarray(q, dtype=np.float64)
+    px, py, pz, pw = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
+    qx, qy, qz, qw = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.stack(
+        [
+            pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+            pw * qw - px * qx - py * qy - pz * qz,
+        ],
+        axis=-1,
+    )
+
+
+def conjugate(q: ArrayLike) -> np.ndarray:
+    """(x, y, z, w) -> (-x, -y, -z, w): the inverse of a unit quaternion.
+
+    >>> conjugate([0, 0, 1, 0])
+    array([ 0.,  0., -1.,  0.])
+    """
+    q = np.array(q, dtype=np.float64)
+    q[..., :3] *= -1.0
+    return q
+
+
+def rotate_vectors(q: ArrayLike, v: ArrayLike) -> np.ndarray:
+    """Apply unit quaternions to vectors actively: v' = q v conj(q).
+
+    >>> rotate_vectors([0, 0, 0.7071068, 0.7071068], [1, 0, 0]).round(6)
+    array([0., 1., 0.])
+    """
+    q = np.asarray(q, dtype=np.float64)
+    v = np.asarray(v, dtype=np.float64)
+    u = q[..., :3]
+    w = q[..., 3:4]
+    # Rodrigues in quaternion form: v + 2w (u x v) + 2 u x (u x v), for unit q.
+    t = 2.0 * np.cross(u, v)
+    return v + w * t + np.cross(u, t)
+
+
+def angle_between(p: ArrayLike, q: ArrayLike, *, degrees: bool = False) -> np.ndarray:
+    """Angle of the relative rotation conj(p) q, in [0, pi] (q and -q are the same rotation).
+
+    >>> float(angle_between([0, 0, 0, 1], [0, 0, 1, 0], degrees=True))
+    180.0
+    """
+    r = multiply(conjugate(p), q)
+    # atan2 keeps precision for tiny and near-180-degree angles where acos(|dot|) does not.
+    angle = 2.0 * np.arctan2(np.linalg.norm(r[..., :3], axis=-1), np.abs(r[..., 3]))
+    return np.degrees(angle) if degrees else angle
+
+
+def make_continuous(q: ArrayLike) -> np.ndarray:
+    """Flip signs along axis 0 so each quaternion lies in the hemisphere of the previous one.
+
+    q and -q are the same rotation, but consumers that blend components go the long way round when
+    consecutive keys disagree in sign. The first key is kept as it is.
+
+    >>> make_continuous([[0, 0, 0, 1], [0, 0, 0, -1]])
+    array([[0., 0., 0., 1.],
+           [0., 0., 0., 1.]])
+    """
+    q = np.array(q, dtype=np.float64)
+    if q.shape[0] < 2:
+        return q
+    flips = np.einsum("...i,...i->...", q[1:], q[:-1]) < 0
+    # A key's sign is flipped once for every flip between it and the first key.
+    sign = np.ones(q.shape[:-1])
+    sign[1:] = np.where(np.cumsum(flips, axis=0) % 2 == 1, -1.0, 1.0)
+    q *= sign[..., None]
+    return q
+
+
+def from_euler(seq: str, angles: ArrayLike, *, degrees: bool = False) -> np.ndarray:
+    """Euler angles -> unit quaternions (x, y, z, w).
+
+    seq: three axes, "XYZ" intrinsic (rotating axes) or "xyz" extrinsic (fixed axes).
+    angles: shape (..., 3), in the order of the letters. Returns shape (..., 4).
+
+    >>> from_euler("xyz", [0, 0, 90], degrees=True).round(4)
+    array([0.    , 0.    , 0.7071, 0.7071])
+    """
+    axes, intrinsic = parse_euler_seq(seq)
+    angles = np.asarray(angles, dtype=np.float64)
+    if angles.shape[-1:] != (3,):
+        raise ValueError(f"Euler angles must have shape (..., 3), got {angles.shape}")
+    bad = ~np.all(np.isfinite(angles), axis=-1)
+    if bad.any():
+        raise RotationValueError("Euler angle is NaN or infinite", _first_indices(bad))
+    half = angles * (np.pi / 360.0 if degrees else 0.5)
+    c = np.cos(half)
+    s = np.sin(half)
+    # Intrinsic A-B-C is the product e_A(a) e_B(b) e_C(c); extrinsic a-b-c is e_C(c) e_B(b) e_A(a).
+    order = (0, 1, 2) if intrinsic else (2, 1, 0)
+    (i, j, k), (ca, cb, cc), (sa, sb, sc) = (
+        tuple(axes[n] for n in order),
+        tuple(c[..., n] for n in order),
+        tuple(s[..., n] for n in order),
+    )
+    # p = e_i(alpha) e_j(beta), with i != j; m is the remaining axis.
+    m = 3 - i - j
+    p = np.empty(angles.shape[:-1] + (4,))
+    p[..., 3] = ca * cb
+    p[..., i] = sa * cb
+    p[..., j] = ca * sb
+    p[..., m] = _levi_civita(i, j, m) * (sa * sb)
+    # q = p e_k(gamma) = (pw cg - sg p_k) + (cg p_v + pw sg e_k + sg p_v x e_k).
+    q = np.empty_like(p)
+    q[..., 3] = p[..., 3] * cc - sc * p[..., k]
+    q[..., k] = cc * p[..., k] + sc * p[..., 3]
+    for n in range(3):
+        if n != k:
+            other = 3 - n - k
+            q[..., n] = cc * p[..., n] + _levi_civita(n, other, k) * (sc * p[..., other])
+    return q
+
+
+def as_euler(seq: str, q: ArrayLike, *, degrees: bool = False) -> np.ndarray:
+    """Unit quaternions -> Euler angles (..., 3) in the order of the letters of seq.
+
+    Angles lie in [-pi, pi], the middle one in [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper Euler).
+    At gimbal lock the first and last axes coincide and only their sum (or difference) is defined:
+    then the last angle of the sequence is set to 0 and the first carries the whole turn (as scipy).
+    Method: Bernardes and Viollet (2022), as in scipy.
+
+    >>> as_euler("xyz", [0, 0, 0.7071068, 0.7071068], degrees=True).round(3)
+    array([ 0.,  0., 90.])
+    """
+    axes, intrinsic = parse_euler_seq(seq)
+    q = normalize(q)
+    # The method is written for extrinsic sequences; an intrinsic one is the reversed extrinsic one.
+    i, j, k = axes[::-1] if intrinsic else axes
+    proper = i == k
+    if proper:
+        k = 3 - i - j
+    sign = _levi_civita(i, j, k)
+    w = q[..., 3]
+    if proper:
+        a, b, c, d = w, q[..., i], q[..., j], q[..., k] * sign
+    else:
+        a = w - q[..., j]
+        b = q[..., i] + q[..., k] * sign
+        c = q[..., j] + w
+        d = q[..., k] * sign - q[..., i]
+    middle = 2.0 * np.arctan2(np.hypot(c, d), np.hypot(a, b))
+    half_sum = np.arctan2(b, a)
+    half_diff = np.arctan2(d, c)
+    first = half_sum - half_diff
+    third = half_sum + half_diff
+    at_zero = np.abs(middle) <= GIMBAL_EPSILON
+    at_pi = np.abs(middle - np.pi) <= GIMBAL_EPSILON
+    locked = at_zero | at_pi
+    # Gimbal lock: put the whole turn on the angle that stays, zero on the one that is dropped.
+    # In the extrinsic frame used here that is the third angle for extrinsic sequences, the first
+    # (which becomes the last after reversal) for intrinsic ones.
+    # Gimbal lock: the angle listed last is set to 0 and the first one carries the whole turn, as scipy
+    # does. In the extrinsic frame used here an intrinsic sequence is reversed, so its last is `first`.
+    if intrinsic:
+        third = np.where(locked, np.where(at_zero, 2.0 * half_sum, 2.0 * half_diff), third)
+        first = np.where(locked, 0.0, first)
+    else:
+        first = np.where(locked, np.where(at_zero, 2.0 * half_sum, -2.0 * half_diff), first)
+        third = np.where(locked, 0.0, third)
+    if not proper:
+        third = third * sign
+        middle = middle - np.pi / 2
+    angles = np.stack([first, middle, third], axis=-1)
+    if intrinsic:
+        angles = angles[..., ::-1]
+    angles = (angles + np.pi) % (2.0 * np.pi) - np.pi
+    # An exact half turn reads as +pi, not -pi.
+    angles = np.where(np.isclose(angles, -np.pi, rtol=0, atol=1e-15), np.pi, angles)
+    return np.degrees(angles) if degrees else angles
+
+
+def as_matrix(q: ArrayLike) -> np.ndarray:
+    """Unit quaternions -> rotation matrices (..., 3, 3), column-vector convention (v' = M v).
+
+    >>> as_matrix([0, 0, 0.7071068, 0.7071068]).round(6) @ [1, 0, 0]
+    array([0., 1., 0.])
+    """
+    q = normalize(q)
+    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    m = np.empty(q.shape[:-1] + (3, 3))
+    m[..., 0, 0] = 1 - 2 * (y * y + z * z)
+    m[..., 0, 1] = 2 * (x * y - z * w)
+    m[..., 0, 2] = 2 * (x * z + y * w)
+    m[..., 1, 0] = 2 * (x * y + z * w)
+    m[..., 1, 1] = 1 - 2 * (x * x + z * z)
+    m[..., 1, 2] = 2 * (y * z - x * w)
+    m[..., 2, 0] = 2 * (x * z - y * w)
+    m[..., 2, 1] = 2 * (y * z + x * w)
+    m[..., 2, 2] = 1 - 2 * (x * x + y * y)
+    return m
+
+
+def _gram_minus_identity(m: np.ndarray) -> np.ndarray:
+    """M^T M - I as (..., 6): the distinct elements 00, 11, 22, 01, 02, 12 (explicit sums beat einsum)."""
+    c = [m[..., :, j] for j in range(3)]  # columns
+    out = np.empty(m.shape[:-2] + (6,))
+    out[..., 0] = np.einsum("...i,...i->...", c[0], c[0]) - 1.0
+    out[..., 1] = np.einsum("...i,...i->...", c[1], c[1]) - 1.0
+    out[..., 2] = np.einsum("...i,...i->...", c[2], c[2]) - 1.0
+    out[..., 3] = np.einsum("...i,...i->...", c[0], c[1])
+    out[..., 4] = np.einsum("...i,...i->...", c[0], c[2])
+    out[..., 5] = np.einsum("...i,...i->...", c[1], c[2])
+    return out
+
+
+def orthonormality_deviation(m: ArrayLike) -> np.ndarray:
+    """Largest |M^T M - I| element per matrix: 0 for a rotation or a reflection, >0 for scale or shear.
+
+    >>> float(orthonormality_deviation(np.diag([1.0, 1.0, 1.01])).round(4))
+    0.0201
+    """
+    m = np.asarray(m, dtype=np.float64)
+    return np.abs(_gram_minus_identity(m)).max(axis=-1)
+
+
+def _determinant(m: np.ndarray) -> np.ndarray:
+    # The explicit 3x3 formula: np.linalg.det calls LAPACK once per matrix, which is slow for millions.
+    return (
+        m[..., 0, 0] * (m[..., 1, 1] * m[..., 2, 2] - m[..., 1, 2] * m[..., 2, 1])
+        - m[..., 0, 1] * (m[..., 1, 0] * m[..., 2, 2] - m[..., 1, 2] * m[..., 2, 0])
+        + m[..., 0, 2] * (m[..., 1, 0] * m[..., 2, 1] - m[..., 1, 1] * m[..., 2, 0])
+    )
+
+
+def _matrix_to_quat(m: np.ndarray) -> np.ndarray:
+    """Shepperd's method for orthonormal matrices: divide by the largest of (trace, m00, m11, m22).
+
+    The naive trace-only formula loses precision near 180 degrees, where the trace is near -1.
+    """
+    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
+    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
+    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
+    trace = m00 + m11 + m22
+    choice = np.argmax(np.stack([m00, m11, m22, trace], axis=-1), axis=-1)
+    # Each candidate is 4 |q_n| q (one component being 4 q_n^2); all four are cheap to form at once.
+    cand = np.empty(m.shape[:-2] + (4, 4))
+    cand[..., 0, :] = np.stack([1 + m00 - m11 - m22, m10 + m01, m20 + m02, m21 - m12], axis=-1)
+    cand[..., 1, :] = np.stack([m10 + m01, 1 - m00 + m11 - m22, m21 + m12, m02 - m20], axis=-1)
+    cand[..., 2, :] = np.stack([m20 + m02, m21 + m12, 1 - m00 - m11 + m22, m10 - m01], axis=-1)
+    cand[..., 3, :] = np.stack([m21 - m12, m02 - m20, m10 - m01, 1 + trace], axis=-1)
+    q = np.take_along_axis(cand, choice[..., None, None], axis=-2)[..., 0, :]
+    return q / np.sqrt(np.einsum("...i,...i->...", q, q))[..., None]
+
+
+def from_matrix(
+    m: ArrayLike, *, tolerance: float = MATRIX_TOLERANCE, return_deviation: bool = False
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """Rotation matrices (..., 3, 3) -> unit quaternions, via the nearest rotation.
+
+    Real matrices are rarely exactly orthonormal (float32 round-off, printed decimals). A matrix whose
+    orthonormality_deviation is within tolerance is replaced by its orthogonal polar factor, the
+    nearest rotation; a larger deviation (scale, shear, degenerate) or a negative determinant (a
+    reflection) is refused. With return_deviation, also returns each matrix's deviation.
+
+    >>> from_matrix([[0, -1, 0], [1, 0, 0], [0, 0, 1]]).round(4)
+    array([0.    , 0.    , 0.7071, 0.7071])
+    """
+    m = np.asarray(m, dtype=np.float64)
+    if m.shape[-2:] != (3, 3):
+        raise ValueError(f"matrices must have shape (..., 3, 3), got {m.shape}")
+    bad = ~np.isfinite(m).all(axis=(-2, -1))
+    if bad.any():
+        raise RotationValueError("matrix has a NaN or infinite element", _first_indices(bad))
+    det = _determinant(m)
+    deviation = orthonormality_deviation(m)
+    reflection = det < 0
+    if reflection.any():
+        idx = _first_indices(reflection)
+        raise RotationValueError(
+            f"matrix has determinant {det.reshape(-1)[idx[0]]:.6g} < 0: a reflection, not a rotation", idx
+        )
+    too_far = deviation > tolerance
+    if too_far.any():
+        idx = _first_indices(too_far)
+        first = idx[0]
+        kind = "degenerate (determinant near 0)" if abs(det.reshape(-1)[first]) < 1e-6 else "not orthonormal"
+        raise RotationValueError(
+            f"matrix is {kind}: |M^T M - I| = {deviation.reshape(-1)[first]:.3g} exceeds the tolerance "
+            f"{tolerance:g} (scale or shear is not a rotation; raise the tolerance only for noisy data)",
+            idx,
+        )
+    x = m
+    # Newton-Schulz iteration X <- X (3I - X^T X) / 2 converges quadratically to the orthogonal polar
+    # factor when |X^T X - I| < 1: far cheaper than an SVD per matrix. The error e becomes about e^2,
+    # so the worst deviation tells how many rounds reach float64 round-off.
+    worst = float(deviation.max(initial=0.0))
+    while worst > 1e-15:
+        g = _gram_minus_identity(x)
+        e = np.empty(x.shape)  # (3I - X^T X) / 2 = I - (X^T X - I) / 2, symmetric
+        e[..., 0, 0], e[..., 1, 1], e[..., 2, 2] = 1 - 0.5 * g[..., 0], 1 - 0.5 * g[..., 1], 1 - 0.5 * g[..., 2]
+        e[..., 0, 1] = e[..., 1, 0] = -0.5 * g[..., 3]
+        e[..., 0, 2] = e[..., 2, 0] = -0.5 * g[..., 4]
+        e[..., 1, 2] = e[..., 2, 1] = -0.5 * g[..., 5]
+        x = x @ e
+        worst = 1.5 * worst * worst
+    q = _matrix_to_quat(x)
+    return (q, deviation) if return_deviation else q
+
+
+def from_axis_angle(axis: ArrayLike, angle: ArrayLike, *, degrees: bool = False) -> np.ndarray:
+    """Axes (..., 3) and angles (...) -> unit quaternions. A zero angle is the identity with any axis.
+
+    The axis is normalized; a zero axis with a non-zero angle is refused.
+
+    >>> from_axis_angle([0, 0, 2], 90, degrees=True).round(4)
+    array([0.    , 0.    , 0.7071, 0.7071])
+    """
+    axis = np.asarray(axis, dtype=np.float64)
+    angle = np.asarray(angle, dtype=np.float64)
+    if axis.shape[-1:] != (3,):
+        raise ValueError(f"axes must have shape (..., 3), got {axis.shape}")
+    bad = ~(np.all(np.isfinite(axis), axis=-1) & np.isfinite(angle))
+    if bad.any():
+        raise RotationValueError("axis or angle is NaN or infinite", _first_indices(bad))
+    if degrees:
+        angle = np.radians(angle)
+    length = np.linalg.norm(axis, axis=-1)
+    zero_axis = length < 1e-12
+    bad = zero_axis & (angle != 0)
+    if bad.any():
+        raise RotationValueError("axis is zero but the angle is not: no direction to turn about", _first_indices(bad))
+    unit = axis / np.where(zero_axis, 1.0, length)[..., None]
+    half = 0.5 * angle
+    q = np.empty(np.broadcast_shapes(unit.shape[:-1], half.shape) + (4,))
+    q[..., :3] = unit * np.sin(half)[..., None]
+    q[..., 3] = np.cos(half)
+    return q
+
+
+def as_axis_angle(q: ArrayLike, *, degrees: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Unit quaternions -> (unit axes (..., 3), angles (...) in [0, pi]). The identity gets axis x.
+
+    >>> axis, angle = as_axis_angle([0, 0, 0.7071068, 0.7071068], degrees=True)
+    >>> axis.round(4), angle.round(4)
+    (array([0., 0., 1.]), array(90.))
+    """
+    q = make_positive_w(normalize(q))
+    vec = q[..., :3]
+    s = np.linalg.norm(vec, axis=-1)
+    angle = 2.0 * np.arctan2(s, q[..., 3])
+    identity = s < 1e-300
+    axis = np.where(identity[..., None], np.array([1.0, 0.0, 0.0]), vec / np.where(identity, 1.0, s)[..., None])
+    return axis, (np.degrees(angle) if degrees else angle)
+
+
+def from_rotvec(rotvec: ArrayLike, *, degrees: bool = False) -> np.ndarray:
+    """Rotation vectors (axis * angle, (..., 3)) -> unit quaternions.
+
+    >>> from_rotvec([0, 0, np.pi / 2]).round(4)
+    array([0.    , 0.    , 0.7071, 0.7071])
+    """
+    r = np.asarray(rotvec, dtype=np.float64)
+    if r.shape[-1:] != (3,):
+        raise ValueError(f"rotation vectors must have shape (..., 3), got {r.shape}")
+    bad = ~np.all(np.isfinite(r), axis=-1)
+    if bad.any():
+        raise RotationValueError("rotation vector is NaN or infinite", _first_indices(bad))
+    if degrees:
+        r = np.radians(r)
+    angle = np.linalg.norm(r, axis=-1)
+    small = angle < 1e-4
+    # sin(a/2)/a by its Taylor series near 0, where the division loses precision.
+    a2 = angle * angle
+    scale = np.where(small, 0.5 - a2 / 48.0 + a2 * a2 / 3840.0, np.sin(0.5 * angle) / np.where(small, 1.0, angle))
+    q = np.empty(r.shape[:-1] + (4,))
+    q[..., :3] = r * scale[..., None]
+    q[..., 3] = np.cos(0.5 * angle)
+    return q
+
+
+def as_rotvec(q: ArrayLike, *, degrees: bool = False) -> np.ndarray:
+    """Unit quaternions -> rotation vectors (..., 3) with angle in [0, pi].
+
+    >>> as_rotvec([0, 0, 0.7071068, 0.7071068], degrees=True).round(3)
+    array([ 0.,  0., 90.])
+    """
+    q = make_positive_w(normalize(q))
+    s = np.linalg.norm(q[..., :3], axis=-1)
+    angle = 2.0 * np.arctan2(s, q[..., 3])
+    small = angle < 1e-4
+    a2 = angle * angle
+    # angle / sin(angle/2) by its Taylor series near 0.
+    scale = np.where(small, 2.0 + a2 / 12.0 + 7.0 * a2 * a2 / 2880.0, angle / np.where(small, 1.0, s))
+    r = q[..., :3] * scale[..., None]
+    return np.degrees(r) if degrees else r
+
+
+def make_positive_w(q: ArrayLike) -> np.ndarray:
+    """Pick the sign of each quaternion that has w >= 0 (the representative with angle <= pi).
+
+    >>> make_positive_w([0, 0, 1, -1])
+    array([ 0.,  0., -1.,  1.])
+    """
+    q = np.asarray(q, dtype=np.float64)
+    return np.where(q[..., 3:4] < 0, -q, q)
