@@ -1,7 +1,7 @@
 """quatconv: rotation keyframes (Euler, axis-angle, rotation vectors, matrices, quaternions) to glTF 2.0.
 
-The core (rotations, interpolation, the Track/Clip model) needs only numpy. The readers and writers
-(read_csv, write_gltf) are imported on first use, so `import quatconv` stays light.
+Everything below is loaded on first use: `import quatconv` costs nothing, the core (rotations,
+interpolation, Track/Clip) needs only numpy, and read_csv / write_gltf bring in pygltflib when used.
 
 >>> import quatconv
 >>> quatconv.from_euler("xyz", [0, 0, 90], degrees=True).round(4)
@@ -10,86 +10,93 @@ array([0.    , 0.    , 0.7071, 0.7071])
 
 from __future__ import annotations
 
-from typing import Any
-
-from .errors import (
-    InputDataError,
-    OutputError,
-    QuatconvError,
-    QuatconvWarning,
-    RotationValueError,
-    UnsupportedError,
-)
-from .interpolate import frame_times, resample, resample_clip, sample, slerp
-from .model import Clip, Track
-from .rotations import (
-    EULER_SEQUENCES,
-    angle_between,
-    as_axis_angle,
-    as_euler,
-    as_matrix,
-    as_quat,
-    as_rotvec,
-    conjugate,
-    from_axis_angle,
-    from_euler,
-    from_matrix,
-    from_quat,
-    from_rotvec,
-    make_continuous,
-    multiply,
-    normalize,
-    orthonormality_deviation,
-    rotate_vectors,
-)
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
 
-# I/O entry points load pygltflib and friends only when first used.
-_LAZY = {"read_csv": "csv_io", "write_gltf": "gltf_write"}
+_EXPORTS = {
+    "errors": (
+        "InputDataError",
+        "OutputError",
+        "QuatconvError",
+        "QuatconvWarning",
+        "RotationValueError",
+        "UnsupportedError",
+        "UsageError",
+    ),
+    "model": ("Clip", "Track"),
+    "rotations": (
+        "EULER_SEQUENCES",
+        "angle_between",
+        "as_axis_angle",
+        "as_euler",
+        "as_matrix",
+        "as_quat",
+        "as_rotvec",
+        "conjugate",
+        "from_axis_angle",
+        "from_euler",
+        "from_matrix",
+        "from_quat",
+        "from_rotvec",
+        "make_continuous",
+        "multiply",
+        "normalize",
+        "orthonormality_deviation",
+        "rotate_vectors",
+    ),
+    "interpolate": ("frame_times", "resample", "resample_clip", "sample", "slerp"),
+    "csv_io": ("read_csv",),
+    "gltf_write": ("write_gltf",),
+}
+_MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
+__all__ = sorted(_MODULE_OF) + ["__version__"]
 
-__all__ = [
-    "EULER_SEQUENCES",
-    "Clip",
-    "InputDataError",
-    "OutputError",
-    "QuatconvError",
-    "QuatconvWarning",
-    "RotationValueError",
-    "Track",
-    "UnsupportedError",
-    "__version__",
-    "angle_between",
-    "as_axis_angle",
-    "as_euler",
-    "as_matrix",
-    "as_quat",
-    "as_rotvec",
-    "conjugate",
-    "frame_times",
-    "from_axis_angle",
-    "from_euler",
-    "from_matrix",
-    "from_quat",
-    "from_rotvec",
-    "make_continuous",
-    "multiply",
-    "normalize",
-    "orthonormality_deviation",
-    "read_csv",
-    "resample",
-    "resample_clip",
-    "rotate_vectors",
-    "sample",
-    "slerp",
-    "write_gltf",
-]
+if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports on demand
+    from .csv_io import read_csv
+    from .errors import (
+        InputDataError,
+        OutputError,
+        QuatconvError,
+        QuatconvWarning,
+        RotationValueError,
+        UnsupportedError,
+        UsageError,
+    )
+    from .gltf_write import write_gltf
+    from .interpolate import frame_times, resample, resample_clip, sample, slerp
+    from .model import Clip, Track
+    from .rotations import (
+        EULER_SEQUENCES,
+        angle_between,
+        as_axis_angle,
+        as_euler,
+        as_matrix,
+        as_quat,
+        as_rotvec,
+        conjugate,
+        from_axis_angle,
+        from_euler,
+        from_matrix,
+        from_quat,
+        from_rotvec,
+        make_continuous,
+        multiply,
+        normalize,
+        orthonormality_deviation,
+        rotate_vectors,
+    )
 
 
 def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        import importlib
+    module = _MODULE_OF.get(name)
+    if module is None:
+        raise AttributeError(f"module 'quatconv' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
 
-        module = importlib.import_module(f".{_LAZY[name]}", __name__)
-        return getattr(module, name)
-    raise AttributeError(f"module 'quatconv' has no attribute {name!r}")
+
+def __dir__() -> list[str]:
+    return __all__

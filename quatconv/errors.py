@@ -15,6 +15,12 @@ class QuatconvError(Exception):
     exit_code: ClassVar[int] = 1
 
 
+class UsageError(QuatconvError):
+    """The command line lacks something the input turned out to need, e.g. --euler (exit code 2)."""
+
+    exit_code = 2
+
+
 class InputDataError(QuatconvError, ValueError):
     """The input holds bad values or a bad structure (exit code 3)."""
 

@@ -15,10 +15,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .defaults import MATRIX_TOLERANCE
 from .errors import RotationValueError
 
-MATRIX_TOLERANCE = 1e-3
-"""Default largest accepted |M^T M - I| (max abs element) before a matrix is refused as not a rotation."""
 
 GIMBAL_EPSILON = 1e-7
 """Middle Euler angle (radians) this close to a singular value counts as gimbal lock in as_euler."""

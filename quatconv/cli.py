@@ -1,0 +1,242 @@
+"""The quatconv command line: thin wrappers over the library, with exact exit codes.
+
+Exit codes: 0 success, 1 unexpected failure (a bug), 2 usage error, 3 bad input data, 4 unsupported
+input, 5 the output cannot be written. Messages go to stderr; stdout carries only GLB data for `-o -`.
+numpy, pygltflib and the readers are imported inside the commands so `quatconv --help` starts fast.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+import traceback
+from typing import Any, NoReturn
+
+import click
+
+from . import __version__
+from .defaults import COLUMN_NAMES, MATRIX_TOLERANCE
+from .errors import QuatconvError, UsageError
+
+DELIMITER_NAMES = {"comma": ",", ",": ",", "semicolon": ";", ";": ";", "tab": "\t", "\\t": "\t", "\t": "\t"}
+
+
+def _fail(message: str, code: int) -> NoReturn:
+    click.echo(f"Error: {message}", err=True)
+    sys.exit(code)
+
+
+class QuatconvGroup(click.Group):
+    """Turns a QuatconvError into one 'Error: ...' line and its exit code; anything else is a bug."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except (click.exceptions.Exit, click.ClickException, click.exceptions.Abort, SystemExit):
+            raise
+        except UsageError as exc:
+            # Like click's own usage errors: the message, then where to look.
+            click.echo(f"Error: {exc}", err=True)
+            click.echo(f"Try '{ctx.command_path} {ctx.invoked_subcommand} --help' for help.", err=True)
+            sys.exit(exc.exit_code)
+        except QuatconvError as exc:
+            _fail(str(exc), exc.exit_code)
+        except KeyboardInterrupt:
+            _fail("interrupted", 130)
+        except Exception as exc:
+            traceback.print_exc()
+            _fail(f"internal error (a bug in quatconv {__version__}, please report it): {exc!r}", 1)
+
+
+def _check_euler(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is None:
+        return None
+    from .rotations import parse_euler_seq
+
+    try:
+        parse_euler_seq(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+    return value
+
+
+def _parse_columns(ctx: click.Context, param: click.Parameter, value: str | None) -> dict[str, str]:
+    mapping: dict[str, str] = {}
+    if not value:
+        return mapping
+    for item in value.split(","):
+        name, sep, header = item.partition("=")
+        name = name.strip().lower()
+        if not sep or not name or not header.strip():
+            raise click.BadParameter(f"{item!r}: expected NAME=HEADER, e.g. time=timestamp")
+        if name not in COLUMN_NAMES:
+            raise click.BadParameter(f"{name!r} is not a column name quatconv knows; known: {' '.join(COLUMN_NAMES)}")
+        mapping[name] = header.strip()
+    return mapping
+
+
+def _parse_delimiter(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is None:
+        return None
+    try:
+        return DELIMITER_NAMES[value.lower()]
+    except KeyError:
+        raise click.BadParameter(f"{value!r}: expected comma, semicolon or tab") from None
+
+
+def _check_output(ctx: click.Context, param: click.Parameter, value: str) -> str:
+    lower = value.lower()
+    if value != "-" and not (lower.endswith(".glb") or lower.endswith(".gltf")):
+        raise click.BadParameter(f"{value!r}: the output must end in .glb or .gltf, or be - for GLB on stdout")
+    return value
+
+
+@click.group(cls=QuatconvGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="quatconv")
+def cli() -> None:
+    """Turn rotation keyframes into correct glTF 2.0 animations.
+
+    \b
+    Example:
+      quatconv convert walk.csv -o walk.glb --euler XYZ --degrees --fps 30
+    """
+
+
+@cli.command()
+@click.argument("input", type=click.Path(exists=True, dir_okay=False, allow_dash=True))
+@click.option("-o", "--output", required=True, callback=_check_output, help="OUT.glb, OUT.gltf, or - (GLB to stdout).")
+@click.option(
+    "--euler",
+    metavar="SEQ",
+    callback=_check_euler,
+    help="Euler sequence of rx ry rz columns: XYZ = intrinsic (rotating axes), xyz = extrinsic (fixed axes). "
+    "Required for Euler input.",
+)
+@click.option(
+    "--degrees/--radians",
+    "degrees",
+    default=None,
+    help="Unit of Euler and axis-angle angles (required for them); rotation vectors default to radians.",
+)
+@click.option(
+    "--matrix-tolerance",
+    type=click.FloatRange(min=0, min_open=True),
+    default=MATRIX_TOLERANCE,
+    show_default=True,
+    help="Largest |M^T M - I| element accepted for a matrix before it is refused as not a rotation.",
+)
+@click.option("--node", metavar="NAME", help="Node name for a file without a node column [default: input stem].")
+@click.option("--name", metavar="NAME", help="Animation name [default: input stem].")
+@click.option(
+    "--columns",
+    metavar="NAME=HEADER,...",
+    callback=_parse_columns,
+    help="Read a column under another header, e.g. time=timestamp,rx=roll,ry=pitch,rz=yaw.",
+)
+@click.option("--delimiter", callback=_parse_delimiter, help="comma, semicolon or tab [default: detected].")
+@click.option(
+    "--fps",
+    type=click.FloatRange(min=0, max=100000, min_open=True),
+    help="Resample every track at this rate (slerp for rotations); without it the keys are kept.",
+)
+@click.option(
+    "--interpolation",
+    type=click.Choice(["linear", "step"], case_sensitive=False),
+    default="linear",
+    show_default=True,
+    help="glTF sampler interpolation of the output.",
+)
+@click.option("--embed", is_flag=True, help="For .gltf output: put the buffer in a data: URI instead of a .bin.")
+@click.option(
+    "--mesh",
+    metavar="FILE|triad|none",
+    default="triad",
+    show_default=True,
+    help="Mesh on each animated node: an axis triad, any mesh file trimesh loads (STL, OBJ, PLY...), or none.",
+)
+@click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
+def convert(
+    input: str,
+    output: str,
+    euler: str | None,
+    degrees: bool | None,
+    matrix_tolerance: float,
+    node: str | None,
+    name: str | None,
+    columns: dict[str, str],
+    delimiter: str | None,
+    fps: float | None,
+    interpolation: str,
+    embed: bool,
+    mesh: str,
+    quiet: bool,
+) -> None:
+    """Convert rotation keyframes in a CSV file (- for stdin) into a glTF animation.
+
+    \b
+    Examples:
+      quatconv convert door.csv -o door.glb --euler XYZ --degrees
+      quatconv convert imu.csv -o imu.gltf --fps 60 --columns time=timestamp
+      cat walk.csv | quatconv convert - -o - --euler zyx --radians > walk.glb
+    """
+    if embed and not output.lower().endswith(".gltf"):
+        raise click.BadParameter("--embed applies to .gltf output only", param_hint="'--embed'")
+    from .csv_io import read_csv
+    from .gltf_write import format_size, write_gltf
+    from .interpolate import resample_clip
+    from .meshes import load_mesh
+
+    def on_warning(code: str, message: str) -> None:
+        if not quiet:
+            click.echo(f"Warning: {message} [{code}]", err=True)
+
+    clip, info = read_csv(
+        input,
+        euler=euler,
+        degrees=degrees,
+        matrix_tolerance=matrix_tolerance,
+        node=node,
+        columns=columns,
+        delimiter=delimiter,
+        name=name,
+        interpolation=interpolation.upper(),
+        on_warning=on_warning,
+        return_info=True,
+    )
+    keys_in = clip.key_count
+    if fps is not None:
+        clip = resample_clip(clip, fps)
+    mesh_arg: Any = {"triad": "triad", "none": None}.get(mesh.lower(), None)
+    if mesh.lower() not in ("triad", "none"):
+        mesh_arg = load_mesh(mesh)
+    result = write_gltf(clip, output, mesh=mesh_arg, embed=embed)
+    if not quiet:
+        read_as = _describe(info)
+        rate = f" at {fps:g} fps" if fps is not None else ""
+        nodes = f"{len(info.nodes)} node{'s' if len(info.nodes) != 1 else ''}"
+        written = ", ".join(path for path, _ in result.files)
+        click.echo(
+            f"quatconv: {info.source}: {read_as}; {nodes}, {info.rows} rows, {keys_in} keys in -> "
+            f"{clip.key_count} keys out{rate}; wrote {written} ({result.format.upper()}, "
+            f"{format_size(result.size)})",
+            err=True,
+        )
+
+
+def _describe(info: Any) -> str:
+    unit = {True: "degrees", False: "radians", None: ""}[info.degrees]
+    if info.representation == "euler":
+        kind = "intrinsic" if info.euler.isupper() else "extrinsic"
+        return f"euler {info.euler} ({kind}, {unit})"
+    if info.representation == "matrix":
+        return f"matrix (worst |M^T M - I| {info.matrix_deviation:.2g})"
+    if info.representation == "quat":
+        return "quaternion (x, y, z, w)"
+    return f"{info.representation} ({unit or 'radians'})"
+
+
+def main() -> None:
+    """Entry point of the quatconv command."""
+    # SIGTERM (make -k, CI cancelling a job) unwinds like an exception, so temporary files are removed.
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
+    cli.main(prog_name="quatconv")

@@ -1,0 +1,470 @@
+"""CSV keyframes -> Clip, with file:line in every error.
+
+The first non-comment row is a header; column names are matched case-insensitively:
+time `time`/`t`; node `node`/`joint`/`bone`; Euler `rx ry rz`; axis-angle `ax ay az angle`;
+rotation vector `rvx rvy rvz`; matrix `m00 .. m22` (row-major, v' = M v); quaternion `qx qy qz qw`
+(any column order); translation `tx ty tz`; scale `sx sy sz`. Other columns are ignored.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import re
+import sys
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import BinaryIO
+
+import numpy as np
+
+from . import rotations
+from .defaults import COLUMN_NAMES, MATRIX_TOLERANCE, NODE_NAMES, REPRESENTATIONS, TIME_NAMES, VECTOR_COLUMNS
+from .errors import InputDataError, QuatconvWarning, RotationValueError, UsageError
+from .model import Clip, Track
+
+DELIMITERS = {",": "comma", ";": "semicolon", "\t": "tab"}
+
+WarningHandler = Callable[[str, str], None]
+
+
+@dataclass
+class CsvInfo:
+    """How a CSV file was read: what the CLI reports and tests check."""
+
+    source: str
+    representation: str
+    delimiter: str
+    columns: dict[str, str]  # canonical name -> header in the file
+    rows: int
+    nodes: list[str]
+    euler: str | None = None
+    degrees: bool | None = None
+    matrix_deviation: float | None = None
+    warnings: list[tuple[str, str]] = field(default_factory=list)
+
+
+def _warn_default(code: str, message: str) -> None:
+    warnings.warn(QuatconvWarning(code, message), stacklevel=3)
+
+
+class _Source:
+    """The text of a CSV source and how to name a line of it in a message."""
+
+    def __init__(self, name: str, data: bytes):
+        self.name = name
+        self.data = data
+
+    def at(self, line: int | None) -> str:
+        return f"{self.name}:{line}" if line is not None else self.name
+
+
+def _read_bytes(source: str | os.PathLike[str] | BinaryIO) -> tuple[str, bytes]:
+    if isinstance(source, (str, os.PathLike)):
+        if os.fspath(source) == "-":
+            return "<stdin>", sys.stdin.buffer.read()
+        path = Path(source)
+        try:
+            return str(source), path.read_bytes()
+        except FileNotFoundError:
+            raise InputDataError(f"{source}: no such file") from None
+        except IsADirectoryError:
+            raise InputDataError(f"{source}: is a directory, expected a CSV file") from None
+        except OSError as exc:
+            raise InputDataError(f"{source}: cannot read: {exc.strerror or exc}") from None
+    return getattr(source, "name", "<stream>"), source.read()
+
+
+def _decode(src: _Source) -> str:
+    data = src.data
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise InputDataError(f"{src.at(1)}: the file is UTF-16; save it as UTF-8 (quatconv reads UTF-8 CSV)")
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise InputDataError(
+            f"{src.at(line)}: not valid UTF-8 (byte 0x{data[exc.start]:02x}); "
+            "save the file as UTF-8 (a Latin-1 or Windows-1252 export needs converting)"
+        ) from None
+    if "\x00" in text:
+        line = text.count("\n", 0, text.index("\x00")) + 1
+        raise InputDataError(f"{src.at(line)}: NUL byte in the file: not a text CSV (UTF-16 without a BOM?)")
+    # CRLF and lone CR line ends are read as LF.
+    return text.replace("\r\n", "\n").replace("\r", "\n")
+
+
+def _split_header(line: str, delimiter: str) -> list[str]:
+    return [cell.strip().strip('"').strip() for cell in next(csv.reader([line], delimiter=delimiter))]
+
+
+def _detect_delimiter(src: _Source, header: str, line: int) -> str:
+    counts = {d: header.count(d) for d in DELIMITERS}
+    best = max(counts, key=lambda d: counts[d])
+    if counts[best] == 0:
+        raise InputDataError(
+            f"{src.at(line)}: the header {header.strip()!r} has a single column; expected columns separated "
+            "by commas, semicolons or tabs (or say which with --delimiter)"
+        )
+    return best
+
+
+def _map_columns(
+    src: _Source, headers: list[str], line: int, columns: Mapping[str, str] | None
+) -> dict[str, int]:
+    """Canonical column name -> index in the row."""
+    lowered = [h.lower() for h in headers]
+    found: dict[str, int] = {}
+    explicit = dict(columns or {})
+    for name, header in explicit.items():
+        if name not in COLUMN_NAMES:
+            raise ValueError(f"--columns: unknown column name {name!r}; known names: {', '.join(COLUMN_NAMES)}")
+        matches = [i for i, h in enumerate(lowered) if h == header.strip().lower()]
+        if not matches:
+            raise InputDataError(
+                f"{src.at(line)}: --columns maps {name} to {header!r}, but the header has no such column; "
+                f"it has: {', '.join(headers)}"
+            )
+        found[name] = matches[0]
+    claimed = set(found.values())
+    aliases = {name: (name,) for name in COLUMN_NAMES}
+    aliases["time"] = TIME_NAMES
+    aliases["node"] = NODE_NAMES
+    for name, names in aliases.items():
+        if name in explicit:
+            continue
+        matches = [i for i, h in enumerate(lowered) if h in names and i not in claimed]
+        if len(matches) > 1:
+            raise InputDataError(
+                f"{src.at(line)}: two columns could be the {name} column: "
+                f"{', '.join(repr(headers[i]) for i in matches)}; rename one or pick one with --columns"
+            )
+        if matches:
+            found[name] = matches[0]
+    duplicate = [h for h in set(lowered) if lowered.count(h) > 1 and lowered.index(h) in found.values()]
+    if duplicate:
+        raise InputDataError(f"{src.at(line)}: the header names the column {duplicate[0]!r} twice")
+    return found
+
+
+def _representation(src: _Source, found: dict[str, int], headers: list[str], line: int) -> str:
+    complete = [rep for rep, cols in REPRESENTATIONS.items() if all(c in found for c in cols)]
+    partial = {
+        rep: [c for c in cols if c not in found]
+        for rep, cols in REPRESENTATIONS.items()
+        if rep not in complete and any(c in found for c in cols)
+    }
+    if complete and set(found) & set(REPRESENTATIONS["axis-angle"]) == {"angle"}:
+        # A lone 'angle' column beside a complete representation is some other data, not half an axis-angle.
+        partial.pop("axis-angle", None)
+    if partial:
+        rep, missing = next(iter(partial.items()))
+        raise InputDataError(
+            f"{src.at(line)}: {rep} columns are incomplete: missing {', '.join(missing)} "
+            f"(the header has: {', '.join(headers)})"
+        )
+    if len(complete) > 1:
+        listed = "; ".join(f"{rep} ({' '.join(REPRESENTATIONS[rep])})" for rep in complete)
+        raise InputDataError(
+            f"{src.at(line)}: the header holds more than one rotation representation: {listed}; "
+            "keep one, or map the columns to use with --columns"
+        )
+    if not complete:
+        expected = "; ".join(f"{rep}: {' '.join(cols)}" for rep, cols in REPRESENTATIONS.items())
+        raise InputDataError(
+            f"{src.at(line)}: no rotation columns found in the header ({', '.join(headers)}); expected one of "
+            f"{expected}"
+        )
+    if "time" not in found:
+        raise InputDataError(
+            f"{src.at(line)}: no time column (named 'time' or 't'; map another with --columns time=HEADER); "
+            f"the header has: {', '.join(headers)}"
+        )
+    for path, cols in VECTOR_COLUMNS.items():
+        present = [c for c in cols if c in found]
+        if present and len(present) != len(cols):
+            missing = [c for c in cols if c not in found]
+            raise InputDataError(f"{src.at(line)}: {path} columns are incomplete: missing {', '.join(missing)}")
+    return complete[0]
+
+
+def _not_a_number(src: _Source, line: int, header: str, cell: str, delimiter: str) -> InputDataError:
+    if cell.strip() == "":
+        return InputDataError(f"{src.at(line)}: column {header!r}: empty cell, expected a number")
+    hint = ""
+    if re.fullmatch(r"\s*[-+]?\d+,\d+\s*", cell):
+        hint = " (a decimal comma? quatconv reads '.' as the decimal point)"
+    return InputDataError(f"{src.at(line)}: column {header!r}: {cell.strip()!r} is not a number{hint}")
+
+
+def _parse_slow(
+    src: _Source,
+    body_lines: list[str],
+    first_line: int,
+    delimiter: str,
+    ncols: int,
+    numeric: dict[str, int],
+    node_index: int | None,
+    headers: list[str],
+) -> tuple[np.ndarray, list[str] | None, np.ndarray]:
+    """Row by row, with the exact location of the first problem. Returns (values, nodes, line numbers)."""
+    kept: list[str] = []
+    line_numbers: list[int] = []
+    for offset, text in enumerate(body_lines):
+        stripped = text.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        kept.append(text)
+        line_numbers.append(first_line + offset)
+    order = list(numeric.values())
+    values = np.empty((len(kept), len(order)))
+    nodes: list[str] | None = [] if node_index is not None else None
+    for row_index, (row, line) in enumerate(zip(csv.reader(kept, delimiter=delimiter), line_numbers)):
+        if len(row) != ncols:
+            what = "short row" if len(row) < ncols else "long row"
+            raise InputDataError(
+                f"{src.at(line)}: {what}: expected {ncols} cells as in the header, got {len(row)}"
+            )
+        for j, col in enumerate(order):
+            cell = row[col]
+            try:
+                value = float(cell)
+            except ValueError:
+                raise _not_a_number(src, line, headers[col], cell, delimiter) from None
+            if not math.isfinite(value):
+                raise InputDataError(
+                    f"{src.at(line)}: column {headers[col]!r}: {cell.strip()!r} is not a finite number"
+                )
+            values[row_index, j] = value
+        if nodes is not None:
+            node = row[node_index].strip()
+            if not node:
+                raise InputDataError(f"{src.at(line)}: column {headers[node_index]!r}: empty node name")
+            nodes.append(node)
+    return values, nodes, np.asarray(line_numbers, dtype=np.int64)
+
+
+def _parse_fast(text_body: str, delimiter: str, ncols: int) -> np.ndarray | None:
+    """numpy's C parser for the common all-numeric file; None when anything needs the careful path."""
+    if "#" in text_body or '"' in text_body or not text_body.isascii():
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            values = np.loadtxt(io.StringIO(text_body), delimiter=delimiter, dtype=np.float64, ndmin=2)
+    except ValueError:
+        return None
+    if values.shape[1] != ncols or not np.isfinite(values).all():
+        return None
+    return values
+
+
+def read_csv(
+    source: str | os.PathLike[str] | BinaryIO,
+    *,
+    euler: str | None = None,
+    degrees: bool | None = None,
+    matrix_tolerance: float = MATRIX_TOLERANCE,
+    node: str | None = None,
+    columns: Mapping[str, str] | None = None,
+    delimiter: str | None = None,
+    name: str | None = None,
+    interpolation: str = "LINEAR",
+    on_warning: WarningHandler | None = None,
+    return_info: bool = False,
+) -> Clip | tuple[Clip, CsvInfo]:
+    """Read rotation keyframes from a CSV file ("-" for stdin) into a Clip of unit, sign-continuous tracks.
+
+    euler: the sequence for rx ry rz columns ("XYZ" intrinsic, "xyz" extrinsic); required for Euler input.
+    degrees: the unit of Euler and axis-angle input (required for them); rotation vectors default to radians.
+    node: the node name when the file has no node column (default: the file's stem).
+    columns: canonical name -> header, e.g. {"time": "timestamp", "rx": "roll"}.
+    on_warning(code, message) receives warnings (default: warnings.warn with QuatconvWarning).
+
+    >>> import io
+    >>> clip = read_csv(io.BytesIO(b"time,qx,qy,qz,qw\\n0,0,0,0,1\\n1,0,0,1,0\\n"), node="door")
+    >>> clip.tracks[0].node, clip.tracks[0].values[1].tolist()
+    ('door', [0.0, 0.0, 1.0, 0.0])
+    """
+    source_name, data = _read_bytes(source)
+    src = _Source(source_name, data)
+    warn = on_warning or _warn_default
+    collected: list[tuple[str, str]] = []
+
+    def emit(code: str, message: str) -> None:
+        collected.append((code, message))
+        warn(code, message)
+
+    text = _decode(src)
+    lines = text.split("\n")
+    header_index = next(
+        (i for i, line in enumerate(lines) if line.strip() and not line.strip().startswith("#")), None
+    )
+    if header_index is None:
+        raise InputDataError(f"{src.at(None)}: empty file: expected a header row and keyframe rows")
+    header_line = header_index + 1
+    header = lines[header_index]
+    if delimiter is None:
+        delimiter = _detect_delimiter(src, header, header_line)
+    elif delimiter not in DELIMITERS:
+        raise ValueError(f"delimiter must be one of comma, semicolon, tab, got {delimiter!r}")
+    headers = _split_header(header, delimiter)
+    found = _map_columns(src, headers, header_line, columns)
+    representation = _representation(src, found, headers, header_line)
+    rep_columns = REPRESENTATIONS[representation]
+    node_index = found.get("node")
+    if node_index is not None and node is not None:
+        raise UsageError(f"{src.at(header_line)}: --node is for files without a node column, and this one has one")
+    if representation == "euler" and euler is None:
+        raise UsageError(
+            f"{src.at(header_line)}: Euler columns rx, ry, rz need their order: pass --euler SEQ "
+            "(e.g. XYZ intrinsic, xyz extrinsic; README lists what Blender, Maya and ROS use)"
+        )
+    if representation in ("euler", "axis-angle") and degrees is None:
+        raise UsageError(f"{src.at(header_line)}: {representation} angles need a unit: pass --degrees or --radians")
+    if euler is not None:
+        rotations.parse_euler_seq(euler)
+
+    numeric_names = ["time", *rep_columns] + [
+        c for cols in VECTOR_COLUMNS.values() for c in cols if c in found
+    ]
+    numeric = {n: found[n] for n in numeric_names}
+    ncols = len(headers)
+    body_lines = lines[header_index + 1 :]
+    if body_lines and body_lines[-1] == "":
+        body_lines.pop()
+    all_numeric = node_index is None and sorted(numeric.values()) == list(range(ncols))
+    values = None
+    if all_numeric and body_lines:
+        body = "\n".join(body_lines)
+        full = _parse_fast(body, delimiter, ncols)
+        if full is not None:
+            values = full[:, list(numeric.values())]
+    line_numbers: np.ndarray | None = None
+    node_names: list[str] | None = None
+    if values is None:
+        values, node_names, line_numbers = _parse_slow(
+            src, body_lines, header_line + 1, delimiter, ncols, numeric, node_index, headers
+        )
+    if values.shape[0] == 0:
+        raise InputDataError(f"{src.at(header_line)}: no keyframe rows after the header")
+
+    def line_of(row: int) -> int:
+        nonlocal line_numbers
+        if line_numbers is None:
+            _, _, line_numbers = _parse_slow(
+                src, body_lines, header_line + 1, delimiter, ncols, {}, None, headers
+            )
+        return int(line_numbers[row])
+
+    col = {n: values[:, i] for i, n in enumerate(numeric_names)}
+    times = col["time"]
+    negative = np.flatnonzero(times < 0)
+    if negative.size:
+        row = int(negative[0])
+        raise InputDataError(
+            f"{src.at(line_of(row))}: column {headers[found['time']]!r}: time {times[row]:g} is negative; "
+            "glTF animation times start at 0"
+        )
+
+    rep_values = np.stack([col[c] for c in rep_columns], axis=-1)
+    if representation in ("euler", "axis-angle") and not degrees:
+        checked = rep_columns if representation == "euler" else ("angle",)
+        for c in checked:
+            peak = float(np.abs(col[c]).max())
+            if peak > 2 * math.pi:
+                emit(
+                    "W-RADIANS-LOOK-LIKE-DEGREES",
+                    f"{src.at(None)}: column {headers[found[c]]!r} is read as radians but reaches {peak:g}, "
+                    "more than 2*pi; if these are degrees, pass --degrees",
+                )
+    matrix_deviation = None
+    try:
+        quats = _to_quaternions(representation, rep_values, euler, bool(degrees), matrix_tolerance)
+        if representation == "matrix":
+            quats, deviation = quats
+            matrix_deviation = float(deviation.max())
+    except RotationValueError as exc:
+        row = exc.indices[0]
+        cells = ", ".join(f"{headers[found[c]]}={col[c][row]:g}" for c in rep_columns)
+        raise InputDataError(f"{src.at(line_of(row))}: {exc.reason} ({cells})") from None
+
+    if node_names is None:
+        groups = [(node or _default_node(src.name), np.arange(values.shape[0]))]
+    else:
+        unique, first_seen, inverse = np.unique(np.asarray(node_names), return_index=True, return_inverse=True)
+        groups = []
+        for u in np.argsort(first_seen, kind="stable"):
+            groups.append((str(unique[u]), np.flatnonzero(inverse == u)))
+
+    tracks: list[Track] = []
+    for node_name, rows in groups:
+        node_times = times[rows]
+        steps = np.diff(node_times)
+        if steps.size and not (steps > 0).all():
+            k = int(np.flatnonzero(steps <= 0)[0])
+            a, b = line_of(int(rows[k])), line_of(int(rows[k + 1]))
+            whose = f" for node {node_name!r}" if node_names is not None else ""
+            raise InputDataError(
+                f"{src.at(b)}: time {node_times[k + 1]:.9g}{whose} does not increase: line {a} has "
+                f"{node_times[k]:.9g}; times must strictly increase"
+            )
+        tracks.append(
+            Track(node_name, "rotation", node_times, rotations.make_continuous(quats[rows]), interpolation)
+        )
+        for path, cols in VECTOR_COLUMNS.items():
+            if cols[0] in found:
+                vec = np.stack([col[c][rows] for c in cols], axis=-1)
+                tracks.append(Track(node_name, path, node_times, vec, interpolation))
+
+    clip = Clip(name or _default_name(src.name), tracks)
+    if not return_info:
+        return clip
+    info = CsvInfo(
+        source=src.name,
+        representation=representation,
+        delimiter=delimiter,
+        columns={n: headers[i] for n, i in found.items()},
+        rows=int(values.shape[0]),
+        nodes=clip.nodes,
+        euler=euler if representation == "euler" else None,
+        degrees=degrees if representation in ("euler", "axis-angle", "rotvec") else None,
+        matrix_deviation=matrix_deviation,
+        warnings=collected,
+    )
+    return clip, info
+
+
+def _to_quaternions(
+    representation: str, values: np.ndarray, euler: str | None, degrees: bool, tolerance: float
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    if representation == "euler":
+        assert euler is not None
+        return rotations.from_euler(euler, values, degrees=degrees)
+    if representation == "axis-angle":
+        return rotations.from_axis_angle(values[:, :3], values[:, 3], degrees=degrees)
+    if representation == "rotvec":
+        return rotations.from_rotvec(values, degrees=degrees)
+    if representation == "matrix":
+        return rotations.from_matrix(values.reshape(-1, 3, 3), tolerance=tolerance, return_deviation=True)
+    return rotations.from_quat(values)
+
+
+def _stem(source_name: str) -> str | None:
+    if source_name.startswith("<"):
+        return None
+    return Path(source_name).stem or None
+
+
+def _default_node(source_name: str) -> str:
+    return _stem(source_name) or "node"
+
+
+def _default_name(source_name: str) -> str:
+    return _stem(source_name) or "animation"
