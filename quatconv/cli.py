@@ -70,7 +70,9 @@ def _parse_columns(ctx: click.Context, param: click.Parameter, value: str | None
         if not sep or not name or not header.strip():
             raise click.BadParameter(f"{item!r}: expected NAME=HEADER, e.g. time=timestamp")
         if name not in COLUMN_NAMES:
-            raise click.BadParameter(f"{name!r} is not a column name quatconv knows; known: {' '.join(COLUMN_NAMES)}")
+            raise click.BadParameter(
+                f"{name!r} is not a column name quatconv knows; known: {' '.join(COLUMN_NAMES)}"
+            )
         mapping[name] = header.strip()
     return mapping
 
@@ -87,7 +89,9 @@ def _parse_delimiter(ctx: click.Context, param: click.Parameter, value: str | No
 def _check_output(ctx: click.Context, param: click.Parameter, value: str) -> str:
     lower = value.lower()
     if value != "-" and not (lower.endswith(".glb") or lower.endswith(".gltf")):
-        raise click.BadParameter(f"{value!r}: the output must end in .glb or .gltf, or be - for GLB on stdout")
+        raise click.BadParameter(
+            f"{value!r}: the output must end in .glb or .gltf, or be - for GLB on stdout"
+        )
     return value
 
 
@@ -104,7 +108,9 @@ def cli() -> None:
 
 @cli.command()
 @click.argument("input", type=click.Path(exists=True, dir_okay=False, allow_dash=True))
-@click.option("-o", "--output", required=True, callback=_check_output, help="OUT.glb, OUT.gltf, or - (GLB to stdout).")
+@click.option(
+    "-o", "--output", required=True, callback=_check_output, help="OUT.glb, OUT.gltf, or - (GLB to stdout)."
+)
 @click.option(
     "--euler",
     metavar="SEQ",
@@ -125,7 +131,9 @@ def cli() -> None:
     show_default=True,
     help="Largest |M^T M - I| element accepted for a matrix before it is refused as not a rotation.",
 )
-@click.option("--node", metavar="NAME", help="Node name for a file without a node column [default: input stem].")
+@click.option(
+    "--node", metavar="NAME", help="Node name for a file without a node column [default: input stem]."
+)
 @click.option("--name", metavar="NAME", help="Animation name [default: input stem].")
 @click.option(
     "--columns",
@@ -146,7 +154,9 @@ def cli() -> None:
     show_default=True,
     help="glTF sampler interpolation of the output.",
 )
-@click.option("--embed", is_flag=True, help="For .gltf output: put the buffer in a data: URI instead of a .bin.")
+@click.option(
+    "--embed", is_flag=True, help="For .gltf output: put the buffer in a data: URI instead of a .bin."
+)
 @click.option(
     "--mesh",
     metavar="FILE|triad|none",

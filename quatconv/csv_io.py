@@ -124,7 +124,9 @@ def _map_columns(
     explicit = dict(columns or {})
     for name, header in explicit.items():
         if name not in COLUMN_NAMES:
-            raise ValueError(f"--columns: unknown column name {name!r}; known names: {', '.join(COLUMN_NAMES)}")
+            raise ValueError(
+                f"--columns: unknown column name {name!r}; known names: {', '.join(COLUMN_NAMES)}"
+            )
         matches = [i for i, h in enumerate(lowered) if h == header.strip().lower()]
         if not matches:
             raise InputDataError(
@@ -190,7 +192,9 @@ def _representation(src: _Source, found: dict[str, int], headers: list[str], lin
         present = [c for c in cols if c in found]
         if present and len(present) != len(cols):
             missing = [c for c in cols if c not in found]
-            raise InputDataError(f"{src.at(line)}: {path} columns are incomplete: missing {', '.join(missing)}")
+            raise InputDataError(
+                f"{src.at(line)}: {path} columns are incomplete: missing {', '.join(missing)}"
+            )
     return complete[0]
 
 
@@ -225,7 +229,9 @@ def _parse_slow(
     order = list(numeric.values())
     values = np.empty((len(kept), len(order)))
     nodes: list[str] | None = [] if node_index is not None else None
-    for row_index, (row, line) in enumerate(zip(csv.reader(kept, delimiter=delimiter), line_numbers)):
+    for row_index, (row, line) in enumerate(
+        zip(csv.reader(kept, delimiter=delimiter), line_numbers, strict=True)
+    ):
         if len(row) != ncols:
             what = "short row" if len(row) < ncols else "long row"
             raise InputDataError(
@@ -320,14 +326,18 @@ def read_csv(
     rep_columns = REPRESENTATIONS[representation]
     node_index = found.get("node")
     if node_index is not None and node is not None:
-        raise UsageError(f"{src.at(header_line)}: --node is for files without a node column, and this one has one")
+        raise UsageError(
+            f"{src.at(header_line)}: --node is for files without a node column, and this one has one"
+        )
     if representation == "euler" and euler is None:
         raise UsageError(
             f"{src.at(header_line)}: Euler columns rx, ry, rz need their order: pass --euler SEQ "
             "(e.g. XYZ intrinsic, xyz extrinsic; README lists what Blender, Maya and ROS use)"
         )
     if representation in ("euler", "axis-angle") and degrees is None:
-        raise UsageError(f"{src.at(header_line)}: {representation} angles need a unit: pass --degrees or --radians")
+        raise UsageError(
+            f"{src.at(header_line)}: {representation} angles need a unit: pass --degrees or --radians"
+        )
     if euler is not None:
         rotations.parse_euler_seq(euler)
 
@@ -398,7 +408,9 @@ def read_csv(
     if node_names is None:
         groups = [(node or _default_node(src.name), np.arange(values.shape[0]))]
     else:
-        unique, first_seen, inverse = np.unique(np.asarray(node_names), return_index=True, return_inverse=True)
+        unique, first_seen, inverse = np.unique(
+            np.asarray(node_names), return_index=True, return_inverse=True
+        )
         groups = []
         for u in np.argsort(first_seen, kind="stable"):
             groups.append((str(unique[u]), np.flatnonzero(inverse == u)))

@@ -139,7 +139,9 @@ class _Builder:
             target=ELEMENT_ARRAY_BUFFER,
             accessor_type=g.SCALAR,
         )
-        primitive = g.Primitive(attributes=attributes, indices=index_accessor, material=material, mode=g.TRIANGLES)
+        primitive = g.Primitive(
+            attributes=attributes, indices=index_accessor, material=material, mode=g.TRIANGLES
+        )
         self.doc.meshes.append(g.Mesh(name=mesh.name, primitives=[primitive]))
         return len(self.doc.meshes) - 1
 
@@ -183,7 +185,9 @@ def _output_values(track: Track) -> np.ndarray:
     return out
 
 
-def build_document(clips: Clip | list[Clip], *, mesh: MeshData | None | str = "triad") -> tuple[g.GLTF2, bytes]:
+def build_document(
+    clips: Clip | list[Clip], *, mesh: MeshData | str | None = "triad"
+) -> tuple[g.GLTF2, bytes]:
     """The glTF document and its binary buffer for one or more clips sharing one set of nodes.
 
     mesh: "triad" (an axis triad on every animated node), None (nodes only) or a MeshData.
@@ -212,7 +216,9 @@ def build_document(clips: Clip | list[Clip], *, mesh: MeshData | None | str = "t
                     "targets, which CSV input does not give"
                 )
             sampler = g.AnimationSampler(
-                input=b.times(track), output=b.accessor(_output_values(track)), interpolation=track.interpolation
+                input=b.times(track),
+                output=b.accessor(_output_values(track)),
+                interpolation=track.interpolation,
             )
             animation.samplers.append(sampler)
             animation.channels.append(
@@ -252,7 +258,7 @@ def write_gltf(
     clips: Clip | list[Clip],
     path: str | os.PathLike[str],
     *,
-    mesh: MeshData | None | str = "triad",
+    mesh: MeshData | str | None = "triad",
     embed: bool = False,
 ) -> WriteResult:
     """Write clips as glTF: .glb, .gltf with a .bin beside it (or embedded with embed=True), "-" = GLB stdout.

@@ -105,6 +105,8 @@ def load_mesh(path: str | os.PathLike[str]) -> MeshData:
     normals = np.asarray(loaded.vertex_normals, dtype=np.float64)
     # Degenerate faces can leave zero normals, which the validator rejects: give those a unit default.
     length = np.linalg.norm(normals, axis=1)
-    normals = np.where((length > 0.5)[:, None], normals / np.maximum(length, 1e-300)[:, None], [0.0, 1.0, 0.0])
+    normals = np.where(
+        (length > 0.5)[:, None], normals / np.maximum(length, 1e-300)[:, None], [0.0, 1.0, 0.0]
+    )
     name = os.path.splitext(os.path.basename(path))[0] or "mesh"
     return MeshData(name, positions, normals, np.asarray(loaded.faces, dtype=np.int64).reshape(-1))

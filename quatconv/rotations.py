@@ -18,7 +18,6 @@ from numpy.typing import ArrayLike
 from .defaults import MATRIX_TOLERANCE
 from .errors import RotationValueError
 
-
 GIMBAL_EPSILON = 1e-7
 """Middle Euler angle (radians) this close to a singular value counts as gimbal lock in as_euler."""
 
@@ -407,7 +406,11 @@ def from_matrix(
     while worst > 1e-15:
         g = _gram_minus_identity(x)
         e = np.empty(x.shape)  # (3I - X^T X) / 2 = I - (X^T X - I) / 2, symmetric
-        e[..., 0, 0], e[..., 1, 1], e[..., 2, 2] = 1 - 0.5 * g[..., 0], 1 - 0.5 * g[..., 1], 1 - 0.5 * g[..., 2]
+        e[..., 0, 0], e[..., 1, 1], e[..., 2, 2] = (
+            1 - 0.5 * g[..., 0],
+            1 - 0.5 * g[..., 1],
+            1 - 0.5 * g[..., 2],
+        )
         e[..., 0, 1] = e[..., 1, 0] = -0.5 * g[..., 3]
         e[..., 0, 2] = e[..., 2, 0] = -0.5 * g[..., 4]
         e[..., 1, 2] = e[..., 2, 1] = -0.5 * g[..., 5]
@@ -438,7 +441,9 @@ def from_axis_angle(axis: ArrayLike, angle: ArrayLike, *, degrees: bool = False)
     zero_axis = length < 1e-12
     bad = zero_axis & (angle != 0)
     if bad.any():
-        raise RotationValueError("axis is zero but the angle is not: no direction to turn about", _first_indices(bad))
+        raise RotationValueError(
+            "axis is zero but the angle is not: no direction to turn about", _first_indices(bad)
+        )
     unit = axis / np.where(zero_axis, 1.0, length)[..., None]
     half = 0.5 * angle
     q = np.empty(np.broadcast_shapes(unit.shape[:-1], half.shape) + (4,))
@@ -459,7 +464,9 @@ def as_axis_angle(q: ArrayLike, *, degrees: bool = False) -> tuple[np.ndarray, n
     s = np.linalg.norm(vec, axis=-1)
     angle = 2.0 * np.arctan2(s, q[..., 3])
     identity = s < 1e-300
-    axis = np.where(identity[..., None], np.array([1.0, 0.0, 0.0]), vec / np.where(identity, 1.0, s)[..., None])
+    axis = np.where(
+        identity[..., None], np.array([1.0, 0.0, 0.0]), vec / np.where(identity, 1.0, s)[..., None]
+    )
     return axis, (np.degrees(angle) if degrees else angle)
 
 
@@ -481,7 +488,9 @@ def from_rotvec(rotvec: ArrayLike, *, degrees: bool = False) -> np.ndarray:
     small = angle < 1e-4
     # sin(a/2)/a by its Taylor series near 0, where the division loses precision.
     a2 = angle * angle
-    scale = np.where(small, 0.5 - a2 / 48.0 + a2 * a2 / 3840.0, np.sin(0.5 * angle) / np.where(small, 1.0, angle))
+    scale = np.where(
+        small, 0.5 - a2 / 48.0 + a2 * a2 / 3840.0, np.sin(0.5 * angle) / np.where(small, 1.0, angle)
+    )
     q = np.empty(r.shape[:-1] + (4,))
     q[..., :3] = r * scale[..., None]
     q[..., 3] = np.cos(0.5 * angle)
