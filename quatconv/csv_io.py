@@ -229,9 +229,9 @@ def _parse_slow(
     order = list(numeric.values())
     values = np.empty((len(kept), len(order)))
     nodes: list[str] | None = [] if node_index is not None else None
-    for row_index, (row, line) in enumerate(
-        zip(csv.reader(kept, delimiter=delimiter), line_numbers, strict=True)
-    ):
+    for row_index, (text, line) in enumerate(zip(kept, line_numbers, strict=True)):
+        # Line by line, so a quote left open cannot swallow the next lines and shift every location.
+        row = next(csv.reader([text], delimiter=delimiter)) if '"' in text else text.split(delimiter)
         if len(row) != ncols:
             what = "short row" if len(row) < ncols else "long row"
             raise InputDataError(

@@ -1,0 +1,105 @@
+"""Shared test machinery: the Khronos glTF-Validator, run on every glTF/GLB file a test writes.
+
+A single Node process (tools/validator/validate.js) serves the whole session. After each test that used
+tmp_path, every .gltf/.glb below it is validated; the test fails on any error or warning, and on any
+info or hint other than those README explains (ALLOWED_INFOS). Mark a test `no_validate` only for files
+that are deliberately invalid input, never for quatconv output.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import threading
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+VALIDATOR_SCRIPT = ROOT / "tools" / "validator" / "validate.js"
+VALIDATOR_PACKAGE = ROOT / "tools" / "validator" / "node_modules" / "gltf-validator" / "package.json"
+
+# Infos README explains: NODE_EMPTY appears only with --mesh none (nodes without a mesh).
+ALLOWED_INFOS = {"NODE_EMPTY"}
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line("markers", "no_validate: the files this test writes are deliberately invalid")
+
+
+class Validator:
+    def __init__(self) -> None:
+        node = shutil.which("node")
+        if node is None or not VALIDATOR_PACKAGE.exists():
+            raise RuntimeError(
+                "the Khronos glTF-Validator is not installed: run `make test` (it runs npm ci in tools/validator)"
+            )
+        self._proc = subprocess.Popen(
+            [node, str(VALIDATOR_SCRIPT)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+            bufsize=1,
+        )
+        self._lock = threading.Lock()
+        self.checked: list[Path] = []
+
+    def report(self, path: Path) -> dict:
+        with self._lock:
+            assert self._proc.stdin is not None and self._proc.stdout is not None
+            self._proc.stdin.write(f"{path}\n")
+            self._proc.stdin.flush()
+            line = self._proc.stdout.readline()
+        if not line:
+            raise RuntimeError("the validator process ended unexpectedly")
+        result = json.loads(line)
+        if "error" in result:
+            raise RuntimeError(f"validator failed on {path}: {result['error']}")
+        self.checked.append(path)
+        return result["issues"]
+
+    def assert_valid(self, path: Path, allowed_infos: set[str] = ALLOWED_INFOS) -> dict:
+        issues = self.report(path)
+        bad = [
+            m
+            for m in issues["messages"]
+            if m["severity"] < 2 or (m["severity"] >= 2 and m["code"] not in allowed_infos)
+        ]
+        assert not bad, f"{path}: validator reported {json.dumps(bad, indent=1)}"
+        return issues
+
+    def close(self) -> None:
+        assert self._proc.stdin is not None and self._proc.stdout is not None
+        self._proc.stdin.close()
+        self._proc.wait(timeout=10)
+        self._proc.stdout.close()
+
+
+@pytest.fixture(scope="session")
+def validator():
+    v = Validator()
+    yield v
+    v.close()
+
+
+def gltf_files(folder: Path) -> list[Path]:
+    return sorted(p for p in folder.rglob("*") if p.suffix.lower() in (".gltf", ".glb") and p.is_file())
+
+
+@pytest.fixture(autouse=True)
+def _validate_written_gltf(request: pytest.FixtureRequest, tmp_path: Path, validator: Validator):
+    """Every glTF/GLB a test leaves in its tmp_path goes through the real validator.
+
+    Requesting tmp_path here makes it outlive this fixture's teardown, which is where the check runs.
+    """
+    yield
+    if request.node.get_closest_marker("no_validate"):
+        return
+    for path in gltf_files(tmp_path):
+        validator.assert_valid(path)
+
+
+@pytest.fixture
+def fixtures_dir() -> Path:
+    return ROOT / "fixtures"

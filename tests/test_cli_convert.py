@@ -1,0 +1,343 @@
+"""`quatconv convert`: every representation against the scipy oracle, read back from the written file,
+plus the behaviour a build pipeline depends on (stdout, exit codes, determinism, atomic writes)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from quatconv.cli import cli
+from tests import gltf_readback, oracle
+
+ROOT = Path(__file__).resolve().parent.parent
+FIXTURES = ROOT / "fixtures"
+QUATCONV = [sys.executable, "-m", "quatconv"]
+
+
+def run(*args: str) -> object:
+    result = CliRunner().invoke(cli, ["convert", *args], catch_exceptions=False)
+    return result
+
+
+# (fixture, extra CLI args, oracle kwargs, node names)
+CASES = [
+    ("door_euler.csv", ["--euler", "XYZ", "--degrees"], {"euler": "XYZ", "degrees": True}),
+    ("arm_quat.csv", [], {}),
+    ("imu_rotvec.csv", ["--columns", "time=timestamp"], {}),
+    ("tumble_matrix.csv", [], {}),
+    ("hinge_axis_angle.csv", ["--degrees"], {"degrees": True}),
+]
+
+
+def _rows_by_node(path: Path) -> dict[str, list[dict[str, str]]]:
+    rows = oracle.read_table(path)
+    groups: dict[str, list[dict[str, str]]] = {}
+    for row in rows:
+        groups.setdefault(row.get("node", path.stem), []).append(row)
+    return groups
+
+
+def _time(row: dict[str, str]) -> float:
+    return float(row.get("time", row.get("timestamp")))
+
+
+@pytest.mark.parametrize("fps", [None, 30.0, 29.97])
+@pytest.mark.parametrize(("fixture", "args", "oracle_kw"), CASES, ids=[c[0] for c in CASES])
+def test_conversion_matches_scipy_slerp_oracle(tmp_path, fixture, args, oracle_kw, fps):
+    out = tmp_path / "out.glb"
+    extra = ["--fps", str(fps)] if fps else []
+    result = run(str(FIXTURES / fixture), "-o", str(out), *args, *extra)
+    assert result.exit_code == 0, result.output
+    animation = gltf_readback.animations(out)[Path(fixture).stem]
+    groups = _rows_by_node(FIXTURES / fixture)
+    assert [node for node, path in animation if path == "rotation"] == list(groups)
+    for node, rows in groups.items():
+        key_times = np.array([_time(r) for r in rows])
+        times, values, interpolation = animation[(node, "rotation")]
+        assert interpolation == "LINEAR"
+        if fps is None:
+            np.testing.assert_array_equal(times, key_times.astype(np.float32))
+        else:
+            assert times[0] == np.float32(key_times[0]) and times[-1] == np.float32(key_times[-1])
+            assert len(times) == pytest.approx((key_times[-1] - key_times[0]) * fps + 1, abs=2)
+        expected = oracle.slerp_at(key_times, oracle.rotations(rows, **oracle_kw), times.astype(np.float64))
+        # float32 storage of times and quaternions: well below 1e-4 degrees.
+        assert oracle.max_angle_deg(values, expected) < 1e-4
+        norms = np.linalg.norm(values, axis=1)
+        assert np.abs(norms - 1).max() < 1e-6
+        assert (np.einsum("ij,ij->i", values[1:], values[:-1]) >= 0).all(), "keys must be sign-continuous"
+
+
+def test_translation_and_scale_channels_hold_the_csv_values(tmp_path):
+    out = tmp_path / "arm.gltf"
+    assert run(str(FIXTURES / "arm_quat.csv"), "-o", str(out)).exit_code == 0
+    anim = gltf_readback.animations(out)["arm_quat"]
+    groups = _rows_by_node(FIXTURES / "arm_quat.csv")
+    for node, rows in groups.items():
+        times, values, _ = anim[(node, "translation")]
+        expected = np.array([[float(r[c]) for c in ("tx", "ty", "tz")] for r in rows])
+        np.testing.assert_allclose(values, expected, atol=1e-6)
+    doc = gltf_readback.load(out)
+    # Rotation and translation of a node share one time accessor.
+    inputs = {s.input for s in doc.animations[0].samplers}
+    assert len(inputs) == 1
+    out2 = tmp_path / "hinge.glb"
+    assert run(str(FIXTURES / "hinge_axis_angle.csv"), "-o", str(out2), "--degrees").exit_code == 0
+    times, values, _ = gltf_readback.animations(out2)["hinge_axis_angle"][("hinge_axis_angle", "scale")]
+    rows = oracle.read_table(FIXTURES / "hinge_axis_angle.csv")
+    np.testing.assert_allclose(values[:, 0], [float(r["sx"]) for r in rows], atol=1e-6)
+
+
+def test_step_interpolation_holds_key_values(tmp_path):
+    out = tmp_path / "door.glb"
+    result = run(
+        str(FIXTURES / "door_euler.csv"), "-o", str(out), "--euler", "XYZ", "--degrees", "--interpolation", "step"
+    )
+    assert result.exit_code == 0, result.output
+    times, values, interpolation = gltf_readback.animations(out)["door_euler"][("door_euler", "rotation")]
+    assert interpolation == "STEP"
+    assert len(times) == 5
+
+
+def test_stdin_to_stdout_in_a_real_pipe(tmp_path):
+    data = (FIXTURES / "door_euler.csv").read_bytes()
+    proc = subprocess.run(
+        [*QUATCONV, "convert", "-", "-o", "-", "--euler", "XYZ", "--degrees", "--fps", "10"],
+        input=data,
+        capture_output=True,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr.decode()
+    assert proc.stdout[:4] == b"glTF", "stdout must carry only GLB data"
+    assert int.from_bytes(proc.stdout[8:12], "little") == len(proc.stdout)
+    assert b"<stdin>" in proc.stderr and b"21 keys out" in proc.stderr
+    (tmp_path / "from_stdout.glb").write_bytes(proc.stdout)
+    anim = gltf_readback.animations(tmp_path / "from_stdout.glb")
+    assert list(anim) == ["animation"] and ("node", "rotation") in anim["animation"]
+
+
+def test_console_script_and_module_both_run(tmp_path):
+    script = Path(sys.executable).with_name("quatconv")
+    for command in ([str(script)], QUATCONV):
+        proc = subprocess.run([*command, "--version"], capture_output=True, text=True, check=False)
+        assert proc.returncode == 0 and "quatconv" in proc.stdout, proc.stderr
+
+
+def test_file_output_leaves_stdout_empty_and_quiet_silences_stderr(tmp_path):
+    out = tmp_path / "door.glb"
+    args = [str(FIXTURES / "door_euler.csv"), "-o", str(out), "--euler", "XYZ", "--degrees"]
+    loud = run(*args)
+    assert loud.exit_code == 0 and loud.stdout == ""
+    assert loud.stderr.count("\n") == 1 and "5 keys in -> 5 keys out" in loud.stderr
+    quiet = run(*args, "-q")
+    assert quiet.exit_code == 0 and quiet.stdout == "" and quiet.stderr == ""
+
+
+@pytest.mark.parametrize("suffix", [".glb", ".gltf"])
+def test_output_is_byte_identical_across_runs(tmp_path, suffix):
+    outputs = []
+    for attempt in ("a", "b"):
+        folder = tmp_path / attempt
+        folder.mkdir()
+        out = folder / f"arm{suffix}"
+        proc = subprocess.run(
+            [*QUATCONV, "convert", str(FIXTURES / "arm_quat.csv"), "-o", str(out), "--fps", "30"],
+            capture_output=True,
+            check=False,
+        )
+        assert proc.returncode == 0, proc.stderr
+        outputs.append({p.name: p.read_bytes() for p in sorted(folder.iterdir())})
+    assert outputs[0] == outputs[1]
+
+
+def test_gltf_with_bin_and_embedded_buffer(tmp_path):
+    src = str(FIXTURES / "tumble_matrix.csv")
+    assert run(src, "-o", str(tmp_path / "a.gltf")).exit_code == 0
+    assert (tmp_path / "a.bin").exists()
+    assert '"uri": "a.bin"' in (tmp_path / "a.gltf").read_text()
+    embedded = tmp_path / "e" / "b.gltf"
+    embedded.parent.mkdir()
+    assert run(src, "-o", str(embedded), "--embed").exit_code == 0
+    assert sorted(p.name for p in embedded.parent.iterdir()) == ["b.gltf"]
+    assert "data:application/octet-stream;base64," in embedded.read_text()
+    misuse = run(src, "-o", str(tmp_path / "c.glb"), "--embed")
+    assert misuse.exit_code == 2 and not (tmp_path / "c.glb").exists()
+
+
+def test_generator_and_single_scene(tmp_path):
+    out = tmp_path / "door.glb"
+    assert run(str(FIXTURES / "door_euler.csv"), "-o", str(out), "--euler", "XYZ", "--degrees").exit_code == 0
+    doc = gltf_readback.load(out)
+    assert doc.asset.generator.startswith("quatconv ")
+    assert len(doc.scenes) == 1 and doc.scene == 0 and doc.scenes[0].nodes == [0]
+    assert doc.nodes[0].mesh == 0, "the default axis triad is on the animated node"
+
+
+def test_mesh_none_and_mesh_file(tmp_path):
+    src = str(FIXTURES / "door_euler.csv")
+    bare = tmp_path / "bare.glb"
+    assert run(src, "-o", str(bare), "--euler", "XYZ", "--degrees", "--mesh", "none").exit_code == 0
+    doc = gltf_readback.load(bare)
+    assert doc.meshes == [] and doc.nodes[0].mesh is None
+    obj = tmp_path / "tetra.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+    with_mesh = tmp_path / "tetra.glb"
+    result = run(src, "-o", str(with_mesh), "--euler", "XYZ", "--degrees", "--mesh", str(obj))
+    assert result.exit_code == 0, result.output
+    doc = gltf_readback.load(with_mesh)
+    positions = gltf_readback.accessor(doc, with_mesh, doc.meshes[0].primitives[0].attributes.POSITION)
+    assert positions.shape == (4, 3)
+    missing = run(src, "-o", str(tmp_path / "x.glb"), "--euler", "XYZ", "--degrees", "--mesh", "nope.stl")
+    assert missing.exit_code == 3 and "nope.stl" in missing.stderr
+
+
+def test_columns_and_delimiter_options(tmp_path):
+    csv_path = tmp_path / "imu.csv"
+    csv_path.write_text("stamp|roll|pitch|yaw\n0|0|0|0\n1|10|20|30\n".replace("|", ";"))
+    out = tmp_path / "imu.glb"
+    result = run(
+        str(csv_path), "-o", str(out), "--columns", "time=stamp,rx=roll,ry=pitch,rz=yaw",
+        "--euler", "xyz", "--degrees", "--delimiter", "semicolon",
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    _, values, _ = gltf_readback.animations(out)["imu"][("imu", "rotation")]
+    from scipy.spatial.transform import Rotation
+
+    expected = Rotation.from_euler("xyz", [[0, 0, 0], [10, 20, 30]], degrees=True)
+    assert oracle.max_angle_deg(values, expected) < 1e-4
+
+
+def test_radians_column_with_degree_values_warns(tmp_path):
+    csv_path = tmp_path / "deg.csv"
+    csv_path.write_text("time,rx,ry,rz\n0,0,0,0\n1,0,45,90\n")
+    result = run(str(csv_path), "-o", str(tmp_path / "deg.glb"), "--euler", "XYZ", "--radians")
+    assert result.exit_code == 0
+    assert "column 'ry'" in result.stderr and "--degrees" in result.stderr
+    assert "W-RADIANS-LOOK-LIKE-DEGREES" in result.stderr
+
+
+def test_node_and_name_options(tmp_path):
+    out = tmp_path / "x.glb"
+    args = [str(FIXTURES / "door_euler.csv"), "-o", str(out), "--euler", "XYZ", "--degrees"]
+    assert run(*args, "--node", "Door", "--name", "Open").exit_code == 0
+    assert list(gltf_readback.animations(out)["Open"]) == [("Door", "rotation")]
+    clash = run(str(FIXTURES / "arm_quat.csv"), "-o", str(out), "--node", "X")
+    assert clash.exit_code == 2 and "node column" in clash.stderr
+
+
+# --- errors: exit code, one-line message with the location, no traceback, nothing written -----------
+
+ERROR_CASES = [
+    # (id, csv bytes, extra args, exit code, expected message fragment)
+    ("not-a-number", b"time,qx,qy,qz,qw\n0,0,0,0,1\n1,0,0,abc,1\n", [], 3, "in.csv:3: column 'qz': 'abc' is not a number"),
+    ("time-not-increasing", b"time,qx,qy,qz,qw\n0,0,0,0,1\n1,0,0,0,1\n1,0,0,0,1\n", [], 3, "in.csv:4: time 1 does not increase: line 3 has 1"),
+    ("time-decreasing-multinode", b"time,node,qx,qy,qz,qw\n0,a,0,0,0,1\n0,b,0,0,0,1\n2,a,0,0,0,1\n1,a,0,0,0,1\n", [], 3, "in.csv:5: time 1 for node 'a' does not increase: line 4 has 2"),
+    ("nan", b"time,qx,qy,qz,qw\n0,0,0,nan,1\n", [], 3, "in.csv:2: column 'qz': 'nan' is not a finite number"),
+    ("inf", b"time,rx,ry,rz\n0,0,inf,0\n", ["--euler", "XYZ", "--degrees"], 3, "in.csv:2: column 'ry': 'inf' is not a finite number"),
+    ("empty-cell", b"time,qx,qy,qz,qw\n0,0,0,,1\n", [], 3, "in.csv:2: column 'qz': empty cell"),
+    ("short-row", b"time,qx,qy,qz,qw\n0,0,0,0,1\n1,0,0\n", [], 3, "in.csv:3: short row: expected 5 cells"),
+    ("long-row", b"time,qx,qy,qz,qw\n0,0,0,0,1,7\n", [], 3, "in.csv:2: long row"),
+    ("zero-quaternion", b"time,qx,qy,qz,qw\n0,0,0,0,1\n1,0,0,0,0\n", [], 3, "in.csv:3: quaternion has zero length"),
+    ("zero-axis", b"time,ax,ay,az,angle\n0,0,0,1,0\n1,0,0,0,30\n", ["--degrees"], 3, "in.csv:3: axis is zero but the angle is not"),
+    ("reflection", b"time,m00,m01,m02,m10,m11,m12,m20,m21,m22\n0,1,0,0,0,1,0,0,0,1\n1,-1,0,0,0,1,0,0,0,1\n", [], 3, "in.csv:3: matrix has determinant -1 < 0: a reflection"),
+    ("scaled-matrix", b"time,m00,m01,m02,m10,m11,m12,m20,m21,m22\n0,2,0,0,0,2,0,0,0,2\n", [], 3, "in.csv:2: matrix is not orthonormal"),
+    ("degenerate-matrix", b"time,m00,m01,m02,m10,m11,m12,m20,m21,m22\n0,1,0,0,0,1,0,0,0,0\n", [], 3, "in.csv:2: matrix is degenerate"),
+    ("two-representations", b"time,qx,qy,qz,qw,rx,ry,rz\n0,0,0,0,1,0,0,0\n", [], 3, "in.csv:1: the header holds more than one rotation representation"),
+    ("no-representation", b"time,a,b\n0,1,2\n", [], 3, "in.csv:1: no rotation columns found"),
+    ("incomplete-representation", b"time,qx,qy,qw\n0,0,0,1\n", [], 3, "in.csv:1: quat columns are incomplete: missing qz"),
+    ("no-time", b"qx,qy,qz,qw\n0,0,0,1\n", [], 3, "in.csv:1: no time column"),
+    ("negative-time", b"time,qx,qy,qz,qw\n-1,0,0,0,1\n", [], 3, "in.csv:2: column 'time': time -1 is negative"),
+    ("empty-file", b"", [], 3, "in.csv: empty file"),
+    ("header-only", b"time,qx,qy,qz,qw\n", [], 3, "in.csv:1: no keyframe rows"),
+    ("utf16", "time,qx,qy,qz,qw\n0,0,0,0,1\n".encode("utf-16"), [], 3, "in.csv:1: the file is UTF-16"),
+    ("latin1", "time,node,qx,qy,qz,qw\n0,caf\xe9,0,0,0,1\n".encode("latin-1"), [], 3, "in.csv:2: not valid UTF-8"),
+    ("decimal-comma", b"time;qx;qy;qz;qw\n0;0;0;0,5;1\n", [], 3, "decimal comma"),
+    ("float32-time-collision", b"time,qx,qy,qz,qw\n1000.00001,0,0,0,1\n1000.00002,0,0,1,0\n", [], 3, "fall on the same float32 time"),
+    ("missing-euler", b"time,rx,ry,rz\n0,0,0,0\n", ["--degrees"], 2, "need their order: pass --euler SEQ"),
+    ("missing-unit", b"time,rx,ry,rz\n0,0,0,0\n", ["--euler", "XYZ"], 2, "need a unit: pass --degrees or --radians"),
+    ("unknown-euler", b"time,rx,ry,rz\n0,0,0,0\n", ["--euler", "XYW", "--degrees"], 2, "'XYW' is not an Euler sequence"),
+    ("mixed-case-euler", b"time,rx,ry,rz\n0,0,0,0\n", ["--euler", "XyZ", "--degrees"], 2, "is not an Euler sequence"),
+    ("repeated-axis-euler", b"time,rx,ry,rz\n0,0,0,0\n", ["--euler", "xxy", "--degrees"], 2, "consecutive axes must differ"),
+    ("unknown-column-name", b"time,qx,qy,qz,qw\n0,0,0,0,1\n", ["--columns", "tim=time"], 2, "'tim' is not a column name"),
+    ("mapped-header-missing", b"time,qx,qy,qz,qw\n0,0,0,0,1\n", ["--columns", "time=stamp"], 3, "in.csv:1: --columns maps time to 'stamp'"),
+]  # fmt: skip
+
+
+_PREVIOUS: list[bytes] = []
+
+
+def _previous_build_output() -> bytes:
+    """A real GLB from an earlier good run, as a build folder would hold."""
+    if not _PREVIOUS:
+        proc = subprocess.run(
+            [*QUATCONV, "convert", str(FIXTURES / "door_euler.csv"), "-o", "-", "--euler", "XYZ", "--degrees"],
+            capture_output=True,
+            check=True,
+        )
+        _PREVIOUS.append(proc.stdout)
+    return _PREVIOUS[0]
+
+
+@pytest.mark.parametrize(("csv_bytes", "args", "code", "fragment"), [c[1:] for c in ERROR_CASES], ids=[c[0] for c in ERROR_CASES])
+def test_errors_exit_code_message_and_nothing_written(tmp_path, csv_bytes, args, code, fragment):
+    src = tmp_path / "in.csv"
+    src.write_bytes(csv_bytes)
+    os.chdir(tmp_path)
+    fresh = run("in.csv", "-o", "fresh.glb", *args)
+    assert fresh.exit_code == code, fresh.output
+    assert fragment in fresh.stderr, fresh.stderr
+    assert "Traceback" not in fresh.output
+    assert fresh.stdout == ""
+    error_lines = [line for line in fresh.stderr.splitlines() if line.startswith("Error:")]
+    assert len(error_lines) == 1, fresh.stderr
+    assert not (tmp_path / "fresh.glb").exists()
+    existing = tmp_path / "existing.glb"
+    previous = _previous_build_output()
+    existing.write_bytes(previous)
+    again = run("in.csv", "-o", "existing.glb", *args)
+    assert again.exit_code == code
+    assert existing.read_bytes() == previous
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["existing.glb", "in.csv"], "no temporary files left"
+
+
+def test_usage_errors_before_reading(tmp_path):
+    src = str(FIXTURES / "door_euler.csv")
+    bad_ext = run(src, "-o", str(tmp_path / "out.obj"), "--euler", "XYZ", "--degrees")
+    assert bad_ext.exit_code == 2 and "must end in .glb or .gltf" in bad_ext.stderr
+    missing = run(str(tmp_path / "nope.csv"), "-o", str(tmp_path / "o.glb"))
+    assert missing.exit_code == 2 and "does not exist" in missing.stderr
+    bad_fps = run(src, "-o", str(tmp_path / "o.glb"), "--euler", "XYZ", "--degrees", "--fps", "0")
+    assert bad_fps.exit_code == 2
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unwritable_output_is_exit_5_in_a_real_process(tmp_path):
+    proc = subprocess.run(
+        [*QUATCONV, "convert", str(FIXTURES / "door_euler.csv"), "-o", str(tmp_path / "no" / "such" / "o.glb"),
+         "--euler", "XYZ", "--degrees"],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 5, proc.stderr
+    assert proc.stderr.startswith("Error: ") and "does not exist" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_closed_stdout_pipe_is_exit_5_without_traceback(tmp_path):
+    rows = "\n".join(f"{k / 100:.2f},0,0,{np.sin(k / 50):.6f},{np.cos(k / 50):.6f}" for k in range(20000))
+    src = tmp_path / "long.csv"
+    src.write_text("time,qx,qy,qz,qw\n" + rows + "\n")
+    proc = subprocess.Popen(
+        [*QUATCONV, "convert", str(src), "-o", "-"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # the reader goes away before quatconv writes its ~320 kB
+    stderr = proc.stderr.read().decode()
+    proc.stderr.close()
+    assert proc.wait(timeout=60) == 5, stderr
+    assert "pipe" in stderr and "Traceback" not in stderr
