@@ -53,14 +53,22 @@ def _warn_default(code: str, message: str) -> None:
 
 
 class _Source:
-    """The text of a CSV source and how to name a line of it in a message."""
+    """The bytes of a CSV source, its text lines on demand, and how to name a line in a message."""
 
     def __init__(self, name: str, data: bytes):
         self.name = name
         self.data = data
+        self._lines: list[str] | None = None
 
     def at(self, line: int | None) -> str:
         return f"{self.name}:{line}" if line is not None else self.name
+
+    @property
+    def lines(self) -> list[str]:
+        """The decoded text split into lines (line n of the file is lines[n - 1])."""
+        if self._lines is None:
+            self._lines = _decode(self).split("\n")
+        return self._lines
 
 
 def _read_bytes(source: str | os.PathLike[str] | BinaryIO) -> tuple[str, bytes]:
@@ -256,19 +264,42 @@ def _parse_slow(
     return values, nodes, np.asarray(line_numbers, dtype=np.int64)
 
 
-def _parse_fast(text_body: str, delimiter: str, ncols: int) -> np.ndarray | None:
-    """numpy's C parser for the common all-numeric file; None when anything needs the careful path."""
-    if "#" in text_body or '"' in text_body or not text_body.isascii():
+def _parse_fast(
+    data: bytes, body_start: int, skip_lines: int, delimiter: str, ncols: int
+) -> np.ndarray | None:
+    """numpy's C parser for the common all-numeric ASCII file; None when anything needs the careful path.
+
+    Works on the bytes as read, without decoding or splitting them into lines: a million-row file costs
+    its bytes and the parsed array, not a million Python strings.
+    """
+    if data.find(b"#", body_start) >= 0 or data.find(b'"', body_start) >= 0:
         return None
+    if data.find(b"\r", body_start) >= 0 and data.count(b"\r", body_start) != data.count(b"\r\n", body_start):
+        return None  # lone CR line ends: leave them to the line-by-line reader
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            values = np.loadtxt(io.StringIO(text_body), delimiter=delimiter, dtype=np.float64, ndmin=2)
+            values = np.loadtxt(
+                io.BytesIO(data), delimiter=delimiter, skiprows=skip_lines, dtype=np.float64, ndmin=2
+            )
     except ValueError:
         return None
     if values.shape[1] != ncols or not np.isfinite(values).all():
         return None
     return values
+
+
+def _find_header(data: bytes) -> tuple[int, int] | None:
+    """(index of the header line, offset just past it) in ASCII data, skipping blank and comment lines."""
+    start, index = 0, 0
+    while start < len(data):
+        end = data.find(b"\n", start)
+        end = len(data) if end < 0 else end
+        stripped = data[start:end].strip()
+        if stripped and not stripped.startswith(b"#"):
+            return index, end + 1
+        start, index = end + 1, index + 1
+    return None
 
 
 def read_csv(
@@ -307,15 +338,22 @@ def read_csv(
         collected.append((code, message))
         warn(code, message)
 
-    text = _decode(src)
-    lines = text.split("\n")
-    header_index = next(
-        (i for i, line in enumerate(lines) if line.strip() and not line.strip().startswith("#")), None
-    )
-    if header_index is None:
-        raise InputDataError(f"{src.at(None)}: empty file: expected a header row and keyframe rows")
+    # The fast path reads ASCII bytes as they are; anything else is decoded (and checked) line by line.
+    ascii_bytes = src.data.isascii()
+    header_pos = _find_header(src.data) if ascii_bytes else None
+    if header_pos is None:
+        lines = src.lines
+        header_index = next(
+            (i for i, line in enumerate(lines) if line.strip() and not line.strip().startswith("#")), None
+        )
+        if header_index is None:
+            raise InputDataError(f"{src.at(None)}: empty file: expected a header row and keyframe rows")
+        header = lines[header_index]
+        body_start = -1
+    else:
+        header_index, body_start = header_pos
+        header = src.data[: body_start - 1].split(b"\n")[-1].decode("ascii").rstrip("\r")
     header_line = header_index + 1
-    header = lines[header_index]
     if delimiter is None:
         delimiter = _detect_delimiter(src, header, header_line)
     elif delimiter not in DELIMITERS:
@@ -346,21 +384,23 @@ def read_csv(
     ]
     numeric = {n: found[n] for n in numeric_names}
     ncols = len(headers)
-    body_lines = lines[header_index + 1 :]
-    if body_lines and body_lines[-1] == "":
-        body_lines.pop()
     all_numeric = node_index is None and sorted(numeric.values()) == list(range(ncols))
     values = None
-    if all_numeric and body_lines:
-        body = "\n".join(body_lines)
-        full = _parse_fast(body, delimiter, ncols)
+    if all_numeric and body_start >= 0:
+        full = _parse_fast(src.data, body_start, header_index + 1, delimiter, ncols)
         if full is not None:
-            values = full[:, list(numeric.values())]
+            order = list(numeric.values())
+            values = full if order == list(range(ncols)) else full[:, order]
     line_numbers: np.ndarray | None = None
     node_names: list[str] | None = None
+
+    def body_lines() -> list[str]:
+        body = src.lines[header_index + 1 :]
+        return body[:-1] if body and body[-1] == "" else body
+
     if values is None:
         values, node_names, line_numbers = _parse_slow(
-            src, body_lines, header_line + 1, delimiter, ncols, numeric, node_index, headers
+            src, body_lines(), header_line + 1, delimiter, ncols, numeric, node_index, headers
         )
     if values.shape[0] == 0:
         raise InputDataError(f"{src.at(header_line)}: no keyframe rows after the header")
@@ -369,7 +409,7 @@ def read_csv(
         nonlocal line_numbers
         if line_numbers is None:
             _, _, line_numbers = _parse_slow(
-                src, body_lines, header_line + 1, delimiter, ncols, {}, None, headers
+                src, body_lines(), header_line + 1, delimiter, ncols, {}, None, headers
             )
         return int(line_numbers[row])
 
@@ -383,7 +423,6 @@ def read_csv(
             "glTF animation times start at 0"
         )
 
-    rep_values = np.stack([col[c] for c in rep_columns], axis=-1)
     if representation in ("euler", "axis-angle") and not degrees:
         checked = rep_columns if representation == "euler" else ("angle",)
         for c in checked:
@@ -394,26 +433,27 @@ def read_csv(
                     f"{src.at(None)}: column {headers[found[c]]!r} is read as radians but reaches {peak:g}, "
                     "more than 2*pi; if these are degrees, pass --degrees",
                 )
-    matrix_deviation = None
     try:
-        quats = _to_quaternions(representation, rep_values, euler, bool(degrees), matrix_tolerance)
-        if representation == "matrix":
-            quats, deviation = quats
-            matrix_deviation = float(deviation.max())
+        # The representation's columns follow the time column (numeric_names order): a view, no copy.
+        quats, matrix_deviation = _to_quaternions(
+            representation, values[:, 1 : 1 + len(rep_columns)], euler, bool(degrees), matrix_tolerance
+        )
     except RotationValueError as exc:
         row = exc.indices[0]
         cells = ", ".join(f"{headers[found[c]]}={col[c][row]:g}" for c in rep_columns)
         raise InputDataError(f"{src.at(line_of(row))}: {exc.reason} ({cells})") from None
 
+    groups: list[tuple[str, slice | np.ndarray]]
     if node_names is None:
-        groups = [(node or _default_node(src.name), np.arange(values.shape[0]))]
+        # One node: slices are views, so a million-row file is not copied again.
+        groups = [(node or _default_node(src.name), slice(None))]
     else:
         unique, first_seen, inverse = np.unique(
             np.asarray(node_names), return_index=True, return_inverse=True
         )
-        groups = []
-        for u in np.argsort(first_seen, kind="stable"):
-            groups.append((str(unique[u]), np.flatnonzero(inverse == u)))
+        groups = [
+            (str(unique[u]), np.flatnonzero(inverse == u)) for u in np.argsort(first_seen, kind="stable")
+        ]
 
     tracks: list[Track] = []
     for node_name, rows in groups:
@@ -421,15 +461,14 @@ def read_csv(
         steps = np.diff(node_times)
         if steps.size and not (steps > 0).all():
             k = int(np.flatnonzero(steps <= 0)[0])
-            a, b = line_of(int(rows[k])), line_of(int(rows[k + 1]))
+            first, second = (k, k + 1) if isinstance(rows, slice) else (int(rows[k]), int(rows[k + 1]))
             whose = f" for node {node_name!r}" if node_names is not None else ""
             raise InputDataError(
-                f"{src.at(b)}: time {node_times[k + 1]:.9g}{whose} does not increase: line {a} has "
-                f"{node_times[k]:.9g}; times must strictly increase"
+                f"{src.at(line_of(second))}: time {node_times[k + 1]:.9g}{whose} does not increase: "
+                f"line {line_of(first)} has {node_times[k]:.9g}; times must strictly increase"
             )
-        tracks.append(
-            Track(node_name, "rotation", node_times, rotations.make_continuous(quats[rows]), interpolation)
-        )
+        node_quats = rotations.make_continuous(quats[rows], copy=False)
+        tracks.append(Track(node_name, "rotation", node_times, node_quats, interpolation))
         for path, cols in VECTOR_COLUMNS.items():
             if cols[0] in found:
                 vec = np.stack([col[c][rows] for c in cols], axis=-1)
@@ -453,19 +492,37 @@ def read_csv(
     return clip, info
 
 
+CHUNK_ROWS = 16384
+"""Rows converted at a time: keeps temporaries small (and in cache) for million-row files."""
+
+
 def _to_quaternions(
     representation: str, values: np.ndarray, euler: str | None, degrees: bool, tolerance: float
-) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
-    if representation == "euler":
-        assert euler is not None
-        return rotations.from_euler(euler, values, degrees=degrees)
-    if representation == "axis-angle":
-        return rotations.from_axis_angle(values[:, :3], values[:, 3], degrees=degrees)
-    if representation == "rotvec":
-        return rotations.from_rotvec(values, degrees=degrees)
-    if representation == "matrix":
-        return rotations.from_matrix(values.reshape(-1, 3, 3), tolerance=tolerance, return_deviation=True)
-    return rotations.from_quat(values)
+) -> tuple[np.ndarray, float | None]:
+    """Quaternions for every row, and the worst matrix deviation for matrix input."""
+    quats = np.empty((values.shape[0], 4))
+    worst = 0.0
+    for start in range(0, values.shape[0], CHUNK_ROWS):
+        part = values[start : start + CHUNK_ROWS]
+        try:
+            if representation == "euler":
+                assert euler is not None
+                q = rotations.from_euler(euler, part, degrees=degrees)
+            elif representation == "axis-angle":
+                q = rotations.from_axis_angle(part[:, :3], part[:, 3], degrees=degrees)
+            elif representation == "rotvec":
+                q = rotations.from_rotvec(part, degrees=degrees)
+            elif representation == "matrix":
+                q, deviation = rotations.from_matrix(
+                    part.reshape(-1, 3, 3), tolerance=tolerance, return_deviation=True
+                )
+                worst = max(worst, float(deviation.max()))
+            else:
+                q = rotations.from_quat(part)
+        except RotationValueError as exc:
+            raise RotationValueError(exc.reason, [start + i for i in exc.indices]) from None
+        quats[start : start + len(part)] = q
+    return quats, (worst if representation == "matrix" else None)
 
 
 def _stem(source_name: str) -> str | None:

@@ -52,8 +52,8 @@ class Track:
         if times.size > 1 and not np.all(np.diff(times) > 0):
             k = int(np.flatnonzero(np.diff(times) <= 0)[0])
             raise InputDataError(
-                f"{where}: times must strictly increase, key {k + 1} ({times[k + 1]!r}) "
-                f"follows key {k} ({times[k]!r})"
+                f"{where}: times must strictly increase, key {k + 1} ({float(times[k + 1])!r}) "
+                f"follows key {k} ({float(times[k])!r})"
             )
         cubic = self.interpolation == "CUBICSPLINE"
         if cubic and times.size < 2:
@@ -72,7 +72,7 @@ class Track:
         if not np.all(np.isfinite(values)):
             raise InputDataError(f"{where}: values must be finite")
         if self.path == "rotation":
-            norms = np.linalg.norm(element, axis=-1)
+            norms = np.sqrt(np.einsum("...i,...i->...", element, element))
             bad = np.flatnonzero(np.abs(norms - 1.0) > UNIT_TOLERANCE)
             if bad.size:
                 raise InputDataError(

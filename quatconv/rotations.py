@@ -165,24 +165,26 @@ def angle_between(p: ArrayLike, q: ArrayLike, *, degrees: bool = False) -> np.nd
     return np.degrees(angle) if degrees else angle
 
 
-def make_continuous(q: ArrayLike) -> np.ndarray:
+def make_continuous(q: ArrayLike, *, copy: bool = True) -> np.ndarray:
     """Flip signs along axis 0 so each quaternion lies in the hemisphere of the previous one.
 
     q and -q are the same rotation, but consumers that blend components go the long way round when
-    consecutive keys disagree in sign. The first key is kept as it is.
+    consecutive keys disagree in sign. The first key is kept as it is. With copy=False a float64
+    array is fixed in place.
 
     >>> make_continuous([[0, 0, 0, 1], [0, 0, 0, -1]])
     array([[0., 0., 0., 1.],
            [0., 0., 0., 1.]])
     """
-    q = np.array(q, dtype=np.float64)
+    q = np.array(q, dtype=np.float64) if copy else np.asarray(q, dtype=np.float64)
     if q.shape[0] < 2:
         return q
     flips = np.einsum("...i,...i->...", q[1:], q[:-1]) < 0
+    if not flips.any():
+        return q
     # A key's sign is flipped once for every flip between it and the first key.
-    sign = np.ones(q.shape[:-1])
-    sign[1:] = np.where(np.cumsum(flips, axis=0) % 2 == 1, -1.0, 1.0)
-    q *= sign[..., None]
+    odd = np.cumsum(flips, axis=0) % 2 == 1
+    q[1:][odd] *= -1.0
     return q
 
 
@@ -202,32 +204,37 @@ def from_euler(seq: str, angles: ArrayLike, *, degrees: bool = False) -> np.ndar
     bad = ~np.all(np.isfinite(angles), axis=-1)
     if bad.any():
         raise RotationValueError("Euler angle is NaN or infinite", _first_indices(bad))
-    half = angles * (np.pi / 360.0 if degrees else 0.5)
+    lead = angles.shape[:-1]
+    flat = angles.reshape(-1, 3)
+    n = flat.shape[0]
+    # Work on contiguous (3, n) and (4, n) rows: much faster than strided columns of (n, 3) arrays.
+    half = np.empty((3, n))
+    np.multiply(flat.T, np.pi / 360.0 if degrees else 0.5, out=half)
     c = np.cos(half)
-    s = np.sin(half)
+    s = np.sin(half, out=half)
     # Intrinsic A-B-C is the product e_A(a) e_B(b) e_C(c); extrinsic a-b-c is e_C(c) e_B(b) e_A(a).
     order = (0, 1, 2) if intrinsic else (2, 1, 0)
-    (i, j, k), (ca, cb, cc), (sa, sb, sc) = (
-        tuple(axes[n] for n in order),
-        tuple(c[..., n] for n in order),
-        tuple(s[..., n] for n in order),
-    )
+    i, j, k = (axes[o] for o in order)
+    ca, cb, cc = (c[o] for o in order)
+    sa, sb, sc = (s[o] for o in order)
     # p = e_i(alpha) e_j(beta), with i != j; m is the remaining axis.
     m = 3 - i - j
-    p = np.empty(angles.shape[:-1] + (4,))
-    p[..., 3] = ca * cb
-    p[..., i] = sa * cb
-    p[..., j] = ca * sb
-    p[..., m] = _levi_civita(i, j, m) * (sa * sb)
+    p = np.empty((4, n))
+    np.multiply(ca, cb, out=p[3])
+    np.multiply(sa, cb, out=p[i])
+    np.multiply(ca, sb, out=p[j])
+    np.multiply(sa, sb, out=p[m])
+    if _levi_civita(i, j, m) < 0:
+        np.negative(p[m], out=p[m])
     # q = p e_k(gamma) = (pw cg - sg p_k) + (cg p_v + pw sg e_k + sg p_v x e_k).
-    q = np.empty_like(p)
-    q[..., 3] = p[..., 3] * cc - sc * p[..., k]
-    q[..., k] = cc * p[..., k] + sc * p[..., 3]
-    for n in range(3):
-        if n != k:
-            other = 3 - n - k
-            q[..., n] = cc * p[..., n] + _levi_civita(n, other, k) * (sc * p[..., other])
-    return q
+    q = np.empty((n, 4))
+    q[:, 3] = p[3] * cc - sc * p[k]
+    q[:, k] = cc * p[k] + sc * p[3]
+    for axis in range(3):
+        if axis != k:
+            other = 3 - axis - k
+            q[:, axis] = cc * p[axis] + _levi_civita(axis, other, k) * (sc * p[other])
+    return q.reshape((*lead, 4))
 
 
 def as_euler(seq: str, q: ArrayLike, *, degrees: bool = False) -> np.ndarray:
@@ -394,7 +401,7 @@ def from_matrix(
         first = idx[0]
         kind = "degenerate (determinant near 0)" if abs(det.reshape(-1)[first]) < 1e-6 else "not orthonormal"
         raise RotationValueError(
-            f"matrix is {kind}: |M^T M - I| = {deviation.reshape(-1)[first]:.3g} exceeds the tolerance "
+            f"matrix is {kind}: |M^T M - I| = {deviation.reshape(-1)[first]:.6g} exceeds the tolerance "
             f"{tolerance:g} (scale or shear is not a rotation; raise the tolerance only for noisy data)",
             idx,
         )

@@ -97,7 +97,14 @@ def test_translation_and_scale_channels_hold_the_csv_values(tmp_path):
 def test_step_interpolation_holds_key_values(tmp_path):
     out = tmp_path / "door.glb"
     result = run(
-        str(FIXTURES / "door_euler.csv"), "-o", str(out), "--euler", "XYZ", "--degrees", "--interpolation", "step"
+        str(FIXTURES / "door_euler.csv"),
+        "-o",
+        str(out),
+        "--euler",
+        "XYZ",
+        "--degrees",
+        "--interpolation",
+        "step",
     )
     assert result.exit_code == 0, result.output
     times, values, interpolation = gltf_readback.animations(out)["door_euler"][("door_euler", "rotation")]
@@ -276,7 +283,16 @@ def _previous_build_output() -> bytes:
     """A real GLB from an earlier good run, as a build folder would hold."""
     if not _PREVIOUS:
         proc = subprocess.run(
-            [*QUATCONV, "convert", str(FIXTURES / "door_euler.csv"), "-o", "-", "--euler", "XYZ", "--degrees"],
+            [
+                *QUATCONV,
+                "convert",
+                str(FIXTURES / "door_euler.csv"),
+                "-o",
+                "-",
+                "--euler",
+                "XYZ",
+                "--degrees",
+            ],
             capture_output=True,
             check=True,
         )
@@ -284,7 +300,9 @@ def _previous_build_output() -> bytes:
     return _PREVIOUS[0]
 
 
-@pytest.mark.parametrize(("csv_bytes", "args", "code", "fragment"), [c[1:] for c in ERROR_CASES], ids=[c[0] for c in ERROR_CASES])
+@pytest.mark.parametrize(
+    ("csv_bytes", "args", "code", "fragment"), [c[1:] for c in ERROR_CASES], ids=[c[0] for c in ERROR_CASES]
+)
 def test_errors_exit_code_message_and_nothing_written(tmp_path, csv_bytes, args, code, fragment):
     src = tmp_path / "in.csv"
     src.write_bytes(csv_bytes)

@@ -1,0 +1,193 @@
+"""read_csv as a library function: detection, formats, the fast and careful parsers agreeing, info."""
+
+from __future__ import annotations
+
+import io
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from quatconv import InputDataError, QuatconvWarning, UsageError, read_csv
+from quatconv.csv_io import CsvInfo
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def read(text: str | bytes, **kw):
+    data = text.encode() if isinstance(text, str) else text
+    stream = io.BytesIO(data)
+    stream.name = "t.csv"
+    return read_csv(stream, return_info=True, **kw)
+
+
+def test_header_names_are_case_insensitive_and_any_quaternion_column_order():
+    clip, info = read("T,QW,Qz,qY,qx\n0,1,0,0,0\n1,0,1,0,0\n")
+    assert info.representation == "quat"
+    np.testing.assert_allclose(clip.tracks[0].values, [[0, 0, 0, 1], [0, 0, 1, 0]])
+
+
+@pytest.mark.parametrize("delimiter", [",", ";", "\t"])
+@pytest.mark.parametrize("newline", ["\n", "\r\n"])
+@pytest.mark.parametrize("bom", [b"", b"\xef\xbb\xbf"])
+def test_delimiters_newlines_bom_and_comments(delimiter, newline, bom):
+    lines = ["# exported by a tool", "", "time,qx,qy,qz,qw", "# a comment", "0,0,0,0,1", "", "1,0,0,1,0"]
+    text = newline.join(line.replace(",", delimiter) for line in lines) + newline
+    clip, info = read(bom + text.encode())
+    assert info.delimiter == delimiter
+    assert clip.tracks[0].key_count == 2
+    np.testing.assert_array_equal(clip.tracks[0].times, [0.0, 1.0])
+
+
+def test_error_lines_count_comment_and_blank_lines():
+    with pytest.raises(InputDataError, match=r"^t\.csv:6: column 'qz': 'x' is not a number"):
+        read("# c\ntime,qx,qy,qz,qw\n\n0,0,0,0,1\n# c\n1,0,0,x,1\n")
+
+
+def test_time_error_after_fast_parse_names_both_lines_with_blank_lines():
+    # The fast path parses this file; the locations come from the careful line scan.
+    with pytest.raises(InputDataError, match=r"^t\.csv:5: time 0\.5 does not increase: line 3 has 0\.5"):
+        read("time,qx,qy,qz,qw\n0,0,0,0,1\n0.5,0,0,0,1\n\n0.5,0,0,0,1\n")
+
+
+def test_multi_node_tracks_in_first_seen_order_with_interleaved_rows():
+    text = "bone,time,qx,qy,qz,qw,tx,ty,tz\n"
+    text += "hip,0,0,0,0,1,0,1,0\nknee,0,0,0,0,1,0,0.5,0\nhip,1,0,0,1,0,0,1,0\nknee,1,1,0,0,0,0,0.5,0\n"
+    clip, info = read(text)
+    assert info.nodes == ["hip", "knee"] and clip.nodes == ["hip", "knee"]
+    assert [(t.node, t.path) for t in clip.tracks] == [
+        ("hip", "rotation"),
+        ("hip", "translation"),
+        ("knee", "rotation"),
+        ("knee", "translation"),
+    ]
+    knee_rotation = clip.tracks[2]
+    np.testing.assert_allclose(knee_rotation.values, [[0, 0, 0, 1], [1, 0, 0, 0]])
+
+
+def test_quoted_node_names_with_delimiters_and_unicode():
+    clip, _ = read('node,time,qx,qy,qz,qw\n"arm, left",0,0,0,0,1\nbraço,0,0,0,0,1\n')
+    assert clip.nodes == ["arm, left", "braço"]
+
+
+def test_extra_columns_are_ignored_and_lone_angle_column_is_not_axis_angle():
+    clip, info = read("time,frame,angle,qx,qy,qz,qw,label\n0,1,5,0,0,0,1,a\n")
+    assert info.representation == "quat" and clip.tracks[0].key_count == 1
+
+
+def test_rotations_come_out_sign_continuous():
+    clip, _ = read("time,qx,qy,qz,qw\n0,0,0,0,1\n1,0,0,0.1,-0.995\n2,0,0,-0.2,0.98\n")
+    q = clip.tracks[0].values
+    assert (np.einsum("ij,ij->i", q[1:], q[:-1]) > 0).all()
+
+
+def test_quaternions_are_normalized_on_the_way_in():
+    clip, _ = read("time,qx,qy,qz,qw\n0,0,0,0,2\n1,0,0,3,4\n")
+    np.testing.assert_allclose(clip.tracks[0].values, [[0, 0, 0, 1], [0, 0, 0.6, 0.8]])
+
+
+def test_matrix_tolerance_and_reported_deviation():
+    noisy = "time,m00,m01,m02,m10,m11,m12,m20,m21,m22\n0,1.0004,0,0,0,1,0,0,0,1\n"
+    _, info = read(noisy)
+    assert info.matrix_deviation == pytest.approx(1.0004**2 - 1, rel=1e-6)
+    with pytest.raises(InputDataError, match="exceeds the tolerance 0.0001"):
+        read(noisy, matrix_tolerance=1e-4)
+
+
+def test_euler_and_unit_are_required_and_checked():
+    text = "time,rx,ry,rz\n0,0,0,0\n"
+    with pytest.raises(UsageError, match="--euler"):
+        read(text, degrees=True)
+    with pytest.raises(UsageError, match="--degrees or --radians"):
+        read(text, euler="XYZ")
+    with pytest.raises(ValueError, match="not an Euler sequence"):
+        read(text, euler="XYZZ", degrees=True)
+    with pytest.raises(UsageError, match="--degrees or --radians"):
+        read("time,ax,ay,az,angle\n0,0,0,1,0\n", euler="XYZ")
+
+
+def test_radians_warning_goes_to_the_handler_or_to_warnings():
+    text = "time,rx,ry,rz\n0,0,0,0\n1,0,0,90\n"
+    seen = []
+    read(text, euler="XYZ", degrees=False, on_warning=lambda code, msg: seen.append((code, msg)))
+    assert seen and seen[0][0] == "W-RADIANS-LOOK-LIKE-DEGREES" and "'rz'" in seen[0][1]
+    with pytest.warns(QuatconvWarning, match="W-RADIANS-LOOK-LIKE-DEGREES"):
+        _, info = read(text, euler="XYZ", degrees=False)
+    assert info.warnings and info.warnings[0][0] == "W-RADIANS-LOOK-LIKE-DEGREES"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        read("time,rx,ry,rz\n0,0,0,0\n1,0,0,6.2\n", euler="XYZ", degrees=False)
+
+
+def test_columns_mapping_and_unknown_name():
+    clip, info = read("stamp,roll,pitch,yaw\n0,0,0,0\n", euler="xyz", degrees=True,
+                      columns={"time": "stamp", "rx": "roll", "ry": "pitch", "rz": "yaw"})  # fmt: skip
+    assert info.columns == {"time": "stamp", "rx": "roll", "ry": "pitch", "rz": "yaw"}
+    with pytest.raises(ValueError, match="unknown column name 'roll'"):
+        read("t,qx,qy,qz,qw\n0,0,0,0,1\n", columns={"roll": "t"})
+
+
+def test_ambiguous_time_columns_are_an_error():
+    with pytest.raises(InputDataError, match="two columns could be the time column"):
+        read("t,time,qx,qy,qz,qw\n0,0,0,0,0,1\n")
+
+
+def test_default_names_from_the_file_stem(tmp_path):
+    path = tmp_path / "door_swing.csv"
+    path.write_text("time,qx,qy,qz,qw\n0,0,0,0,1\n")
+    clip = read_csv(path)
+    assert clip.name == "door_swing" and clip.nodes == ["door_swing"]
+    named = read_csv(path, node="Door", name="Open")
+    assert named.name == "Open" and named.nodes == ["Door"]
+
+
+def test_info_describes_what_was_read():
+    _, info = read("time,rvx,rvy,rvz\n0,0,0,0\n1,0,0,1\n")
+    assert isinstance(info, CsvInfo)
+    assert (info.representation, info.rows, info.nodes, info.degrees) == ("rotvec", 2, ["t"], None)
+
+
+def test_fixture_files_read(fixtures_dir):
+    clip = read_csv(fixtures_dir / "imu_rotvec.csv", columns={"time": "timestamp"})
+    assert clip.tracks[0].key_count == 101
+
+
+# The fast path (numpy's parser on the raw bytes) and the careful line-by-line path must agree exactly.
+number = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(st.tuples(number, number, number), min_size=1, max_size=30),
+    st.sampled_from([",", ";", "\t"]),
+    st.sampled_from(["\n", "\r\n"]),
+    st.booleans(),
+)
+def test_fast_and_careful_parsers_agree(angles, delimiter, newline, add_comment):
+    rows = [
+        f"{k * 0.25!r}{delimiter}{a!r}{delimiter}{b!r}{delimiter}{c!r}" for k, (a, b, c) in enumerate(angles)
+    ]
+    header = delimiter.join(["time", "rx", "ry", "rz"])
+    plain = newline.join([header, *rows]) + newline
+    # A comment line sends the same data down the careful path.
+    careful = newline.join([header, "# note", *rows]) + newline if add_comment else plain + "# end" + newline
+    fast_clip, _ = read(plain, euler="ZYX", degrees=True)
+    careful_clip, _ = read(careful, euler="ZYX", degrees=True)
+    np.testing.assert_array_equal(fast_clip.tracks[0].times, careful_clip.tracks[0].times)
+    np.testing.assert_array_equal(fast_clip.tracks[0].values, careful_clip.tracks[0].values)
+
+
+def test_large_file_takes_the_fast_path_and_keeps_precision(tmp_path):
+    n = 50_000
+    t = np.arange(n) / 1000.0 + 1e-7
+    angles = np.column_stack([np.zeros(n), np.zeros(n), np.linspace(0, 90, n)])
+    path = tmp_path / "big.csv"
+    with path.open("w") as f:
+        f.write("time,rx,ry,rz\n")
+        np.savetxt(f, np.column_stack([t, angles]), fmt="%.9f", delimiter=",")
+    clip = read_csv(path, euler="XYZ", degrees=True)
+    np.testing.assert_allclose(clip.tracks[0].times, np.round(t, 9), rtol=0, atol=1e-12)
+    assert clip.tracks[0].key_count == n
