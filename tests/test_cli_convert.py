@@ -80,7 +80,7 @@ def test_translation_and_scale_channels_hold_the_csv_values(tmp_path):
     anim = gltf_readback.animations(out)["arm_quat"]
     groups = _rows_by_node(FIXTURES / "arm_quat.csv")
     for node, rows in groups.items():
-        times, values, _ = anim[(node, "translation")]
+        _, values, _ = anim[(node, "translation")]
         expected = np.array([[float(r[c]) for c in ("tx", "ty", "tz")] for r in rows])
         np.testing.assert_allclose(values, expected, atol=1e-6)
     doc = gltf_readback.load(out)
@@ -89,7 +89,7 @@ def test_translation_and_scale_channels_hold_the_csv_values(tmp_path):
     assert len(inputs) == 1
     out2 = tmp_path / "hinge.glb"
     assert run(str(FIXTURES / "hinge_axis_angle.csv"), "-o", str(out2), "--degrees").exit_code == 0
-    times, values, _ = gltf_readback.animations(out2)["hinge_axis_angle"][("hinge_axis_angle", "scale")]
+    _times, values, _ = gltf_readback.animations(out2)["hinge_axis_angle"][("hinge_axis_angle", "scale")]
     rows = oracle.read_table(FIXTURES / "hinge_axis_angle.csv")
     np.testing.assert_allclose(values[:, 0], [float(r["sx"]) for r in rows], atol=1e-6)
 
@@ -107,7 +107,7 @@ def test_step_interpolation_holds_key_values(tmp_path):
         "step",
     )
     assert result.exit_code == 0, result.output
-    times, values, interpolation = gltf_readback.animations(out)["door_euler"][("door_euler", "rotation")]
+    times, _values, interpolation = gltf_readback.animations(out)["door_euler"][("door_euler", "rotation")]
     assert interpolation == "STEP"
     assert len(times) == 5
 

@@ -93,7 +93,7 @@ def test_matrix_tolerance_and_reported_deviation():
     noisy = "time,m00,m01,m02,m10,m11,m12,m20,m21,m22\n0,1.0004,0,0,0,1,0,0,0,1\n"
     _, info = read(noisy)
     assert info.matrix_deviation == pytest.approx(1.0004**2 - 1, rel=1e-6)
-    with pytest.raises(InputDataError, match="exceeds the tolerance 0.0001"):
+    with pytest.raises(InputDataError, match=r"exceeds the tolerance 0\.0001"):
         read(noisy, matrix_tolerance=1e-4)
 
 
@@ -123,7 +123,7 @@ def test_radians_warning_goes_to_the_handler_or_to_warnings():
 
 
 def test_columns_mapping_and_unknown_name():
-    clip, info = read("stamp,roll,pitch,yaw\n0,0,0,0\n", euler="xyz", degrees=True,
+    _clip, info = read("stamp,roll,pitch,yaw\n0,0,0,0\n", euler="xyz", degrees=True,
                       columns={"time": "stamp", "rx": "roll", "ry": "pitch", "rz": "yaw"})  # fmt: skip
     assert info.columns == {"time": "stamp", "rx": "roll", "ry": "pitch", "rz": "yaw"}
     with pytest.raises(ValueError, match="unknown column name 'roll'"):

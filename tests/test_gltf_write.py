@@ -90,7 +90,7 @@ def test_cubicspline_and_step_tracks_are_written_as_declared(tmp_path):
     out = tmp_path / "i.glb"
     write_gltf(Clip("i", [cubic, step]), out)
     anim = gltf_readback.animations(out)["i"]
-    times, data, interpolation = anim[("a", "rotation")]
+    _times, data, interpolation = anim[("a", "rotation")]
     assert interpolation == "CUBICSPLINE" and data.shape == (6, 4)
     assert anim[("b", "scale")][2] == "STEP"
 
