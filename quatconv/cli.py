@@ -95,7 +95,11 @@ def _check_output(ctx: click.Context, param: click.Parameter, value: str) -> str
     return value
 
 
-@click.group(cls=QuatconvGroup, context_settings={"help_option_names": ["-h", "--help"]})
+# A fixed help width, so --help reads the same in every terminal and README can quote it exactly.
+HELP_SETTINGS = {"help_option_names": ["-h", "--help"], "terminal_width": 100, "max_content_width": 100}
+
+
+@click.group(cls=QuatconvGroup, context_settings=HELP_SETTINGS)
 @click.version_option(__version__, prog_name="quatconv")
 def cli() -> None:
     """Turn rotation keyframes into correct glTF 2.0 animations.
@@ -109,7 +113,12 @@ def cli() -> None:
 @cli.command()
 @click.argument("input", type=click.Path(exists=True, dir_okay=False, allow_dash=True))
 @click.option(
-    "-o", "--output", required=True, callback=_check_output, help="OUT.glb, OUT.gltf, or - (GLB to stdout)."
+    "-o",
+    "--output",
+    metavar="PATH",
+    required=True,
+    callback=_check_output,
+    help="OUT.glb, OUT.gltf, or - (GLB to stdout).",
 )
 @click.option(
     "--euler",
@@ -126,6 +135,7 @@ def cli() -> None:
 )
 @click.option(
     "--matrix-tolerance",
+    metavar="TOL",
     type=click.FloatRange(min=0, min_open=True),
     default=MATRIX_TOLERANCE,
     show_default=True,
@@ -141,9 +151,15 @@ def cli() -> None:
     callback=_parse_columns,
     help="Read a column under another header, e.g. time=timestamp,rx=roll,ry=pitch,rz=yaw.",
 )
-@click.option("--delimiter", callback=_parse_delimiter, help="comma, semicolon or tab [default: detected].")
+@click.option(
+    "--delimiter",
+    metavar="NAME",
+    callback=_parse_delimiter,
+    help="comma, semicolon or tab [default: detected].",
+)
 @click.option(
     "--fps",
+    metavar="RATE",
     type=click.FloatRange(min=0, max=100000, min_open=True),
     help="Resample every track at this rate (slerp for rotations); without it the keys are kept.",
 )
@@ -235,9 +251,10 @@ def convert(
 
 def _describe(info: Any) -> str:
     unit = {True: "degrees", False: "radians", None: ""}[info.degrees]
-    if info.representation == "euler":
+    if info.representation in ("euler", "euler-sequence"):
         kind = "intrinsic" if info.euler.isupper() else "extrinsic"
-        return f"euler {info.euler} ({kind}, {unit})"
+        columns = " ".join(info.columns[c] for c in ("rx", "ry", "rz", "e1", "e2", "e3") if c in info.columns)
+        return f"euler {info.euler} ({kind}, {unit}; columns {columns})"
     if info.representation == "matrix":
         return f"matrix (worst |M^T M - I| {info.matrix_deviation:.2g})"
     if info.representation == "quat":

@@ -367,17 +367,24 @@ def read_csv(
         raise UsageError(
             f"{src.at(header_line)}: --node is for files without a node column, and this one has one"
         )
-    if representation == "euler" and euler is None:
+    if euler is not None:
+        rotations.parse_euler_seq(euler)
+    euler_input = representation in ("euler", "euler-sequence")
+    if euler_input and euler is None:
         raise UsageError(
-            f"{src.at(header_line)}: Euler columns rx, ry, rz need their order: pass --euler SEQ "
+            f"{src.at(header_line)}: Euler columns {', '.join(rep_columns)} need their order: pass --euler SEQ "
             "(e.g. XYZ intrinsic, xyz extrinsic; README lists what Blender, Maya and ROS use)"
         )
-    if representation in ("euler", "axis-angle") and degrees is None:
+    if representation == "euler" and euler is not None and euler[0].lower() == euler[2].lower():
+        raise UsageError(
+            f"{src.at(header_line)}: --euler {euler} turns about {euler[0].lower()} twice, so columns rx, ry, rz "
+            "(one angle per axis) cannot say which angle is which; name the columns e1, e2, e3 "
+            "(the angles in the order of the letters)"
+        )
+    if (euler_input or representation == "axis-angle") and degrees is None:
         raise UsageError(
             f"{src.at(header_line)}: {representation} angles need a unit: pass --degrees or --radians"
         )
-    if euler is not None:
-        rotations.parse_euler_seq(euler)
 
     numeric_names = ["time", *rep_columns] + [
         c for cols in VECTOR_COLUMNS.values() for c in cols if c in found
@@ -423,8 +430,8 @@ def read_csv(
             "glTF animation times start at 0"
         )
 
-    if representation in ("euler", "axis-angle") and not degrees:
-        checked = rep_columns if representation == "euler" else ("angle",)
+    if (euler_input or representation == "axis-angle") and not degrees:
+        checked = rep_columns if euler_input else ("angle",)
         for c in checked:
             peak = float(np.abs(col[c]).max())
             if peak > 2 * math.pi:
@@ -484,8 +491,8 @@ def read_csv(
         columns={n: headers[i] for n, i in found.items()},
         rows=int(values.shape[0]),
         nodes=clip.nodes,
-        euler=euler if representation == "euler" else None,
-        degrees=degrees if representation in ("euler", "axis-angle", "rotvec") else None,
+        euler=euler if euler_input else None,
+        degrees=degrees if euler_input or representation in ("axis-angle", "rotvec") else None,
         matrix_deviation=matrix_deviation,
         warnings=collected,
     )
@@ -506,6 +513,12 @@ def _to_quaternions(
         part = values[start : start + CHUNK_ROWS]
         try:
             if representation == "euler":
+                assert euler is not None
+                # rx ry rz are angles about x, y, z; from_euler takes them in the order of the letters.
+                q = rotations.from_euler(
+                    euler, part[:, ["xyz".index(a) for a in euler.lower()]], degrees=degrees
+                )
+            elif representation == "euler-sequence":
                 assert euler is not None
                 q = rotations.from_euler(euler, part, degrees=degrees)
             elif representation == "axis-angle":

@@ -9,7 +9,10 @@ MATRIX_TOLERANCE = 1e-3
 TIME_NAMES = ("time", "t")
 NODE_NAMES = ("node", "joint", "bone")
 REPRESENTATIONS: dict[str, tuple[str, ...]] = {
+    # rx ry rz: the angle about x, about y, about z, applied in the order --euler names.
     "euler": ("rx", "ry", "rz"),
+    # e1 e2 e3: the angles in the order of the --euler letters (needed for proper Euler like ZXZ).
+    "euler-sequence": ("e1", "e2", "e3"),
     "axis-angle": ("ax", "ay", "az", "angle"),
     "rotvec": ("rvx", "rvy", "rvz"),
     "matrix": tuple(f"m{r}{c}" for r in range(3) for c in range(3)),

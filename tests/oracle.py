@@ -29,7 +29,10 @@ def rotations(rows: list[dict[str, str]], *, euler: str | None = None, degrees: 
 
     keys = rows[0].keys()
     if "rx" in keys:
-        return Rotation.from_euler(euler, cols("rx", "ry", "rz"), degrees=degrees)
+        # rx ry rz are the angles about x, y, z; scipy takes them in the order of the sequence letters.
+        return Rotation.from_euler(euler, cols(*(f"r{a}" for a in euler.lower())), degrees=degrees)
+    if "e1" in keys:
+        return Rotation.from_euler(euler, cols("e1", "e2", "e3"), degrees=degrees)
     if "qx" in keys:
         return Rotation.from_quat(cols("qx", "qy", "qz", "qw"))
     if "rvx" in keys:

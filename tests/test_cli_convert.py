@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from scipy.spatial.transform import Rotation
 
 from quatconv.cli import cli
 from tests import gltf_readback, oracle
@@ -72,6 +73,49 @@ def test_conversion_matches_scipy_slerp_oracle(tmp_path, fixture, args, oracle_k
         norms = np.linalg.norm(values, axis=1)
         assert np.abs(norms - 1).max() < 1e-6
         assert (np.einsum("ij,ij->i", values[1:], values[:-1]) >= 0).all(), "keys must be sign-continuous"
+
+
+TAIT_BRYAN = [s for s in ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx") for s in (s, s.upper())]
+
+
+@pytest.mark.parametrize("seq", TAIT_BRYAN)
+def test_rx_ry_rz_are_angles_about_their_axes_in_every_order(tmp_path, seq):
+    src = tmp_path / "e.csv"
+    src.write_text("time,rz,rx,ry\n0,30,10,20\n1,-60,170,-80\n")
+    out = tmp_path / "e.glb"
+    assert run(str(src), "-o", str(out), "--euler", seq, "--degrees").exit_code == 0
+    _, values, _ = gltf_readback.animations(out)["e"][("e", "rotation")]
+    about = {"x": [10, 170], "y": [20, -80], "z": [30, -60]}
+    expected = Rotation.from_euler(seq, np.array([about[a] for a in seq.lower()]).T, degrees=True)
+    assert oracle.max_angle_deg(values, expected) < 1e-4
+
+
+def test_ros_roll_pitch_yaw_equals_aerospace_yaw_pitch_roll(tmp_path):
+    src = tmp_path / "rpy.csv"
+    src.write_text("time,roll,pitch,yaw\n0,10,20,30\n1,-40,50,170\n")
+    columns = ["--columns", "rx=roll,ry=pitch,rz=yaw", "--degrees"]
+    ros, aero = tmp_path / "ros.glb", tmp_path / "aero.glb"
+    assert run(str(src), "-o", str(ros), "--euler", "xyz", *columns).exit_code == 0
+    assert run(str(src), "-o", str(aero), "--euler", "ZYX", *columns).exit_code == 0
+    _, a, _ = gltf_readback.animations(ros)["rpy"][("rpy", "rotation")]
+    _, b, _ = gltf_readback.animations(aero)["rpy"][("rpy", "rotation")]
+    np.testing.assert_allclose(a, b, atol=1e-7)
+
+
+@pytest.mark.parametrize("seq", ["zxz", "ZXZ", "yzy", "XYX"])
+def test_proper_euler_takes_e1_e2_e3_and_refuses_rx_ry_rz(tmp_path, seq):
+    src = tmp_path / "p.csv"
+    src.write_text("time,e1,e2,e3\n0,10,20,30\n1,100,-50,-170\n")
+    out = tmp_path / "p.glb"
+    assert run(str(src), "-o", str(out), "--euler", seq, "--degrees").exit_code == 0
+    _, values, _ = gltf_readback.animations(out)["p"][("p", "rotation")]
+    expected = Rotation.from_euler(seq, [[10, 20, 30], [100, -50, -170]], degrees=True)
+    assert oracle.max_angle_deg(values, expected) < 1e-4
+    ambiguous = tmp_path / "a.csv"
+    ambiguous.write_text("time,rx,ry,rz\n0,10,20,30\n")
+    refused = run(str(ambiguous), "-o", str(tmp_path / "a.glb"), "--euler", seq, "--degrees")
+    assert refused.exit_code == 2 and "e1, e2, e3" in refused.stderr
+    assert not (tmp_path / "a.glb").exists()
 
 
 def test_translation_and_scale_channels_hold_the_csv_values(tmp_path):
@@ -214,8 +258,6 @@ def test_columns_and_delimiter_options(tmp_path):
     )  # fmt: skip
     assert result.exit_code == 0, result.output
     _, values, _ = gltf_readback.animations(out)["imu"][("imu", "rotation")]
-    from scipy.spatial.transform import Rotation
-
     expected = Rotation.from_euler("xyz", [[0, 0, 0], [10, 20, 30]], degrees=True)
     assert oracle.max_angle_deg(values, expected) < 1e-4
 
