@@ -58,7 +58,6 @@ class Track:
         cubic = self.interpolation == "CUBICSPLINE"
         if cubic and times.size < 2:
             raise InputDataError(f"{where}: CUBICSPLINE needs at least 2 keys, got {times.size}")
-        element = values[:, 1] if cubic and values.ndim == 3 else values
         width = _WIDTH.get(self.path)
         expected_ndim = 3 if cubic else 2
         if (
@@ -69,6 +68,7 @@ class Track:
         ):
             shape = f"({times.size}, 3, {width or 'W'})" if cubic else f"({times.size}, {width or 'W'})"
             raise InputDataError(f"{where}: values must have shape {shape}, got {values.shape}")
+        element = values[:, 1] if cubic else values
         if not np.all(np.isfinite(values)):
             raise InputDataError(f"{where}: values must be finite")
         if self.path == "rotation":

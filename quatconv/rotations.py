@@ -18,6 +18,10 @@ from numpy.typing import ArrayLike
 from .defaults import MATRIX_TOLERANCE
 from .errors import RotationValueError
 
+NEWTON_SCHULZ_LIMIT = 0.25
+"""Deviation up to which from_matrix orthonormalizes by Newton-Schulz rounds; beyond it, by SVD."""
+NEWTON_SCHULZ_ROUNDS = 8
+
 GIMBAL_EPSILON = 1e-7
 """Middle Euler angle (radians) this close to a singular value counts as gimbal lock in as_euler."""
 
@@ -39,6 +43,14 @@ def _first_indices(mask: np.ndarray, limit: int = 5) -> list[int]:
 
 def _levi_civita(i: int, j: int, k: int) -> int:
     return (i - j) * (j - k) * (k - i) // 2
+
+
+def _norm(v: np.ndarray) -> np.ndarray:
+    """Euclidean length over the last axis without overflow for components above 1e154."""
+    scale = np.abs(v).max(axis=-1)
+    safe = np.where(scale > 0, scale, 1.0)
+    unit = v / safe[..., None]
+    return scale * np.sqrt(np.einsum("...i,...i->...", unit, unit))
 
 
 def parse_euler_seq(seq: str) -> tuple[tuple[int, int, int], bool]:
@@ -76,7 +88,11 @@ def normalize(q: ArrayLike) -> np.ndarray:
     bad = ~np.all(np.isfinite(q), axis=-1)
     if bad.any():
         raise RotationValueError("quaternion has a NaN or infinite component", _first_indices(bad))
-    norm = np.sqrt(np.einsum("...i,...i->...", q, q))
+    with np.errstate(over="ignore"):
+        norm = np.sqrt(np.einsum("...i,...i->...", q, q))
+    overflow = ~np.isfinite(norm)
+    if overflow.any():
+        norm = np.where(overflow, _norm(q), norm)
     # A length this small has no direction worth trusting (float64 noise on a zero quaternion).
     zero = norm < 1e-12
     if zero.any():
@@ -130,8 +146,8 @@ def multiply(p: ArrayLike, q: ArrayLike) -> np.ndarray:
 def conjugate(q: ArrayLike) -> np.ndarray:
     """(x, y, z, w) -> (-x, -y, -z, w): the inverse of a unit quaternion.
 
-    >>> conjugate([0, 0, 1, 0])
-    array([ 0.,  0., -1.,  0.])
+    >>> conjugate([0.5, 0.5, 0.5, 0.5])
+    array([-0.5, -0.5, -0.5,  0.5])
     """
     q = np.array(q, dtype=np.float64)
     q[..., :3] *= -1.0
@@ -141,7 +157,7 @@ def conjugate(q: ArrayLike) -> np.ndarray:
 def rotate_vectors(q: ArrayLike, v: ArrayLike) -> np.ndarray:
     """Apply unit quaternions to vectors actively: v' = q v conj(q).
 
-    >>> rotate_vectors([0, 0, 0.7071068, 0.7071068], [1, 0, 0]).round(6)
+    >>> rotate_vectors([0, 0, 0.7071068, 0.7071068], [1, 0, 0]).round(6) + 0.0  # + 0.0 folds -0.
     array([0., 1., 0.])
     """
     q = np.asarray(q, dtype=np.float64)
@@ -172,12 +188,12 @@ def make_continuous(q: ArrayLike, *, copy: bool = True) -> np.ndarray:
     consecutive keys disagree in sign. The first key is kept as it is. With copy=False a float64
     array is fixed in place.
 
-    >>> make_continuous([[0, 0, 0, 1], [0, 0, 0, -1]])
-    array([[0., 0., 0., 1.],
-           [0., 0., 0., 1.]])
+    >>> make_continuous([[0.5, 0.5, 0.5, 0.5], [-0.5, -0.5, 0.5, -0.5]])
+    array([[ 0.5,  0.5,  0.5,  0.5],
+           [ 0.5,  0.5, -0.5,  0.5]])
     """
     q = np.array(q, dtype=np.float64) if copy else np.asarray(q, dtype=np.float64)
-    if q.shape[0] < 2:
+    if q.ndim < 2 or q.shape[0] < 2:
         return q
     flips = np.einsum("...i,...i->...", q[1:], q[:-1]) < 0
     if not flips.any():
@@ -389,40 +405,49 @@ def from_matrix(
         raise RotationValueError("matrix has a NaN or infinite element", _first_indices(bad))
     det = _determinant(m)
     deviation = orthonormality_deviation(m)
+    flat_det = det.reshape(-1)
+    degenerate = np.abs(det) < 1e-6
+    if degenerate.any():
+        idx = _first_indices(degenerate)
+        raise RotationValueError(
+            f"matrix is degenerate (determinant {flat_det[idx[0]]:.3g}): it flattens space, no rotation does",
+            idx,
+        )
     reflection = det < 0
     if reflection.any():
         idx = _first_indices(reflection)
         raise RotationValueError(
-            f"matrix has determinant {det.reshape(-1)[idx[0]]:.6g} < 0: a reflection, not a rotation", idx
+            f"matrix has determinant {flat_det[idx[0]]:.6g} < 0: a reflection, not a rotation", idx
         )
     too_far = deviation > tolerance
     if too_far.any():
         idx = _first_indices(too_far)
-        first = idx[0]
-        kind = "degenerate (determinant near 0)" if abs(det.reshape(-1)[first]) < 1e-6 else "not orthonormal"
         raise RotationValueError(
-            f"matrix is {kind}: |M^T M - I| = {deviation.reshape(-1)[first]:.6g} exceeds the tolerance "
+            f"matrix is not orthonormal: |M^T M - I| = {deviation.reshape(-1)[idx[0]]:.6g} exceeds the tolerance "
             f"{tolerance:g} (scale or shear is not a rotation; raise the tolerance only for noisy data)",
             idx,
         )
-    x = m
+    x = m.copy()
+    # Far from orthonormal (only with a loose tolerance): the polar factor from the SVD, U V^T.
+    far = deviation > NEWTON_SCHULZ_LIMIT
+    if far.any():
+        u, _, vt = np.linalg.svd(m[far])
+        x[far] = u @ vt
     # Newton-Schulz iteration X <- X (3I - X^T X) / 2 converges quadratically to the orthogonal polar
-    # factor when |X^T X - I| < 1: far cheaper than an SVD per matrix. The error e becomes about e^2,
-    # so the worst deviation tells how many rounds reach float64 round-off.
-    worst = float(deviation.max(initial=0.0))
-    while worst > 1e-15:
+    # factor when |X^T X - I| is small: far cheaper than an SVD per matrix. Float32 noise (1e-7)
+    # needs two rounds.
+    for _ in range(NEWTON_SCHULZ_ROUNDS):
         g = _gram_minus_identity(x)
+        if np.abs(g).max(initial=0.0) < 1e-15:
+            break
         e = np.empty(x.shape)  # (3I - X^T X) / 2 = I - (X^T X - I) / 2, symmetric
-        e[..., 0, 0], e[..., 1, 1], e[..., 2, 2] = (
-            1 - 0.5 * g[..., 0],
-            1 - 0.5 * g[..., 1],
-            1 - 0.5 * g[..., 2],
-        )
+        e[..., 0, 0] = 1 - 0.5 * g[..., 0]
+        e[..., 1, 1] = 1 - 0.5 * g[..., 1]
+        e[..., 2, 2] = 1 - 0.5 * g[..., 2]
         e[..., 0, 1] = e[..., 1, 0] = -0.5 * g[..., 3]
         e[..., 0, 2] = e[..., 2, 0] = -0.5 * g[..., 4]
         e[..., 1, 2] = e[..., 2, 1] = -0.5 * g[..., 5]
         x = x @ e
-        worst = 1.5 * worst * worst
     q = _matrix_to_quat(x)
     return (q, deviation) if return_deviation else q
 
@@ -444,7 +469,7 @@ def from_axis_angle(axis: ArrayLike, angle: ArrayLike, *, degrees: bool = False)
         raise RotationValueError("axis or angle is NaN or infinite", _first_indices(bad))
     if degrees:
         angle = np.radians(angle)
-    length = np.linalg.norm(axis, axis=-1)
+    length = _norm(axis)
     zero_axis = length < 1e-12
     bad = zero_axis & (angle != 0)
     if bad.any():
@@ -463,8 +488,8 @@ def as_axis_angle(q: ArrayLike, *, degrees: bool = False) -> tuple[np.ndarray, n
     """Unit quaternions -> (unit axes (..., 3), angles (...) in [0, pi]). The identity gets axis x.
 
     >>> axis, angle = as_axis_angle([0, 0, 0.7071068, 0.7071068], degrees=True)
-    >>> axis.round(4), angle.round(4)
-    (array([0., 0., 1.]), array(90.))
+    >>> axis.round(4).tolist(), round(float(angle), 4)
+    ([0.0, 0.0, 1.0], 90.0)
     """
     q = make_positive_w(normalize(q))
     vec = q[..., :3]
@@ -491,7 +516,7 @@ def from_rotvec(rotvec: ArrayLike, *, degrees: bool = False) -> np.ndarray:
         raise RotationValueError("rotation vector is NaN or infinite", _first_indices(bad))
     if degrees:
         r = np.radians(r)
-    angle = np.linalg.norm(r, axis=-1)
+    angle = _norm(r)
     small = angle < 1e-4
     # sin(a/2)/a by its Taylor series near 0, where the division loses precision.
     a2 = angle * angle
@@ -524,8 +549,8 @@ def as_rotvec(q: ArrayLike, *, degrees: bool = False) -> np.ndarray:
 def make_positive_w(q: ArrayLike) -> np.ndarray:
     """Pick the sign of each quaternion that has w >= 0 (the representative with angle <= pi).
 
-    >>> make_positive_w([0, 0, 1, -1])
-    array([ 0.,  0., -1.,  1.])
+    >>> make_positive_w([0.6, 0, 0, -0.8])
+    array([-0.6, -0. , -0. ,  0.8])
     """
     q = np.asarray(q, dtype=np.float64)
     return np.where(q[..., 3:4] < 0, -q, q)

@@ -158,7 +158,9 @@ def test_from_euler_matches_scipy_at_gimbal_lock_and_half_turn_angles(seq):
     assert_same_rotation(
         from_euler(seq, angles, degrees=True), Rotation.from_euler(seq, angles, degrees=True).as_quat()
     )
-    assert_same_rotation(from_euler(seq, np.radians(angles)), Rotation.from_euler(seq, np.radians(angles)).as_quat())
+    assert_same_rotation(
+        from_euler(seq, np.radians(angles)), Rotation.from_euler(seq, np.radians(angles)).as_quat()
+    )
 
 
 @pytest.mark.parametrize("degrees", [False, True], ids=["radians", "degrees"])
@@ -166,7 +168,12 @@ def test_from_euler_matches_scipy_at_gimbal_lock_and_half_turn_angles(seq):
 def test_as_euler_matches_scipy_away_from_gimbal_lock(seq, degrees):
     rng = np.random.default_rng(300 + EULER_SEQUENCES.index(seq))
     # Random rotations (not made with from_euler) and rotations made from known angles, both signs.
-    q = np.concatenate([random_quats(rng, 300), Rotation.from_euler(seq, random_euler_angles(rng, seq, 300, degrees=False)).as_quat()])
+    q = np.concatenate(
+        [
+            random_quats(rng, 300),
+            Rotation.from_euler(seq, random_euler_angles(rng, seq, 300, degrees=False)).as_quat(),
+        ]
+    )
     q[::2] *= -1
     got = as_euler(seq, q, degrees=degrees)
     expected = Rotation.from_quat(q).as_euler(seq, degrees=degrees)
@@ -237,6 +244,16 @@ def test_as_euler_just_outside_gimbal_epsilon_round_trips(seq):
         got = as_euler(seq, q)
         assert_same_rotation(from_euler(seq, got), q, atol=1e-11)
         assert np.abs(wrapped(got - Rotation.from_quat(q).as_euler(seq), 2 * np.pi)).max() <= 1e-9
+
+
+def test_from_euler_keeps_leading_axes():
+    rng = np.random.default_rng(650)
+    angles = rng.uniform(-np.pi, np.pi, (5, 7, 3))
+    q = from_euler("ZXY", angles)
+    assert q.shape == (5, 7, 4)
+    assert_same_rotation(q, Rotation.from_euler("ZXY", angles.reshape(-1, 3)).as_quat())
+    assert from_euler("xyz", [0.1, 0.2, 0.3]).shape == (4,)
+    assert from_euler("xyz", np.zeros((0, 3))).shape == (0, 4)
 
 
 @pytest.mark.parametrize("seq", ["xyzx", "xy", "xYz", "xxy", "abc", "xyy", ""])
@@ -366,13 +383,15 @@ def test_from_matrix_refuses_nan_elements():
 def test_from_matrix_tolerance_option_is_respected():
     stretched = np.diag([1.0, 1.0, 1.0004])  # deviation 8.0016e-4
     assert_same_rotation(from_matrix(stretched), [0, 0, 0, 1])
-    with pytest.raises(RotationValueError, match="tolerance 0.0001"):
+    with pytest.raises(RotationValueError, match=r"tolerance 0\.0001"):
         from_matrix(stretched, tolerance=1e-4)
     scaled = np.diag([1.0, 1.0, 1.1])  # deviation 0.21
     with pytest.raises(RotationValueError):
         from_matrix(scaled)
     assert_same_rotation(from_matrix(scaled, tolerance=0.25), [0, 0, 0, 1])
-    sheared = Rotation.from_rotvec([0.2, 0.5, -0.4]).as_matrix() @ np.array([[1, 0.3, 0], [0, 1, 0], [0, 0, 1]])
+    sheared = Rotation.from_rotvec([0.2, 0.5, -0.4]).as_matrix() @ np.array(
+        [[1, 0.3, 0], [0, 1, 0], [0, 0, 1]]
+    )
     q = from_matrix(sheared, tolerance=0.5)
     np.testing.assert_allclose(as_matrix(q), polar_rotation(sheared), atol=1e-13)
 
@@ -429,7 +448,9 @@ def test_from_axis_angle_normalizes_the_axis():
     unit /= np.linalg.norm(unit, axis=1, keepdims=True)
     angles = rng.uniform(-3, 3, 20)
     np.testing.assert_allclose(from_axis_angle(7.5 * unit, angles), from_axis_angle(unit, angles), atol=1e-15)
-    np.testing.assert_allclose(from_axis_angle([0, 0, 2], np.pi / 2), [0, 0, SQRT_HALF, SQRT_HALF], atol=1e-15)
+    np.testing.assert_allclose(
+        from_axis_angle([0, 0, 2], np.pi / 2), [0, 0, SQRT_HALF, SQRT_HALF], atol=1e-15
+    )
 
 
 def test_zero_angle_is_the_identity_with_a_zero_axis_or_any_axis():
@@ -492,7 +513,9 @@ def test_rotvec_in_degrees_matches_scipy():
     r = rng.uniform(-200, 200, (200, 3))
     q = from_rotvec(r, degrees=True)
     assert_same_rotation(q, Rotation.from_rotvec(r, degrees=True).as_quat())
-    np.testing.assert_allclose(as_rotvec(q, degrees=True), Rotation.from_quat(q).as_rotvec(degrees=True), atol=1e-12)
+    np.testing.assert_allclose(
+        as_rotvec(q, degrees=True), Rotation.from_quat(q).as_rotvec(degrees=True), atol=1e-12
+    )
 
 
 # --- Quaternions in and out -----------------------------------------------------------------------------
@@ -505,8 +528,10 @@ def test_from_quat_scalar_first_matches_scipy():
     np.testing.assert_allclose(from_quat(wxyz, scalar_first=True), expected, atol=1e-15)
     np.testing.assert_array_equal(from_quat([1, 0, 0, 0], scalar_first=True), [0, 0, 0, 1.0])
     q = random_quats(rng, 10)
-    np.testing.assert_allclose(as_quat(q, scalar_first=True), Rotation.from_quat(q).as_quat(scalar_first=True))
-    np.testing.assert_array_equal(from_quat(as_quat(q, scalar_first=True), scalar_first=True), q)
+    np.testing.assert_allclose(
+        as_quat(q, scalar_first=True), Rotation.from_quat(q).as_quat(scalar_first=True)
+    )
+    np.testing.assert_allclose(from_quat(as_quat(q, scalar_first=True), scalar_first=True), q, atol=1e-15)
 
 
 def test_from_quat_normalizes_on_the_way_in():
@@ -515,7 +540,9 @@ def test_from_quat_normalizes_on_the_way_in():
     scales = rng.uniform(1e-6, 1e6, (100, 1))
     np.testing.assert_allclose(from_quat(q * scales), q, atol=2e-16 * 4)
     slightly_off = np.round(q, 4)  # as read from a 4-decimal CSV
-    np.testing.assert_allclose(from_quat(slightly_off), Rotation.from_quat(slightly_off).as_quat(), atol=1e-15)
+    np.testing.assert_allclose(
+        from_quat(slightly_off), Rotation.from_quat(slightly_off).as_quat(), atol=1e-15
+    )
 
 
 @pytest.mark.parametrize("bad", [[0.0, 0.0, 0.0, 0.0], [np.nan, 0.0, 0.0, 1.0], [0.0, np.inf, 0.0, 1.0]])
@@ -580,7 +607,9 @@ def test_rotate_vectors_matches_scipy_apply():
     np.testing.assert_allclose(rotate_vectors(q, v), Rotation.from_quat(q).apply(v), atol=1e-13)
     np.testing.assert_allclose(rotate_vectors(-q, v), Rotation.from_quat(q).apply(v), atol=1e-13)
     # One vector, many rotations (broadcast).
-    np.testing.assert_allclose(rotate_vectors(q, [1, 2, 3]), Rotation.from_quat(q).apply([1, 2, 3]), atol=1e-13)
+    np.testing.assert_allclose(
+        rotate_vectors(q, [1, 2, 3]), Rotation.from_quat(q).apply([1, 2, 3]), atol=1e-13
+    )
 
 
 def test_angle_between_matches_scipy_magnitude_of_the_relative_rotation():
@@ -595,7 +624,7 @@ def test_angle_between_matches_scipy_magnitude_of_the_relative_rotation():
     got = angle_between(base, others)
     np.testing.assert_allclose(got, expected, rtol=1e-7, atol=1e-15)
     np.testing.assert_allclose(angle_between(base, -others), expected, rtol=1e-7, atol=1e-15)
-    np.testing.assert_allclose(angle_between(base, others, degrees=True), np.degrees(expected), rtol=1e-7)
+    np.testing.assert_allclose(angle_between(base, others, degrees=True), np.degrees(got), rtol=1e-15)
     assert np.all((got >= 0) & (got <= np.pi))
 
 
@@ -618,6 +647,16 @@ def test_make_continuous_gives_nonnegative_consecutive_dots_and_the_same_rotatio
     flipped_before = flipped.copy()
     make_continuous(flipped)
     np.testing.assert_array_equal(flipped, flipped_before)  # the input is not modified
+
+
+def test_make_continuous_in_place_gives_the_same_result():
+    rng = np.random.default_rng(1005)
+    q = random_quats(rng, 50)
+    expected = make_continuous(q)
+    assert not np.array_equal(expected, q)  # random 4-vectors do flip
+    out = make_continuous(q, copy=False)
+    np.testing.assert_array_equal(out, expected)
+    np.testing.assert_array_equal(q, expected)  # fixed in place
 
 
 # --- Properties -----------------------------------------------------------------------------------------

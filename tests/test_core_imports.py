@@ -1,0 +1,47 @@
+"""The core needs numpy and the standard library only: importing it loads none of the I/O or test libraries.
+
+Each import runs in a fresh interpreter, since this test process has long since loaded scipy and friends.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+CORE_MODULES = ["quatconv", "quatconv.errors", "quatconv.model", "quatconv.rotations", "quatconv.interpolate"]
+HEAVY = ("click", "pygltflib", "trimesh", "scipy", "pandas")
+IO_MODULES = ("quatconv.csv_io", "quatconv.gltf_write", "quatconv.cli")
+
+
+def run_python(code: str) -> str:
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+@pytest.mark.parametrize("module", CORE_MODULES)
+def test_core_module_imports_no_heavy_library(module):
+    code = f"import {module}, sys; print(sorted(m for m in {HEAVY!r} if m in sys.modules))"
+    assert run_python(code).strip() == "[]"
+
+
+def test_the_check_would_see_a_heavy_import():
+    # The same probe after importing scipy reports it: an empty list above means something.
+    code = f"import scipy, sys; print(sorted(m for m in {HEAVY!r} if m in sys.modules))"
+    assert run_python(code).strip() == "['scipy']"
+
+
+def test_import_quatconv_does_not_load_the_io_modules_or_the_cli():
+    code = (
+        "import json, sys\n"
+        "import quatconv\n"
+        f"print(json.dumps(sorted(m for m in {IO_MODULES!r} if m in sys.modules)))\n"
+        "quatconv.from_euler, quatconv.Track, quatconv.resample  # the core API, loaded on use or not\n"
+        f"print(json.dumps(sorted(m for m in {IO_MODULES + HEAVY!r} if m in sys.modules)))\n"
+    )
+    after_import, after_core_use = (json.loads(line) for line in run_python(code).splitlines())
+    assert after_import == []
+    assert after_core_use == []
