@@ -9,7 +9,6 @@ rotation vector `rvx rvy rvz`; matrix `m00 .. m22` (row-major, v' = M v); quater
 from __future__ import annotations
 
 import csv
-import io
 import math
 import os
 import re
@@ -23,6 +22,7 @@ from typing import BinaryIO
 import numpy as np
 
 from . import rotations
+from .csv_fast import parse_numeric
 from .defaults import COLUMN_NAMES, MATRIX_TOLERANCE, NODE_NAMES, REPRESENTATIONS, TIME_NAMES, VECTOR_COLUMNS
 from .errors import InputDataError, QuatconvWarning, RotationValueError, UsageError
 from .model import Clip, Track
@@ -264,31 +264,6 @@ def _parse_slow(
     return values, nodes, np.asarray(line_numbers, dtype=np.int64)
 
 
-def _parse_fast(
-    data: bytes, body_start: int, skip_lines: int, delimiter: str, ncols: int
-) -> np.ndarray | None:
-    """numpy's C parser for the common all-numeric ASCII file; None when anything needs the careful path.
-
-    Works on the bytes as read, without decoding or splitting them into lines: a million-row file costs
-    its bytes and the parsed array, not a million Python strings.
-    """
-    if data.find(b"#", body_start) >= 0 or data.find(b'"', body_start) >= 0:
-        return None
-    if data.find(b"\r", body_start) >= 0 and data.count(b"\r", body_start) != data.count(b"\r\n", body_start):
-        return None  # lone CR line ends: leave them to the line-by-line reader
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            values = np.loadtxt(
-                io.BytesIO(data), delimiter=delimiter, skiprows=skip_lines, dtype=np.float64, ndmin=2
-            )
-    except ValueError:
-        return None
-    if values.shape[1] != ncols or not np.isfinite(values).all():
-        return None
-    return values
-
-
 def _find_header(data: bytes) -> tuple[int, int] | None:
     """(index of the header line, offset just past it) in ASCII data, skipping blank and comment lines."""
     start, index = 0, 0
@@ -394,7 +369,7 @@ def read_csv(
     all_numeric = node_index is None and sorted(numeric.values()) == list(range(ncols))
     values = None
     if all_numeric and body_start >= 0:
-        full = _parse_fast(src.data, body_start, header_index + 1, delimiter, ncols)
+        full = parse_numeric(src.data, body_start, header_index + 1, delimiter, ncols)
         if full is not None:
             order = list(numeric.values())
             values = full if order == list(range(ncols)) else full[:, order]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import re
 import warnings
 from pathlib import Path
 
@@ -191,3 +192,40 @@ def test_large_file_takes_the_fast_path_and_keeps_precision(tmp_path):
     clip = read_csv(path, euler="XYZ", degrees=True)
     np.testing.assert_allclose(clip.tracks[0].times, np.round(t, 9), rtol=0, atol=1e-12)
     assert clip.tracks[0].key_count == n
+
+
+@pytest.mark.parametrize("newline", ["\n", "\r\n"])
+def test_two_process_parse_equals_one_process_parse(tmp_path, monkeypatch, newline):
+    from quatconv import csv_fast
+
+    rng = np.random.default_rng(3)
+    rows = [
+        f"{k / 100:.2f},{a:.6f},{b:.6f},{c:.6f}"
+        for k, (a, b, c) in enumerate(rng.uniform(-180, 180, (4000, 3)))
+    ]
+    rows.insert(2000, "")  # a blank line near the split point
+    path = tmp_path / "p.csv"
+    path.write_bytes(("time,rx,ry,rz" + newline + newline.join(rows) + newline).encode())
+    monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 10**12)
+    single = read_csv(path, euler="xyz", degrees=True)
+    monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 1)
+    assert csv_fast._can_fork(), "this test needs Linux with two usable cores"
+    double = read_csv(path, euler="xyz", degrees=True)
+    np.testing.assert_array_equal(single.tracks[0].times, double.tracks[0].times)
+    np.testing.assert_array_equal(single.tracks[0].values, double.tracks[0].values)
+    assert double.tracks[0].key_count == 4000
+
+
+@pytest.mark.parametrize("bad_row", [10, 3900])
+def test_two_process_parse_leaves_bad_rows_to_the_careful_reader(tmp_path, monkeypatch, bad_row):
+    from quatconv import csv_fast
+
+    monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 1)
+    rows = [f"{k / 100:.2f},0,0,{k % 90}" for k in range(4000)]
+    rows[bad_row] = rows[bad_row].replace(",0,0,", ",0,zz,")
+    path = tmp_path / "bad.csv"
+    path.write_text("time,rx,ry,rz\n" + "\n".join(rows) + "\n")
+    with pytest.raises(
+        InputDataError, match=rf"^{re.escape(str(path))}:{bad_row + 2}: column 'ry': 'zz' is not a number"
+    ):
+        read_csv(path, euler="xyz", degrees=True)
