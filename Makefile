@@ -12,12 +12,16 @@ $(BIN)/python:
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
 # Stamp files: reinstall when pyproject.toml changes.
+# compileall: an editable install has no bytecode, and environments that set PYTHONDONTWRITEBYTECODE
+# would recompile quatconv on every run (about 80 ms of a small conversion here).
 $(VENV)/.installed: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e .
+	$(BIN)/python -m compileall -q quatconv
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+	$(BIN)/python -m compileall -q quatconv
 	touch $@ $(VENV)/.installed
 
 $(VALIDATOR): tools/validator/package.json tools/validator/package-lock.json
@@ -41,6 +45,7 @@ format: $(VENV)/.installed-test
 	$(BIN)/ruff check --fix quatconv tests bench fixtures
 
 bench: $(VENV)/.installed-test
+	$(BIN)/python -m compileall -q quatconv
 	$(BIN)/python bench/run.py
 
 clean:
