@@ -113,11 +113,7 @@ def test_track_refuses_times_that_do_not_increase(times, match):
 
 
 def test_non_increasing_times_message_shows_plain_numbers():
-    """Bug: the message shows the repr of numpy scalars under numpy 2.
-
-    Track("door", "rotation", [0.0, 1.0, 1.0], ...) says "key 2 (np.float64(1.0)) follows key 1
-    (np.float64(1.0))"; a user should read "key 2 (1.0) follows key 1 (1.0)".
-    """
+    """A user reads "key 2 (1.0) follows key 1 (1.0)", not numpy 2's "np.float64(1.0)" reprs (a fixed bug)."""
     with pytest.raises(InputDataError) as info:
         rotation_track(times=[0.0, 1.0, 1.0])
     message = str(info.value)
@@ -182,12 +178,8 @@ def test_cubicspline_track_refuses_values_of_the_wrong_shape(values, expected):
 
 
 def test_cubicspline_track_with_one_element_per_key_is_refused_as_input_data():
-    """Bug: values of shape (N, 1, 4) for CUBICSPLINE raise IndexError, not InputDataError.
-
-    Track.__post_init__ takes values[:, 1] (the value elements) before it checks the shape, so
-    Track("door", "rotation", [0, 1, 2], np.zeros((3, 1, 4)), "CUBICSPLINE") fails with
-    "IndexError: index 1 is out of bounds for axis 1 with size 1" instead of the shape message.
-    """
+    """CUBICSPLINE values of shape (N, 1, 4) get the shape message (the value elements used to be taken
+    before the shape was checked, raising IndexError)."""
     with pytest.raises(InputDataError, match=r"values must have shape \(3, 3, 4\), got \(3, 1, 4\)"):
         rotation_track(values=np.zeros((3, 1, 4)), interpolation="CUBICSPLINE")
 

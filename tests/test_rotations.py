@@ -397,11 +397,10 @@ def test_from_matrix_tolerance_option_is_respected():
 
 
 def test_from_matrix_with_a_large_tolerance_returns_the_polar_factor():
-    """Bug: a deviation above 2/3 that the tolerance accepts makes from_matrix loop forever.
+    """A loose tolerance still ends with the polar factor (a fixed bug: Newton-Schulz used to loop forever).
 
-    diag(1, 1, 1.3) has |M^T M - I| = 0.69 <= tolerance 1.0; its polar factor is the identity. The
-    Newton-Schulz bound `worst = 1.5 * worst**2` grows instead of shrinking once worst > 2/3, so the
-    loop never ends. Run in a subprocess so the hang cannot stall the suite.
+    diag(1, 1, 1.3) has |M^T M - I| = 0.69 <= tolerance 1.0; its polar factor is the identity. Run in a
+    subprocess so a hang cannot stall the suite.
     """
     code = (
         "import numpy as np\n"
@@ -559,11 +558,7 @@ def test_from_quat_refuses_zero_and_nan_quaternions_with_indices(bad):
 
 
 def test_from_quat_normalizes_huge_components_instead_of_returning_zero():
-    """Bug: normalize() squares the components, so a length above ~1e154 overflows to inf.
-
-    from_quat([1e200, 0, 0, 0]) returns [0, 0, 0, 0], a non-unit quaternion, with no error.
-    Expected the unit quaternion [1, 0, 0, 0] (or a RotationValueError).
-    """
+    """Lengths above ~1e154 overflow a plain sum of squares; from_quat([1e200, 0, 0, 0]) is still [1, 0, 0, 0]."""
     try:
         q = from_quat([1e200, 0.0, 0.0, 0.0])
     except RotationValueError:
