@@ -1,41 +1,55 @@
-"""Clip -> glTF 2.0 (.gltf + .bin, .gltf with an embedded buffer, or .glb), written atomically.
+"""Clips -> glTF 2.0 (.gltf + .bin, .gltf with an embedded buffer, or .glb), written atomically.
 
-What the Khronos validator and players need, and this writer guarantees: float32 data, animation data in
+The document is plain JSON-ready dicts and one binary buffer. What the Khronos validator and players need,
+and this writer guarantees: float32 data (or normalized SHORT/BYTE rotations on request), animation data in
 tightly packed buffer views with no target or stride, time accessors with exact float32 min/max and
-strictly increasing values, unit and sign-continuous quaternions, one node per animated node, one scene.
+strictly increasing values, unit and sign-continuous quaternions.
+
+The same DocumentBuilder writes new files from CSV and rewrites glTF input (gltf_edit), which needs the
+source JSON exactly as it was: pygltflib fills in defaults (materials, primitive modes), overwrites the
+generator and drops empty lists, so it is not used to write.
 """
 
 from __future__ import annotations
 
 import base64
+import json
 import math
 import os
+import struct
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 from urllib.parse import quote
 
 import numpy as np
-import pygltflib as g
 
 from . import __version__
-from .errors import InputDataError, UnsupportedError
+from .errors import InputDataError, UnsupportedError, UsageError
 from .meshes import MeshData, axis_triad
 from .model import Clip, Track
 from .output import write_files_atomically, write_stdout
-from .rotations import make_continuous
+from .rotations import angle_between, make_continuous, normalize
 
 GENERATOR = f"quatconv {__version__}"
 FORMATS = ("glb", "gltf")
+ROTATION_STORAGES = ("float", "short", "byte")
+FLOAT, BYTE, UNSIGNED_SHORT, SHORT, UNSIGNED_INT = 5126, 5120, 5123, 5122, 5125
 ARRAY_BUFFER = 34962
 ELEMENT_ARRAY_BUFFER = 34963
-_ACCESSOR_TYPE = {1: g.SCALAR, 3: g.VEC3, 4: g.VEC4}
+_TYPE_OF_WIDTH = {1: "SCALAR", 3: "VEC3", 4: "VEC4"}
+# Signed normalized integers: the largest code, and the dtype. -32768 and -128 are never written, since
+# decoders that skip the spec's max(c / 32767, -1) (three.js) would read them as slightly below -1.
+_QUANTIZED = {"short": (32767, "<i2", SHORT), "byte": (127, "<i1", BYTE)}
 
 
 @dataclass(frozen=True)
 class WriteResult:
-    """What write_gltf wrote: the format and each file with its size in bytes."""
+    """What was written: the format, each file with its size, and the worst rotation quantization error."""
 
     format: str
     files: list[tuple[str, int]]
+    rotation_error_deg: float = 0.0
 
     @property
     def size(self) -> int:
@@ -56,96 +70,6 @@ def output_format(path: str) -> str:
     return ext
 
 
-class _Builder:
-    """Collects binary data into one buffer with 4-byte aligned views, and accessors over them."""
-
-    def __init__(self) -> None:
-        self.doc = g.GLTF2(asset=g.Asset(version="2.0", generator=GENERATOR))
-        self.chunks: list[bytes] = []
-        self.length = 0
-        self._times: dict[bytes, int] = {}
-
-    def view(self, data: bytes, target: int | None = None) -> int:
-        pad = -self.length % 4
-        if pad:
-            self.chunks.append(b"\x00" * pad)
-            self.length += pad
-        self.doc.bufferViews.append(
-            g.BufferView(buffer=0, byteOffset=self.length, byteLength=len(data), target=target)
-        )
-        self.chunks.append(data)
-        self.length += len(data)
-        return len(self.doc.bufferViews) - 1
-
-    def accessor(
-        self,
-        array: np.ndarray,
-        component: int = g.FLOAT,
-        target: int | None = None,
-        bounds: bool = False,
-        accessor_type: str | None = None,
-    ) -> int:
-        width = 1 if array.ndim == 1 else array.shape[1]
-        kw = {}
-        if bounds:
-            # Python floats of float32 values print as decimals that round back to the same float32,
-            # which is what the validator compares min/max against.
-            kw = {
-                "min": [float(v) for v in np.atleast_1d(array.min(axis=0))],
-                "max": [float(v) for v in np.atleast_1d(array.max(axis=0))],
-            }
-        self.doc.accessors.append(
-            g.Accessor(
-                bufferView=self.view(np.ascontiguousarray(array).tobytes(), target),
-                componentType=component,
-                count=int(array.shape[0]),
-                type=accessor_type or _ACCESSOR_TYPE[width],
-                **kw,
-            )
-        )
-        return len(self.doc.accessors) - 1
-
-    def times(self, track: Track) -> int:
-        times32 = track.times.astype("<f4")
-        _check_times(track, times32)
-        key = times32.tobytes()
-        # Tracks with the same keys share one input accessor (glTF allows it; files get smaller).
-        if key not in self._times:
-            self._times[key] = self.accessor(times32, bounds=True)
-        return self._times[key]
-
-    def mesh(self, mesh: MeshData) -> int:
-        attributes = g.Attributes(
-            POSITION=self.accessor(mesh.positions.astype("<f4"), target=ARRAY_BUFFER, bounds=True),
-            NORMAL=self.accessor(mesh.normals.astype("<f4"), target=ARRAY_BUFFER),
-        )
-        material = None
-        if mesh.colors is not None:
-            attributes.COLOR_0 = self.accessor(mesh.colors.astype("<f4"), target=ARRAY_BUFFER)
-            self.doc.materials.append(
-                g.Material(
-                    name=mesh.name,
-                    pbrMetallicRoughness=g.PbrMetallicRoughness(
-                        baseColorFactor=[1.0, 1.0, 1.0, 1.0], metallicFactor=0.0, roughnessFactor=0.8
-                    ),
-                )
-            )
-            material = len(self.doc.materials) - 1
-        small = int(mesh.indices.max(initial=0)) < 65536
-        indices = mesh.indices.astype("<u2" if small else "<u4")
-        index_accessor = self.accessor(
-            indices,
-            component=g.UNSIGNED_SHORT if small else g.UNSIGNED_INT,
-            target=ELEMENT_ARRAY_BUFFER,
-            accessor_type=g.SCALAR,
-        )
-        primitive = g.Primitive(
-            attributes=attributes, indices=index_accessor, material=material, mode=g.TRIANGLES
-        )
-        self.doc.meshes.append(g.Mesh(name=mesh.name, primitives=[primitive]))
-        return len(self.doc.meshes) - 1
-
-
 def _check_times(track: Track, times32: np.ndarray) -> None:
     where = f"track {track.node!r} {track.path}"
     if times32[0] < 0:
@@ -164,78 +88,201 @@ def _check_times(track: Track, times32: np.ndarray) -> None:
         )
 
 
-def _output_values(track: Track) -> np.ndarray:
+def _continuous_values(track: Track) -> np.ndarray:
+    """Track values as written: rotations made sign-continuous (CUBICSPLINE tangents flipped along)."""
     values = track.values
-    if track.path == "rotation":
-        if track.interpolation == "CUBICSPLINE":
-            v = values.copy()
-            v[:, 1] = make_continuous(values[:, 1])
-            # Keep tangents consistent with a value whose sign flipped, so the curve is the same.
-            flipped = np.einsum("ij,ij->i", v[:, 1], values[:, 1]) < 0
-            v[flipped, 0] *= -1.0
-            v[flipped, 2] *= -1.0
-            values = v
-        else:
-            values = make_continuous(values)
-    if track.interpolation == "CUBICSPLINE":
-        values = values.reshape(-1, values.shape[-1])
-    out = values.astype("<f4")
-    if not np.isfinite(out).all():
-        raise InputDataError(f"track {track.node!r} {track.path}: a value is too large for float32")
-    return out
+    if track.path != "rotation":
+        return values
+    if track.interpolation != "CUBICSPLINE":
+        return make_continuous(values)
+    v = values.copy()
+    v[:, 1] = make_continuous(values[:, 1])
+    # A value whose sign flipped takes its tangents with it, so the curve stays the same.
+    flipped = np.einsum("ij,ij->i", v[:, 1], values[:, 1]) < 0
+    v[flipped, 0] *= -1.0
+    v[flipped, 2] *= -1.0
+    return v
 
 
-def build_document(
-    clips: Clip | list[Clip], *, mesh: MeshData | str | None = "triad"
-) -> tuple[g.GLTF2, bytes]:
-    """The glTF document and its binary buffer for one or more clips sharing one set of nodes.
+def quantize_rotations(q: np.ndarray, storage: str) -> tuple[np.ndarray, float]:
+    """Unit quaternions -> signed normalized integers, and the worst error in degrees after decoding.
 
-    mesh: "triad" (an axis triad on every animated node), None (nodes only) or a MeshData.
+    Sign continuity is checked again on the decoded keys: rounding can tip a nearly 180-degree step.
+
+    >>> codes, err = quantize_rotations(np.array([[0, 0, 0.6, 0.8]]), "short")
+    >>> codes.tolist(), err < 0.01
+    ([[0, 0, 19660, 26214]], True)
     """
-    clips = [clips] if isinstance(clips, Clip) else list(clips)
-    if not clips or not any(clip.tracks for clip in clips):
-        raise InputDataError("nothing to write: no animation tracks")
-    b = _Builder()
-    mesh_data = axis_triad() if mesh == "triad" else mesh
-    if isinstance(mesh_data, str):
-        raise ValueError(f"mesh must be 'triad', None or a MeshData, got {mesh!r}")
-    mesh_index = b.mesh(mesh_data) if mesh_data is not None else None
-    node_names = list(dict.fromkeys(n for clip in clips for n in clip.nodes))
-    node_index = {name: i for i, name in enumerate(node_names)}
-    for name in node_names:
-        b.doc.nodes.append(g.Node(name=name, mesh=mesh_index))
-    b.doc.scenes.append(g.Scene(name="Scene", nodes=list(range(len(node_names)))))
-    b.doc.scene = 0
-    used_names: set[str] = set()
-    for clip in clips:
-        animation = g.Animation(name=_unique(clip.name, used_names))
+    scale, dtype, _ = _QUANTIZED[storage]
+    codes = np.clip(np.rint(q * scale), -scale, scale)
+    decoded = normalize(codes / scale)
+    if codes.shape[0] > 1:
+        flips = np.einsum("ij,ij->i", decoded[1:], decoded[:-1]) < 0
+        if flips.any():
+            odd = np.cumsum(flips) % 2 == 1
+            codes[1:][odd] *= -1
+            decoded[1:][odd] *= -1
+    error = float(angle_between(q, decoded, degrees=True).max(initial=0.0))
+    return codes.astype(dtype), error
+
+
+class DocumentBuilder:
+    """A glTF document (JSON-ready dicts) and its one binary buffer, assembled piece by piece."""
+
+    def __init__(self, doc: dict[str, Any] | None = None) -> None:
+        self.doc: dict[str, Any] = doc if doc is not None else {"asset": {"version": "2.0"}}
+        self.doc["asset"]["generator"] = GENERATOR
+        self.blob = bytearray()
+        self._times: dict[bytes, int] = {}
+        self.rotation_error_deg = 0.0
+
+    def _list(self, key: str) -> list[Any]:
+        return self.doc.setdefault(key, [])
+
+    def view(
+        self,
+        data: bytes | memoryview,
+        target: int | None = None,
+        *,
+        align_like: int = 0,
+        stride: int | None = None,
+    ) -> int:
+        """A buffer view over new bytes, 4-byte aligned (or congruent to align_like modulo 4)."""
+        pad = (align_like - len(self.blob)) % 4
+        self.blob += b"\x00" * pad
+        view: dict[str, Any] = {"buffer": 0, "byteOffset": len(self.blob), "byteLength": len(data)}
+        if stride is not None:
+            view["byteStride"] = stride
+        if target is not None:
+            view["target"] = target
+        self.blob += data
+        views = self._list("bufferViews")
+        views.append(view)
+        return len(views) - 1
+
+    def accessor(
+        self,
+        array: np.ndarray,
+        component: int = FLOAT,
+        *,
+        target: int | None = None,
+        bounds: bool = False,
+        normalized: bool = False,
+        accessor_type: str | None = None,
+    ) -> int:
+        width = 1 if array.ndim == 1 else array.shape[1]
+        accessor: dict[str, Any] = {
+            "bufferView": self.view(np.ascontiguousarray(array).tobytes(), target),
+            "componentType": component,
+            "count": int(array.shape[0]),
+            "type": accessor_type or _TYPE_OF_WIDTH[width],
+        }
+        if normalized:
+            accessor["normalized"] = True
+        if bounds:
+            # Python floats of float32 values print as decimals that round back to the same float32,
+            # which is what the validator compares min/max against.
+            accessor["min"] = [float(v) for v in np.atleast_1d(array.min(axis=0))]
+            accessor["max"] = [float(v) for v in np.atleast_1d(array.max(axis=0))]
+        accessors = self._list("accessors")
+        accessors.append(accessor)
+        return len(accessors) - 1
+
+    def times(self, track: Track) -> int:
+        times32 = track.times.astype("<f4")
+        _check_times(track, times32)
+        key = times32.tobytes()
+        # Tracks with the same keys share one input accessor (glTF allows it; files get smaller).
+        if key not in self._times:
+            self._times[key] = self.accessor(times32, bounds=True)
+        return self._times[key]
+
+    def output(self, track: Track, rotation_storage: str = "float") -> int:
+        values = _continuous_values(track)
+        if track.path == "rotation" and rotation_storage != "float":
+            if track.interpolation == "CUBICSPLINE":
+                raise UsageError(
+                    f"track {track.node!r} rotation: CUBICSPLINE tangents do not fit normalized integers; "
+                    "resample with --fps (LINEAR) or keep --rotation-storage float"
+                )
+            codes, error = quantize_rotations(values, rotation_storage)
+            self.rotation_error_deg = max(self.rotation_error_deg, error)
+            return self.accessor(codes, _QUANTIZED[rotation_storage][2], normalized=True)
+        if track.interpolation == "CUBICSPLINE":
+            values = values.reshape(-1, values.shape[-1])
+        out = values.astype("<f4")
+        if not np.isfinite(out).all():
+            raise InputDataError(f"track {track.node!r} {track.path}: a value is too large for float32")
+        if track.path == "weights":
+            out = out.reshape(-1)  # SCALAR: key by key, one weight per morph target
+        return self.accessor(out)
+
+    def animation(
+        self, clip: Clip, node_of: Callable[[Track], int], *, rotation_storage: str = "float"
+    ) -> dict[str, Any]:
+        """An animation dict for the clip: one sampler and one channel per track."""
+        samplers, channels = [], []
         for track in clip.tracks:
-            if track.path == "weights":
-                raise UnsupportedError(
-                    f"track {track.node!r} weights: morph target weights need the node's mesh with morph "
-                    "targets, which CSV input does not give"
-                )
-            sampler = g.AnimationSampler(
-                input=b.times(track),
-                output=b.accessor(_output_values(track)),
-                interpolation=track.interpolation,
+            samplers.append(
+                {
+                    "input": self.times(track),
+                    "interpolation": track.interpolation,
+                    "output": self.output(track, rotation_storage),
+                }
             )
-            animation.samplers.append(sampler)
-            animation.channels.append(
-                g.AnimationChannel(
-                    sampler=len(animation.samplers) - 1,
-                    target=g.AnimationChannelTarget(node=node_index[track.node], path=track.path),
-                )
+            channels.append(
+                {"sampler": len(samplers) - 1, "target": {"node": node_of(track), "path": track.path}}
             )
-        if animation.channels:
-            b.doc.animations.append(animation)
-    blob = b"".join(b.chunks)
-    blob += b"\x00" * (-len(blob) % 4)
-    b.doc.buffers.append(g.Buffer(byteLength=len(blob)))
-    return b.doc, blob
+        return {"channels": channels, "name": clip.name, "samplers": samplers}
+
+    def mesh(self, mesh: MeshData) -> int:
+        attributes = {
+            "POSITION": self.accessor(mesh.positions.astype("<f4"), target=ARRAY_BUFFER, bounds=True),
+            "NORMAL": self.accessor(mesh.normals.astype("<f4"), target=ARRAY_BUFFER),
+        }
+        primitive: dict[str, Any] = {"attributes": attributes}
+        if mesh.colors is not None:
+            attributes["COLOR_0"] = self.accessor(mesh.colors.astype("<f4"), target=ARRAY_BUFFER)
+            materials = self._list("materials")
+            materials.append(
+                {
+                    "name": mesh.name,
+                    "pbrMetallicRoughness": {
+                        "baseColorFactor": [1.0, 1.0, 1.0, 1.0],
+                        "metallicFactor": 0.0,
+                        "roughnessFactor": 0.8,
+                    },
+                }
+            )
+            primitive["material"] = len(materials) - 1
+        small = int(mesh.indices.max(initial=0)) < 65536
+        primitive["indices"] = self.accessor(
+            mesh.indices.astype("<u2" if small else "<u4"),
+            UNSIGNED_SHORT if small else UNSIGNED_INT,
+            target=ELEMENT_ARRAY_BUFFER,
+            accessor_type="SCALAR",
+        )
+        primitive["mode"] = 4  # TRIANGLES
+        meshes = self._list("meshes")
+        meshes.append({"name": mesh.name, "primitives": [primitive]})
+        return len(meshes) - 1
+
+    def finish(self) -> tuple[dict[str, Any], bytes]:
+        """The document with its buffer declared, and the buffer's bytes (padded to 4)."""
+        self.blob += b"\x00" * (-len(self.blob) % 4)
+        if self.blob:
+            self.doc["buffers"] = [{"byteLength": len(self.blob)}]
+        else:
+            self.doc.pop("buffers", None)
+        return self.doc, bytes(self.blob)
 
 
-def _unique(name: str, used: set[str]) -> str:
+def unique_name(name: str, used: set[str]) -> str:
+    """name, or name.2, name.3 ... if it is taken; the result is added to used.
+
+    >>> unique_name("walk", {"walk"})
+    'walk.2'
+    """
     candidate, n = name, 1
     while candidate in used:
         n += 1
@@ -244,14 +291,99 @@ def _unique(name: str, used: set[str]) -> str:
     return candidate
 
 
-def glb_bytes(doc: g.GLTF2, blob: bytes) -> bytes:
-    """The GLB container: header, JSON chunk padded with spaces, BIN chunk padded with zeros."""
-    doc.buffers[0].uri = None
-    doc.set_binary_blob(blob)
-    try:
-        return b"".join(doc.save_to_bytes())
-    finally:
-        doc.set_binary_blob(None)
+def build_document(
+    clips: Clip | list[Clip], *, mesh: MeshData | str | None = "triad", rotation_storage: str = "float"
+) -> tuple[dict[str, Any], bytes, float]:
+    """A new document for clips sharing one set of nodes: (JSON dict, buffer, worst quantization degrees).
+
+    mesh: "triad" (an axis triad on every animated node), None (nodes only) or a MeshData.
+    """
+    clips = [clips] if isinstance(clips, Clip) else list(clips)
+    if not clips or not any(clip.tracks for clip in clips):
+        raise InputDataError("nothing to write: no animation tracks")
+    mesh_data = axis_triad() if mesh == "triad" else mesh
+    if isinstance(mesh_data, str):
+        raise ValueError(f"mesh must be 'triad', None or a MeshData, got {mesh!r}")
+    b = DocumentBuilder()
+    mesh_index = b.mesh(mesh_data) if mesh_data is not None else None
+    node_names = list(dict.fromkeys(n for clip in clips for n in clip.nodes))
+    node_index = {name: i for i, name in enumerate(node_names)}
+    nodes = []
+    for name in node_names:
+        node: dict[str, Any] = {"name": name}
+        if mesh_index is not None:
+            node["mesh"] = mesh_index
+        nodes.append(node)
+    b.doc["nodes"] = nodes
+    b.doc["scene"] = 0
+    b.doc["scenes"] = [{"name": "Scene", "nodes": list(range(len(node_names)))}]
+    used: set[str] = set()
+    animations = []
+    for clip in clips:
+        for track in clip.tracks:
+            if track.path == "weights":
+                raise UnsupportedError(
+                    f"track {track.node!r} weights: morph target weights need the node's mesh with morph "
+                    "targets; attach the clip to a model that has them (--model)"
+                )
+        if clip.tracks:
+            animation = b.animation(clip, lambda t: node_index[t.node], rotation_storage=rotation_storage)
+            animation["name"] = unique_name(clip.name, used)
+            animations.append(animation)
+    b.doc["animations"] = animations
+    doc, blob = b.finish()
+    return doc, blob, b.rotation_error_deg
+
+
+def glb_bytes(doc: dict[str, Any], blob: bytes) -> bytes:
+    """The GLB container: header, JSON chunk padded with spaces, BIN chunk (if any) padded with zeros."""
+    text = json.dumps(doc, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
+    text += b" " * (-len(text) % 4)
+    chunks = struct.pack("<II", len(text), 0x4E4F534A) + text
+    if blob:
+        data = blob + b"\x00" * (-len(blob) % 4)
+        chunks += struct.pack("<II", len(data), 0x004E4942) + data
+    return struct.pack("<III", 0x46546C67, 2, 12 + len(chunks)) + chunks
+
+
+def json_bytes(doc: dict[str, Any]) -> bytes:
+    return (json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False) + "\n").encode("utf-8")
+
+
+def write_document(
+    doc: dict[str, Any],
+    blob: bytes,
+    path: str,
+    *,
+    embed: bool = False,
+    extra_files: list[tuple[str, bytes]] | None = None,
+) -> tuple[str, list[tuple[str, int]]]:
+    """Serialize a finished document to path (format from the extension; "-" is GLB on stdout), atomically.
+
+    extra_files (path, bytes) are written in the same atomic step, before the document (images a .gltf
+    refers to). Returns (format, [(path, size)]).
+    """
+    fmt = output_format(path)
+    extra = list(extra_files or [])
+    if fmt == "glb":
+        if blob:
+            doc["buffers"][0].pop("uri", None)  # buffer 0 of a GLB is its BIN chunk
+        data = glb_bytes(doc, blob)
+        if path == "-":
+            return "glb", [("-", write_stdout([data]))]
+        return "glb", write_files_atomically([*((p, [b]) for p, b in extra), (path, [data])])
+    files = [(p, [b]) for p, b in extra]
+    if blob and embed:
+        doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(blob).decode(
+            "ascii"
+        )
+    elif blob:
+        bin_name = os.path.splitext(os.path.basename(path))[0] + ".bin"
+        doc["buffers"][0]["uri"] = quote(bin_name)
+        # The .bin goes first, so the .gltf that names it never appears without it.
+        files.append((os.path.join(os.path.dirname(path), bin_name), [blob]))
+    files.append((path, [json_bytes(doc)]))
+    return ("gltf-embedded" if embed else "gltf"), write_files_atomically(files)
 
 
 def write_gltf(
@@ -260,9 +392,11 @@ def write_gltf(
     *,
     mesh: MeshData | str | None = "triad",
     embed: bool = False,
+    rotation_storage: str = "float",
 ) -> WriteResult:
     """Write clips as glTF: .glb, .gltf with a .bin beside it (or embedded with embed=True), "-" = GLB stdout.
 
+    rotation_storage: "float", or "short"/"byte" for normalized integer quaternions (smaller files).
     Atomic: on any failure nothing is left at the path, and an existing file there stays as it was.
 
     >>> import tempfile, os
@@ -272,27 +406,14 @@ def write_gltf(
     'glb'
     """
     path = os.fspath(path)
-    fmt = output_format(path)
-    doc, blob = build_document(clips, mesh=mesh)
-    if fmt == "glb":
-        data = glb_bytes(doc, blob)
-        if path == "-":
-            return WriteResult("glb", [("-", write_stdout([data]))])
-        return WriteResult("glb", write_files_atomically([(path, [data])]))
-    if embed:
-        doc.buffers[0].uri = "data:application/octet-stream;base64," + base64.b64encode(blob).decode("ascii")
-        files = [(path, [_json_bytes(doc)])]
-    else:
-        bin_name = os.path.splitext(os.path.basename(path))[0] + ".bin"
-        doc.buffers[0].uri = quote(bin_name)
-        bin_path = os.path.join(os.path.dirname(path), bin_name)
-        # The .bin goes first, so the .gltf that names it never appears without it.
-        files = [(bin_path, [blob]), (path, [_json_bytes(doc)])]
-    return WriteResult("gltf" if not embed else "gltf-embedded", write_files_atomically(files))
-
-
-def _json_bytes(doc: g.GLTF2) -> bytes:
-    return (doc.gltf_to_json(indent=2) + "\n").encode("utf-8")
+    output_format(path)
+    if rotation_storage not in ROTATION_STORAGES:
+        raise ValueError(
+            f"rotation_storage must be one of {', '.join(ROTATION_STORAGES)}, got {rotation_storage!r}"
+        )
+    doc, blob, error = build_document(clips, mesh=mesh, rotation_storage=rotation_storage)
+    fmt, files = write_document(doc, blob, path, embed=embed)
+    return WriteResult(fmt, files, error)
 
 
 def format_size(size: int) -> str:

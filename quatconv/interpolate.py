@@ -137,7 +137,7 @@ def resample(track: Track, fps: float) -> Track:
     if track.path == "rotation":
         values = make_continuous(values)
     interpolation = "LINEAR" if track.interpolation == "CUBICSPLINE" else track.interpolation
-    return Track(track.node, track.path, times, values, interpolation)
+    return Track(track.node, track.path, times, values, interpolation, track.target)
 
 
 def resample_clip(clip: Clip, fps: float) -> Clip:

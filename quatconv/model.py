@@ -33,6 +33,8 @@ class Track:
     times: np.ndarray
     values: np.ndarray
     interpolation: str = "LINEAR"
+    target: int | None = None
+    """Index of the animated node in the glTF document the track was read from (names need not be unique)."""
 
     def __post_init__(self) -> None:
         where = f"track {self.node!r} {self.path}"
@@ -114,7 +116,7 @@ class Clip:
         for track in tracks:
             if not isinstance(track, Track):
                 raise TypeError(f"clip {self.name!r}: expected Track objects, got {type(track).__name__}")
-            key = (track.node, track.path)
+            key = (track.node if track.target is None else track.target, track.path)
             if key in seen:
                 raise InputDataError(f"clip {self.name!r}: node {track.node!r} has two {track.path} tracks")
             seen.add(key)

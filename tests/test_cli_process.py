@@ -66,7 +66,7 @@ def test_help_loads_nothing_heavy():
     assert _loaded_modules("convert", "--help") == "[]"
 
 
-def test_small_conversion_keeps_trimesh_scipy_and_pandas_off_the_path(tmp_path):
+def test_small_conversion_loads_numpy_only(tmp_path):
     loaded = _loaded_modules(
         "convert",
         str(FIXTURES / "door_euler.csv"),
@@ -76,4 +76,4 @@ def test_small_conversion_keeps_trimesh_scipy_and_pandas_off_the_path(tmp_path):
         "XYZ",
         "--degrees",
     )
-    assert loaded == "['numpy', 'pygltflib']"
+    assert loaded == "['numpy']"

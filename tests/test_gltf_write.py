@@ -133,7 +133,7 @@ def test_bin_file_name_with_spaces_is_percent_encoded(tmp_path):
 def test_document_is_deterministic():
     a = build_document(spin_clip())
     b = build_document(spin_clip())
-    assert a[0].to_json() == b[0].to_json() and a[1] == b[1]
+    assert json.dumps(a[0]) == json.dumps(b[0]) and a[1] == b[1]
 
 
 def test_atomic_writer_keeps_the_old_file_when_writing_fails(tmp_path):
