@@ -77,6 +77,18 @@ def _parse_columns(ctx: click.Context, param: click.Parameter, value: str | None
     return mapping
 
 
+def _parse_node_map(ctx: click.Context, param: click.Parameter, value: str | None) -> dict[str, str]:
+    mapping: dict[str, str] = {}
+    for item in (value or "").split(","):
+        if not item.strip():
+            continue
+        csv_name, sep, gltf_name = item.partition("=")
+        if not sep or not csv_name.strip() or not gltf_name.strip():
+            raise click.BadParameter(f"{item!r}: expected CSVNAME=GLTFNAME, e.g. hips=Hips")
+        mapping[csv_name.strip()] = gltf_name.strip()
+    return mapping
+
+
 def _parse_delimiter(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
     if value is None:
         return None
@@ -180,86 +192,65 @@ def cli() -> None:
     show_default=True,
     help="Mesh on each animated node: an axis triad, any mesh file trimesh loads (STL, OBJ, PLY...), or none.",
 )
+@click.option(
+    "--rotation-storage",
+    type=click.Choice(["float", "short", "byte"], case_sensitive=False),
+    default="float",
+    show_default=True,
+    help="Store rotations as float32, or as normalized 16-bit or 8-bit integers (smaller; error reported).",
+)
+@click.option(
+    "--animation",
+    "animations",
+    metavar="NAME",
+    multiple=True,
+    help="glTF input: convert only this animation (repeatable); the others pass through unchanged.",
+)
+@click.option(
+    "--model",
+    metavar="FILE",
+    type=click.Path(exists=True, dir_okay=False),
+    help="CSV input: put the animation into this glTF/GLB model, on its nodes of the same names.",
+)
+@click.option(
+    "--node-map",
+    metavar="CSV=GLTF,...",
+    callback=_parse_node_map,
+    help="With --model: animate node GLTF for CSV node CSV, e.g. hips=mixamorig:Hips.",
+)
+@click.option(
+    "--append",
+    is_flag=True,
+    help="With --model: keep an animation of the same name and add this one beside it.",
+)
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
-def convert(
-    input: str,
-    output: str,
-    euler: str | None,
-    degrees: bool | None,
-    matrix_tolerance: float,
-    node: str | None,
-    name: str | None,
-    columns: dict[str, str],
-    delimiter: str | None,
-    fps: float | None,
-    interpolation: str,
-    embed: bool,
-    mesh: str,
-    quiet: bool,
-) -> None:
-    """Convert rotation keyframes in a CSV file (- for stdin) into a glTF animation.
+def convert(input: str, output: str, quiet: bool, mesh: str, **settings: Any) -> None:
+    """Convert rotation keyframes in a CSV or glTF/GLB file (- for stdin) into a glTF animation.
 
     \b
     Examples:
       quatconv convert door.csv -o door.glb --euler XYZ --degrees
       quatconv convert imu.csv -o imu.gltf --fps 60 --columns time=timestamp
       cat walk.csv | quatconv convert - -o - --euler zyx --radians > walk.glb
+      quatconv convert baked.glb -o walk30.glb --fps 30 --rotation-storage short
+      quatconv convert walk.csv --model character.glb -o character_walk.glb --euler XYZ --degrees
     """
-    if embed and not output.lower().endswith(".gltf"):
+    if settings["embed"] and not output.lower().endswith(".gltf"):
         raise click.BadParameter("--embed applies to .gltf output only", param_hint="'--embed'")
-    from .csv_io import read_csv
-    from .gltf_write import format_size, write_gltf
-    from .interpolate import resample_clip
-    from .meshes import load_mesh
+    if (settings["node_map"] or settings["append"]) and not settings["model"]:
+        raise click.BadParameter("--node-map and --append go with --model", param_hint="'--model'")
+    from .pipeline import ConvertOptions
+    from .pipeline import convert as run_conversion
 
     def on_warning(code: str, message: str) -> None:
         if not quiet:
             click.echo(f"Warning: {message} [{code}]", err=True)
 
-    clip, info = read_csv(
-        input,
-        euler=euler,
-        degrees=degrees,
-        matrix_tolerance=matrix_tolerance,
-        node=node,
-        columns=columns,
-        delimiter=delimiter,
-        name=name,
-        interpolation=interpolation.upper(),
-        on_warning=on_warning,
-        return_info=True,
-    )
-    keys_in = clip.key_count
-    if fps is not None:
-        clip = resample_clip(clip, fps)
-    mesh_arg: Any = {"triad": "triad", "none": None}.get(mesh.lower(), None)
-    if mesh.lower() not in ("triad", "none"):
-        mesh_arg = load_mesh(mesh)
-    result = write_gltf(clip, output, mesh=mesh_arg, embed=embed)
+    settings["interpolation"] = settings["interpolation"].upper()
+    settings["rotation_storage"] = settings["rotation_storage"].lower()
+    report = run_conversion(input, output, ConvertOptions(mesh=mesh, **settings), on_warning)
     if not quiet:
-        read_as = _describe(info)
-        rate = f" at {fps:g} fps" if fps is not None else ""
-        nodes = f"{len(info.nodes)} node{'s' if len(info.nodes) != 1 else ''}"
-        written = ", ".join(path for path, _ in result.files)
-        click.echo(
-            f"quatconv: {info.source}: {read_as}; {nodes}, {info.rows} rows, {keys_in} keys in -> "
-            f"{clip.key_count} keys out{rate}; wrote {written} ({result.format.upper()}, "
-            f"{format_size(result.size)})",
-            err=True,
-        )
-
-
-def _describe(info: Any) -> str:
-    unit = {True: "degrees", False: "radians", None: ""}[info.degrees]
-    if info.representation in ("euler", "euler-sequence"):
-        kind = "intrinsic" if info.euler.isupper() else "extrinsic"
-        columns = " ".join(info.columns[c] for c in ("rx", "ry", "rz", "e1", "e2", "e3") if c in info.columns)
-        return f"euler {info.euler} ({kind}, {unit}; columns {columns})"
-    if info.representation == "matrix":
-        return f"matrix (worst |M^T M - I| {info.matrix_deviation:.2g})"
-    if info.representation == "quat":
-        return "quaternion (x, y, z, w)"
-    return f"{info.representation} ({unit or 'radians'})"
+        click.echo(report.summary(), err=True)
 
 
 def main() -> None:

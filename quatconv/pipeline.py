@@ -1,0 +1,289 @@
+"""One conversion, as `quatconv convert` runs it: read (CSV or glTF), resample, write; and what happened.
+
+The CLI parses options into ConvertOptions and prints ConvertReport.summary(); library users call
+convert() the same way.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, BinaryIO
+
+from .defaults import MATRIX_TOLERANCE
+from .errors import InputDataError, UsageError
+
+WarningHandler = Callable[[str, str], None]
+CSV_ONLY_OPTIONS = ("euler", "degrees", "node", "columns", "delimiter")
+
+
+@dataclass
+class ConvertOptions:
+    """Everything `quatconv convert` can be told. Defaults match the CLI's."""
+
+    fps: float | None = None
+    interpolation: str = "LINEAR"  # of new (CSV) tracks
+    embed: bool = False
+    mesh: str = "triad"  # "triad", "none", or a mesh file (new documents only)
+    rotation_storage: str = "float"
+    # CSV reading
+    euler: str | None = None
+    degrees: bool | None = None
+    matrix_tolerance: float = MATRIX_TOLERANCE
+    node: str | None = None
+    name: str | None = None
+    columns: dict[str, str] = field(default_factory=dict)
+    delimiter: str | None = None
+    # glTF input and --model
+    animations: tuple[str, ...] = ()
+    model: str | None = None
+    node_map: dict[str, str] = field(default_factory=dict)
+    append: bool = False
+
+
+@dataclass
+class ConvertReport:
+    """What a conversion read and wrote, for the summary line and for reports."""
+
+    input: str
+    output: str
+    read_as: str
+    animations: int
+    channels: int
+    keys_in: int
+    keys_out: int
+    format: str
+    files: list[tuple[str, int]]
+    fps: float | None = None
+    rotation_error_deg: float = 0.0
+    warnings: list[tuple[str, str]] = field(default_factory=list)
+
+    def summary(self) -> str:
+        from .gltf_write import format_size
+
+        rate = f" at {self.fps:g} fps" if self.fps is not None else ""
+        written = ", ".join(path for path, _ in self.files)
+        size = format_size(sum(s for _, s in self.files))
+        quantized = (
+            f"; rotations quantized, worst error {self.rotation_error_deg:.3g} deg"
+            if self.rotation_error_deg
+            else ""
+        )
+        return (
+            f"quatconv: {self.input}: {self.read_as}; {self.keys_in} keys in -> {self.keys_out} keys out{rate}"
+            f"{quantized}; wrote {written} ({self.format.upper()}, {size})"
+        )
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
+def input_kind(name: str, head: bytes) -> str:
+    """'gltf' or 'csv', from the file name or, for stdin and unknown endings, the first bytes.
+
+    >>> input_kind("walk.csv", b""), input_kind("-", b"glTF\\x02"), input_kind("-", b'  {"asset"')
+    ('csv', 'gltf', 'gltf')
+    """
+    ext = os.path.splitext(name)[1].lower()
+    if ext in (".gltf", ".glb"):
+        return "gltf"
+    if ext in (".csv", ".tsv", ".txt"):
+        return "csv"
+    stripped = head.lstrip(b"\xef\xbb\xbf \t\r\n")
+    return "gltf" if head[:4] == b"glTF" or stripped[:1] == b"{" else "csv"
+
+
+def _open_input(path: str) -> tuple[str, bytes | None]:
+    """stdin is read once here (to sniff its kind); files are read by their readers."""
+    if path == "-":
+        return "<stdin>", sys.stdin.buffer.read()
+    return path, None
+
+
+def _stream(name: str, data: bytes) -> BinaryIO:
+    stream = io.BytesIO(data)
+    stream.name = name  # type: ignore[attr-defined]
+    return stream
+
+
+def convert(
+    input: str, output: str, options: ConvertOptions | None = None, on_warning: WarningHandler | None = None
+) -> ConvertReport:
+    """Convert one input (CSV or glTF, "-" for stdin) into a glTF output ("-" for GLB on stdout)."""
+    from .gltf_write import ROTATION_STORAGES, output_format
+
+    options = options or ConvertOptions()
+    output_format(output)
+    if options.rotation_storage not in ROTATION_STORAGES:
+        raise ValueError(f"rotation_storage must be one of {', '.join(ROTATION_STORAGES)}")
+    name, data = _open_input(input)
+    head = data[:64] if data is not None else _head(input)
+    source: Any = _stream(name, data) if data is not None else input
+    if input_kind(name, head) == "gltf":
+        given = [opt for opt in CSV_ONLY_OPTIONS if getattr(options, opt) not in (None, {}, ())]
+        if given or options.model:
+            listed = ", ".join(
+                "--" + opt.replace("_", "-") for opt in [*given, *(["model"] if options.model else [])]
+            )
+            raise UsageError(f"{name}: {listed} apply to CSV input; this input is glTF")
+        return _convert_gltf(name, source, output, options)
+    if options.animations:
+        raise UsageError(f"{name}: --animation applies to glTF input; this input is CSV")
+    return _convert_csv(name, source, output, options, on_warning)
+
+
+def _head(path: str) -> bytes:
+    try:
+        with open(path, "rb") as handle:
+            return handle.read(64)
+    except OSError:
+        return b""  # the reader reports the problem with its own message
+
+
+def _convert_csv(
+    name: str, source: Any, output: str, options: ConvertOptions, on_warning: WarningHandler | None
+) -> ConvertReport:
+    from .csv_io import read_csv
+    from .gltf_write import build_document, write_document
+    from .interpolate import resample_clip
+
+    clip, info = read_csv(
+        source,
+        euler=options.euler,
+        degrees=options.degrees,
+        matrix_tolerance=options.matrix_tolerance,
+        node=options.node,
+        columns=options.columns,
+        delimiter=options.delimiter,
+        name=options.name,
+        interpolation=options.interpolation,
+        on_warning=on_warning,
+        return_info=True,
+    )
+    keys_in = clip.key_count
+    if options.fps is not None:
+        clip = resample_clip(clip, options.fps)
+    read_as = f"{describe_csv(info)}; {_plural(len(info.nodes), 'node')}, {info.rows} rows"
+    if options.model:
+        doc, blob, extra, error = _attach(clip, output, options)
+        read_as += f"; attached to {options.model}"
+    else:
+        mesh: Any = {"triad": "triad", "none": None}.get(options.mesh.lower())
+        if options.mesh.lower() not in ("triad", "none"):
+            from .meshes import load_mesh
+
+            mesh = load_mesh(options.mesh)
+        doc, blob, error = build_document(clip, mesh=mesh, rotation_storage=options.rotation_storage)
+        extra = []
+    fmt, files = write_document(doc, blob, output, embed=options.embed, extra_files=extra)
+    return ConvertReport(
+        name, output, read_as, 1, len(clip.tracks), keys_in, clip.key_count, fmt, files, options.fps, error,
+        list(info.warnings),
+    )  # fmt: skip
+
+
+def _attach(
+    clip: Any, output: str, options: ConvertOptions
+) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
+    """Put a CSV clip into the --model document, on the nodes its names (or --node-map) name."""
+    from .gltf_edit import edit_document
+    from .gltf_read import read_gltf
+    from .model import Clip, Track
+
+    _, doc, animations = read_gltf(options.model, return_document=True)
+    nodes = doc.items("nodes")
+    by_name: dict[str, list[int]] = {}
+    for index, node in enumerate(nodes):
+        if isinstance(node, dict) and isinstance(node.get("name"), str):
+            by_name.setdefault(node["name"], []).append(index)
+    names = ", ".join(sorted(by_name)) or "(none named)"
+    unknown_maps = [k for k in options.node_map if k not in clip.nodes]
+    if unknown_maps:
+        raise UsageError(
+            f"--node-map names {', '.join(unknown_maps)}, which the CSV does not have ({', '.join(clip.nodes)})"
+        )
+    tracks = []
+    for track in clip.tracks:
+        wanted = options.node_map.get(track.node, track.node)
+        matches = by_name.get(wanted, [])
+        if not matches:
+            raise InputDataError(
+                f"{options.model}: no node named {wanted!r} (for CSV node {track.node!r}); the model's nodes: {names}"
+            )
+        if len(matches) > 1:
+            raise InputDataError(
+                f"{options.model}: {len(matches)} nodes are named {wanted!r} (/nodes/{', /nodes/'.join(map(str, matches))}); "
+                "rename one, or map the CSV node to a unique name with --node-map"
+            )
+        tracks.append(
+            Track(wanted, track.path, track.times, track.values, track.interpolation, target=matches[0])
+        )
+    attached = Clip(clip.name, tracks)
+    same_name = [
+        a.index
+        for a in animations
+        if a.clip.name == clip.name and doc.json["animations"][a.index].get("name") == clip.name
+    ]
+    if same_name and not options.append:
+        replacements, additions = {same_name[0]: attached}, []
+    else:
+        replacements, additions = {}, [attached]
+    return edit_document(
+        doc, animations, replacements, additions, output, rotation_storage=options.rotation_storage
+    )
+
+
+def _convert_gltf(name: str, source: Any, output: str, options: ConvertOptions) -> ConvertReport:
+    from .gltf_edit import edit_document
+    from .gltf_read import read_gltf
+    from .gltf_write import write_document
+    from .interpolate import resample_clip
+
+    _, doc, animations = read_gltf(source, return_document=True)
+    if not animations:
+        raise InputDataError(f"{name}: the file has no animations to convert")
+    selected = animations
+    if options.animations:
+        names = [a.clip.name for a in animations]
+        missing = [n for n in options.animations if n not in names]
+        if missing:
+            raise UsageError(
+                f"{name}: no animation named {', '.join(map(repr, missing))}; the file has {', '.join(names)}"
+            )
+        selected = [a for a in animations if a.clip.name in options.animations]
+    replacements = {}
+    keys_in = keys_out = channels = 0
+    for animation in selected:
+        clip = animation.clip
+        keys_in += clip.key_count
+        if options.fps is not None:
+            clip = resample_clip(clip, options.fps)
+        keys_out += clip.key_count
+        channels += len(clip.tracks)
+        replacements[animation.index] = clip
+    edited, blob, extra, error = edit_document(
+        doc, animations, replacements, [], output, rotation_storage=options.rotation_storage
+    )
+    fmt, files = write_document(edited, blob, output, embed=options.embed, extra_files=extra)
+    read_as = f"glTF{' (GLB)' if doc.binary else ''}, {_plural(len(selected), 'animation')}, {_plural(channels, 'channel')}"
+    return ConvertReport(
+        name, output, read_as, len(selected), channels, keys_in, keys_out, fmt, files, options.fps, error
+    )
+
+
+def describe_csv(info: Any) -> str:
+    """How a CSV was read, in a few words: representation, Euler sequence and kind, unit."""
+    unit = {True: "degrees", False: "radians", None: ""}[info.degrees]
+    if info.representation in ("euler", "euler-sequence"):
+        kind = "intrinsic" if info.euler.isupper() else "extrinsic"
+        columns = " ".join(info.columns[c] for c in ("rx", "ry", "rz", "e1", "e2", "e3") if c in info.columns)
+        return f"euler {info.euler} ({kind}, {unit}; columns {columns})"
+    if info.representation == "matrix":
+        return f"matrix (worst |M^T M - I| {info.matrix_deviation:.2g})"
+    if info.representation == "quat":
+        return "quaternion (x, y, z, w)"
+    return f"{info.representation} ({unit or 'radians'})"
