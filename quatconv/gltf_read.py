@@ -24,7 +24,7 @@ from urllib.parse import unquote
 import numpy as np
 
 from .errors import InputDataError, RotationValueError, UnsupportedError
-from .model import PATHS, Clip, Track
+from .model import CUBIC_UNIT_TOLERANCE, PATHS, Clip, Track
 from .rotations import normalize
 
 GLB_MAGIC = 0x46546C67
@@ -562,7 +562,11 @@ def _read_channel(doc: GltfDocument, a: int, c: int, channel: dict[str, Any], sa
     if path == "rotation":
         try:
             if cubic:
-                values[:, 1] = normalize(values[:, 1])
+                # Kept as stored: the spline is evaluated with them and normalized afterwards.
+                normalized = normalize(values[:, 1])
+                off = np.abs(np.linalg.norm(values[:, 1], axis=1) - 1) > CUBIC_UNIT_TOLERANCE
+                if off.any():
+                    values[:, 1] = normalized
             else:
                 values = normalize(values)
         except RotationValueError as exc:

@@ -127,12 +127,26 @@ def frame_times(start: float, end: float, fps: float) -> np.ndarray:
 def resample(track: Track, fps: float) -> Track:
     """Sample a track at fps over its own key range (see frame_times); CUBICSPLINE becomes LINEAR.
 
-    Rotations come out sign-continuous. STEP tracks stay STEP and hold their key values exactly.
+    Rotations come out sign-continuous. STEP tracks stay STEP, hold their key values exactly and keep
+    their key times (where the value switches) besides the frames. Interior frames are rounded to float32
+    (glTF's time type) before sampling.
 
     >>> resample(Track("n", "scale", [0.0, 1.0], [[1, 1, 1], [2, 2, 2]]), 4).times
     array([0.  , 0.25, 0.5 , 0.75, 1.  ])
     """
+    # Sample at the times as glTF will store them (float32), so each written key is exactly the curve's
+    # value at its written time; the ends are key times already, which stay as they are.
     times = frame_times(float(track.times[0]), float(track.times[-1]), fps)
+    inner = times[1:-1].astype(np.float32).astype(np.float64)
+    if track.interpolation == "STEP":
+        # A STEP track changes value at its keys: keep them, or the switches would move to the next frame.
+        margin = GRID_MARGIN_FRAMES / fps
+        near = (
+            np.abs(inner[:, None] - track.times[None, :]).min(axis=1) <= margin if inner.size else inner > 0
+        )
+        inner = np.union1d(inner[~near], track.times[1:-1])
+    keep = (inner > times[0]) & (inner < times[-1])
+    times = np.concatenate([times[:1], inner[keep], times[-1:]]) if times.size > 1 else times
     values = sample(track, times)
     if track.path == "rotation":
         values = make_continuous(values)

@@ -17,6 +17,7 @@ PATHS = ("translation", "rotation", "scale", "weights")
 INTERPOLATIONS = ("LINEAR", "STEP", "CUBICSPLINE")
 _WIDTH = {"translation": 3, "rotation": 4, "scale": 3}
 UNIT_TOLERANCE = 1e-6  # |1 - |q|| accepted for a rotation key; readers normalize before building a Track
+CUBIC_UNIT_TOLERANCE = 0.00769  # the Khronos validator's limit for CUBICSPLINE value elements
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,7 +76,10 @@ class Track:
             raise InputDataError(f"{where}: values must be finite")
         if self.path == "rotation":
             norms = np.sqrt(np.einsum("...i,...i->...", element, element))
-            bad = np.flatnonzero(np.abs(norms - 1.0) > UNIT_TOLERANCE)
+            # CUBICSPLINE values are kept as a file stores them (the spline is normalized after
+            # interpolation, per the spec); they need only be near unit, as the validator asks.
+            tolerance = CUBIC_UNIT_TOLERANCE if cubic else UNIT_TOLERANCE
+            bad = np.flatnonzero(np.abs(norms - 1.0) > tolerance)
             if bad.size:
                 raise InputDataError(
                     f"{where}: key {int(bad[0])} is not a unit quaternion (length {norms[bad[0]]:.9g})"

@@ -12,6 +12,7 @@ import json
 import shutil
 import subprocess
 import threading
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -59,15 +60,21 @@ class Validator:
         self.checked.append(path)
         return result["issues"]
 
-    def assert_valid(self, path: Path, allowed_infos: set[str] = ALLOWED_INFOS) -> dict:
+    def assert_valid(self, path: Path, inherited: Counter | None = None) -> dict:
         issues = self.report(path)
-        bad = [
-            m
-            for m in issues["messages"]
-            if m["severity"] < 2 or (m["severity"] >= 2 and m["code"] not in allowed_infos)
-        ]
+        budget = Counter(inherited or {})
+        bad = []
+        for m in issues["messages"]:
+            key = (m["code"], m["severity"])
+            if budget[key] > 0:
+                budget[key] -= 1
+            elif m["severity"] < 2 or m["code"] not in ALLOWED_INFOS:
+                bad.append(m)
         assert not bad, f"{path}: validator reported {json.dumps(bad, indent=1)}"
         return issues
+
+    def issue_counts(self, path: Path) -> Counter:
+        return Counter((m["code"], m["severity"]) for m in self.report(path)["messages"])
 
     def close(self) -> None:
         assert self._proc.stdin is not None and self._proc.stdout is not None
@@ -87,8 +94,28 @@ def gltf_files(folder: Path) -> list[Path]:
     return sorted(p for p in folder.rglob("*") if p.suffix.lower() in (".gltf", ".glb") and p.is_file())
 
 
+@pytest.fixture
+def allow_issues_of(validator: Validator, _inherited_issues: Counter):
+    """allow_issues_of(path): outputs of this test may repeat the validator issues that input has."""
+
+    def allow(path: Path) -> Counter:
+        counts = validator.issue_counts(Path(path).resolve())
+        for key, n in counts.items():
+            _inherited_issues[key] = max(_inherited_issues[key], n)
+        return counts
+
+    return allow
+
+
+@pytest.fixture
+def _inherited_issues() -> Counter:
+    return Counter()
+
+
 @pytest.fixture(autouse=True)
-def _validate_written_gltf(request: pytest.FixtureRequest, tmp_path: Path, validator: Validator):
+def _validate_written_gltf(
+    request: pytest.FixtureRequest, tmp_path: Path, validator: Validator, _inherited_issues: Counter
+):
     """Every glTF/GLB a test leaves in its tmp_path goes through the real validator.
 
     Requesting tmp_path here makes it outlive this fixture's teardown, which is where the check runs.
@@ -97,7 +124,7 @@ def _validate_written_gltf(request: pytest.FixtureRequest, tmp_path: Path, valid
     if request.node.get_closest_marker("no_validate"):
         return
     for path in gltf_files(tmp_path):
-        validator.assert_valid(path)
+        validator.assert_valid(path, _inherited_issues)
 
 
 @pytest.fixture

@@ -35,8 +35,12 @@ def accessor(doc: pygltflib.GLTF2, path: Path, index: int) -> np.ndarray:
     data = _buffer_bytes(doc, path, view.buffer)
     width = _WIDTH[acc.type]
     start = (view.byteOffset or 0) + (acc.byteOffset or 0)
-    arr = np.frombuffer(data, dtype=_DTYPES[acc.componentType], count=acc.count * width, offset=start)
-    arr = arr.reshape(acc.count, width) if width > 1 else arr.copy()
+    dtype = np.dtype(_DTYPES[acc.componentType])
+    stride = view.byteStride or dtype.itemsize * width
+    arr = np.ndarray(
+        (acc.count, width), dtype=dtype, buffer=data, offset=start, strides=(stride, dtype.itemsize)
+    )
+    arr = arr.copy() if width > 1 else arr[:, 0].copy()
     if acc.normalized:
         info = np.iinfo(arr.dtype)
         arr = np.maximum(arr.astype(np.float64) / info.max, -1.0)
@@ -58,4 +62,23 @@ def animations(path: Path) -> dict[str, dict[tuple[str, str], tuple[np.ndarray, 
                 sampler.interpolation,
             )
         out[anim.name] = channels
+    return out
+
+
+def animations_by_index(path: Path) -> list[dict[tuple[int, str], tuple[np.ndarray, np.ndarray, str]]]:
+    """Per animation: {(node index, path): (times, raw outputs as stored, interpolation)}."""
+    doc = load(path)
+    out = []
+    for anim in doc.animations:
+        channels = {}
+        for ch in anim.channels:
+            if ch.target.node is None:
+                continue
+            sampler = anim.samplers[ch.sampler]
+            channels[(ch.target.node, ch.target.path)] = (
+                accessor(doc, path, sampler.input),
+                accessor(doc, path, sampler.output),
+                sampler.interpolation,
+            )
+        out.append(channels)
     return out

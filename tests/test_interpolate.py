@@ -410,7 +410,10 @@ def test_resample_step_stays_step_with_exact_held_values():
     out = resample(track, 30)
     assert out.interpolation == "STEP"
     assert (out.node, out.path) == ("n", "translation")
-    np.testing.assert_array_equal(out.times, frame_times(0.0, 2.0, 30))
+    grid = frame_times(0.0, 2.0, 30).astype(np.float32).astype(np.float64)
+    assert set(times) <= set(out.times), "switch times are kept"
+    frames = {g for g in grid[1:-1] if np.abs(times - g).min() > 1e-6}  # 0.3 and 1.1 are keys themselves
+    assert frames <= set(out.times), "and every other frame"
     expected = np.array([values[np.flatnonzero(times <= tc)[-1]] for tc in out.times])
     np.testing.assert_array_equal(out.values, expected)
 
@@ -421,7 +424,9 @@ def test_resample_linear_translation_samples_the_track():
     track = Track("n", "translation", times, rng.normal(size=(7, 3)))
     out = resample(track, 24)
     assert out.interpolation == "LINEAR"
-    np.testing.assert_array_equal(out.times, frame_times(times[0], times[-1], 24))
+    grid = frame_times(times[0], times[-1], 24)
+    np.testing.assert_array_equal(out.times[[0, -1]], grid[[0, -1]])
+    np.testing.assert_array_equal(out.times[1:-1], grid[1:-1].astype(np.float32).astype(np.float64))
     np.testing.assert_array_equal(out.values, sample(track, out.times))
 
 
@@ -468,8 +473,10 @@ def test_resample_clip_keeps_all_tracks():
     assert out.name == "walk"
     assert [(t.node, t.path) for t in out.tracks] == [(t.node, t.path) for t in tracks]
     for before, after in zip(tracks, out.tracks, strict=True):
-        np.testing.assert_array_equal(after.times, frame_times(before.times[0], before.times[-1], 30))
-        np.testing.assert_array_equal(after.values, resample(before, 30).values)
+        alone = resample(before, 30)
+        np.testing.assert_array_equal(after.times, alone.times)
+        np.testing.assert_array_equal(after.values, alone.values)
+        assert after.times[0] == before.times[0] and after.times[-1] == before.times[-1]
     assert [t.interpolation for t in out.tracks] == ["LINEAR", "STEP", "LINEAR", "LINEAR"]
 
 
