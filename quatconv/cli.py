@@ -7,6 +7,7 @@ numpy, pygltflib and the readers are imported inside the commands so `quatconv -
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import traceback
@@ -73,8 +74,25 @@ def _parse_columns(ctx: click.Context, param: click.Parameter, value: str | None
             raise click.BadParameter(
                 f"{name!r} is not a column name quatconv knows; known: {' '.join(COLUMN_NAMES)}"
             )
+        if name in mapping:
+            raise click.BadParameter(f"{name} is given twice")
+        if header.strip().lower() in (h.lower() for h in mapping.values()):
+            other = next(n for n, h in mapping.items() if h.lower() == header.strip().lower())
+            raise click.BadParameter(f"{other} and {name} both map to the column {header.strip()!r}")
         mapping[name] = header.strip()
     return mapping
+
+
+def _non_empty(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is not None and not value.strip():
+        raise click.BadParameter("must not be empty")
+    return value
+
+
+def _check_mesh(ctx: click.Context, param: click.Parameter, value: str) -> str:
+    if value.lower() not in ("triad", "none") and not os.path.isfile(value):
+        raise click.BadParameter(f"{value!r}: no such mesh file (or say triad or none)")
+    return value
 
 
 def _parse_node_map(ctx: click.Context, param: click.Parameter, value: str | None) -> dict[str, str]:
@@ -154,9 +172,12 @@ def cli() -> None:
     help="Largest |M^T M - I| element accepted for a matrix before it is refused as not a rotation.",
 )
 @click.option(
-    "--node", metavar="NAME", help="Node name for a file without a node column [default: input stem]."
+    "--node",
+    metavar="NAME",
+    callback=_non_empty,
+    help="Node name for a file without a node column [default: input stem].",
 )
-@click.option("--name", metavar="NAME", help="Animation name [default: input stem].")
+@click.option("--name", metavar="NAME", callback=_non_empty, help="Animation name [default: input stem].")
 @click.option(
     "--columns",
     metavar="NAME=HEADER,...",
@@ -188,6 +209,7 @@ def cli() -> None:
 @click.option(
     "--mesh",
     metavar="FILE|triad|none",
+    callback=_check_mesh,
     default="triad",
     show_default=True,
     help="Mesh on each animated node: an axis triad, any mesh file trimesh loads (STL, OBJ, PLY...), or none.",

@@ -46,6 +46,7 @@ class CsvInfo:
     degrees: bool | None = None
     matrix_deviation: float | None = None
     warnings: list[tuple[str, str]] = field(default_factory=list)
+    parser: str = "careful"  # "fast" when numpy's parser read the whole body at once
 
 
 def _warn_default(code: str, message: str) -> None:
@@ -142,6 +143,10 @@ def _map_columns(
                 f"it has: {', '.join(headers)}"
             )
         found[name] = matches[0]
+    shared = [h for h in sorted(set(found.values())) if list(found.values()).count(h) > 1]
+    if shared:
+        names = [n for n, i in found.items() if i == shared[0]]
+        raise ValueError(f"--columns: {' and '.join(names)} both map to the column {headers[shared[0]]!r}")
     claimed = set(found.values())
     aliases = {name: (name,) for name in COLUMN_NAMES}
     aliases["time"] = TIME_NAMES
@@ -157,7 +162,9 @@ def _map_columns(
             )
         if matches:
             found[name] = matches[0]
-    duplicate = [h for h in set(lowered) if lowered.count(h) > 1 and lowered.index(h) in found.values()]
+    duplicate = [
+        h for h in sorted(set(lowered)) if lowered.count(h) > 1 and lowered.index(h) in found.values()
+    ]
     if duplicate:
         raise InputDataError(f"{src.at(line)}: the header names the column {duplicate[0]!r} twice")
     return found
@@ -248,6 +255,9 @@ def _parse_slow(
         for j, col in enumerate(order):
             cell = row[col]
             try:
+                # float() also takes '1_000' and non-ASCII digits; a CSV number is plain ASCII.
+                if "_" in cell or not cell.isascii():
+                    raise ValueError(cell)
                 value = float(cell)
             except ValueError:
                 raise _not_a_number(src, line, headers[col], cell, delimiter) from None
@@ -314,7 +324,10 @@ def read_csv(
         warn(code, message)
 
     # The fast path reads ASCII bytes as they are; anything else is decoded (and checked) line by line.
-    ascii_bytes = src.data.isascii()
+    data = src.data
+    # Lone CR line ends and NUL bytes (UTF-16 without a BOM) are for the careful reader, which decodes.
+    lone_cr = b"\r" in data and data.count(b"\r") != data.count(b"\r\n")
+    ascii_bytes = data.isascii() and not lone_cr and b"\x00" not in data
     header_pos = _find_header(src.data) if ascii_bytes else None
     if header_pos is None:
         lines = src.lines
@@ -380,6 +393,7 @@ def read_csv(
         body = src.lines[header_index + 1 :]
         return body[:-1] if body and body[-1] == "" else body
 
+    parsed_carefully = values is None
     if values is None:
         values, node_names, line_numbers = _parse_slow(
             src, body_lines(), header_line + 1, delimiter, ncols, numeric, node_index, headers
@@ -415,6 +429,25 @@ def read_csv(
                     f"{src.at(None)}: column {headers[found[c]]!r} is read as radians but reaches {peak:g}, "
                     "more than 2*pi; if these are degrees, pass --degrees",
                 )
+    if representation == "rotvec" and not degrees:
+        x, y, z = (col[c] for c in rep_columns)
+        peak = float(np.hypot(np.hypot(x, y), z).max())  # hypot: no overflow for huge vectors
+        if peak > 2 * math.pi:
+            emit(
+                "W-RADIANS-LOOK-LIKE-DEGREES",
+                f"{src.at(None)}: rotation vectors ({', '.join(headers[found[c]] for c in rep_columns)}) are read as "
+                f"radians but reach a length of {peak:g}, more than 2*pi; if these are degrees, pass --degrees",
+            )
+    if representation in ("quat", "matrix"):
+        ignored = [
+            opt for opt, value in (("--euler", euler), ("--degrees/--radians", degrees)) if value is not None
+        ]
+        if ignored:
+            emit(
+                "W-OPTION-IGNORED",
+                f"{src.at(None)}: {' and '.join(ignored)} {'have' if len(ignored) > 1 else 'has'} no effect "
+                f"on {representation} input",
+            )
     try:
         # The representation's columns follow the time column (numeric_names order): a view, no copy.
         quats, matrix_deviation = _to_quaternions(
@@ -433,9 +466,11 @@ def read_csv(
         unique, first_seen, inverse = np.unique(
             np.asarray(node_names), return_index=True, return_inverse=True
         )
-        groups = [
-            (str(unique[u]), np.flatnonzero(inverse == u)) for u in np.argsort(first_seen, kind="stable")
-        ]
+        # One stable sort groups the rows of every node, in file order: no pass per node.
+        order = np.argsort(inverse, kind="stable")
+        bounds = np.cumsum(np.bincount(inverse, minlength=unique.size))[:-1]
+        rows_of = np.split(order, bounds)
+        groups = [(str(unique[u]), rows_of[u]) for u in np.argsort(first_seen, kind="stable")]
 
     tracks: list[Track] = []
     for node_name, rows in groups:
@@ -449,6 +484,7 @@ def read_csv(
                 f"{src.at(line_of(second))}: time {node_times[k + 1]:.9g}{whose} does not increase: "
                 f"line {line_of(first)} has {node_times[k]:.9g}; times must strictly increase"
             )
+        _check_float32_times(src, node_times, rows, line_of, node_name if node_names is not None else None)
         node_quats = rotations.make_continuous(quats[rows], copy=False)
         tracks.append(Track(node_name, "rotation", node_times, node_quats, interpolation))
         for path, cols in VECTOR_COLUMNS.items():
@@ -470,8 +506,33 @@ def read_csv(
         degrees=degrees if euler_input or representation in ("axis-angle", "rotvec") else None,
         matrix_deviation=matrix_deviation,
         warnings=collected,
+        parser="careful" if node_names is not None or parsed_carefully else "fast",
     )
     return clip, info
+
+
+def _check_float32_times(
+    src: _Source, times: np.ndarray, rows: slice | np.ndarray, line_of: Callable[[int], int], node: str | None
+) -> None:
+    """glTF stores times as float32: say where two keys would merge, or a time would overflow."""
+    with np.errstate(over="ignore"):
+        times32 = times.astype(np.float32)
+    row_of = (lambda k: k) if isinstance(rows, slice) else (lambda k: int(rows[k]))
+    if not np.isfinite(times32).all():
+        k = int(np.flatnonzero(~np.isfinite(times32))[0])
+        raise InputDataError(
+            f"{src.at(line_of(row_of(k)))}: time {times[k]:g} s is too large for glTF's float32 times"
+        )
+    steps = np.diff(times32)
+    if steps.size and not (steps > 0).all():
+        k = int(np.flatnonzero(steps <= 0)[0])
+        whose = f" of node {node!r}" if node is not None else ""
+        resolution = float(np.spacing(np.float32(times[k + 1])))
+        raise InputDataError(
+            f"{src.at(line_of(row_of(k + 1)))}: time {float(times[k + 1])!r} and line {line_of(row_of(k))}'s "
+            f"{float(times[k])!r}{whose} are the same in float32, glTF's time type (resolution {resolution:.2g} s "
+            "there); space the keys wider or shift the times to start near 0"
+        )
 
 
 CHUNK_ROWS = 16384

@@ -63,6 +63,8 @@ PASS_THROUGH_EXTENSIONS = frozenset(
     }
 )
 MAX_JSON_DEPTH = 64
+MAX_VIRTUAL_ELEMENTS = 80_000_000
+"""Largest accessor (in components) without a bufferView: 20 million VEC4 keys, about 640 MB of float64."""
 
 
 @dataclass
@@ -400,7 +402,13 @@ def read_accessor(doc: GltfDocument, index: Any, pointer_from: str) -> np.ndarra
         raw = _elements(doc, view, offset, count, dtype, width, pointer)
         values = _decode(raw, normalized)
     else:
-        # No bufferView: zeros, then the sparse substitution (checked below) gives the data.
+        # No bufferView: zeros, then the sparse substitution (checked below) gives the data. Nothing in
+        # the file bounds such a count, so a fixed limit keeps a 100-byte file from asking for gigabytes.
+        if count * width > MAX_VIRTUAL_ELEMENTS:
+            raise InputDataError(
+                f"{doc.at(pointer)}: count {count} without a bufferView asks for {count * width:,} values, "
+                f"more than the {MAX_VIRTUAL_ELEMENTS:,} quatconv accepts"
+            )
         values = np.zeros((count, width))
     sparse = accessor.get("sparse")
     if sparse is not None:

@@ -64,10 +64,10 @@ def output_format(path: str) -> str:
     """
     if path == "-":
         return "glb"
-    ext = os.path.splitext(path)[1].lower().lstrip(".")
-    if ext not in FORMATS:
-        raise ValueError(f"{path}: the output must end in .glb or .gltf (or be - for GLB on stdout)")
-    return ext
+    for ext in FORMATS:
+        if path.lower().endswith("." + ext):
+            return ext
+    raise ValueError(f"{path}: the output must end in .glb or .gltf (or be - for GLB on stdout)")
 
 
 def _check_times(track: Track, times32: np.ndarray) -> None:

@@ -12,11 +12,15 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .errors import InputDataError
 from .model import Clip, Track
 from .rotations import make_continuous
 
 NLERP_ANGLE = 1e-6
 """Half-angle (radians) below which slerp falls back to normalized lerp: sin(phi) is too small to divide by."""
+
+MAX_RESAMPLE_KEYS = 20_000_000
+"""Most keys resampling may make for one track (about 400 MB of float64 quaternions)."""
 
 GRID_MARGIN_FRAMES = 1e-3
 """A grid frame closer than this (in frames) to the exact first or last key time is dropped for it."""
@@ -114,6 +118,12 @@ def frame_times(start: float, end: float, fps: float) -> np.ndarray:
         raise ValueError(f"fps must be a positive number, got {fps!r}")
     if not end >= start:
         raise ValueError(f"end {end!r} is before start {start!r}")
+    frames_needed = (end - start) * fps
+    if not math.isfinite(frames_needed) or frames_needed > MAX_RESAMPLE_KEYS:
+        raise InputDataError(
+            f"resampling {end - start:g} s at {fps:g} fps would make {frames_needed:.3g} keys, more than "
+            f"{MAX_RESAMPLE_KEYS:,} per track; lower --fps or check the time unit"
+        )
     first = math.ceil(start * fps - GRID_MARGIN_FRAMES)
     last = math.floor(end * fps + GRID_MARGIN_FRAMES)
     frames = np.arange(first, last + 1, dtype=np.float64) / fps
@@ -136,7 +146,10 @@ def resample(track: Track, fps: float) -> Track:
     """
     # Sample at the times as glTF will store them (float32), so each written key is exactly the curve's
     # value at its written time; the ends are key times already, which stay as they are.
-    times = frame_times(float(track.times[0]), float(track.times[-1]), fps)
+    try:
+        times = frame_times(float(track.times[0]), float(track.times[-1]), fps)
+    except InputDataError as exc:
+        raise InputDataError(f"track {track.node!r} {track.path}: {exc}") from None
     inner = times[1:-1].astype(np.float32).astype(np.float64)
     if track.interpolation == "STEP":
         # A STEP track changes value at its keys: keep them, or the switches would move to the next frame.

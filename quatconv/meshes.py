@@ -93,15 +93,15 @@ def load_mesh(path: str | os.PathLike[str]) -> MeshData:
 
     try:
         loaded = trimesh.load(os.fspath(path), force="mesh", process=False)
-    except (ValueError, KeyError, IndexError, OSError) as exc:
-        raise InputDataError(f"{path}: cannot read the mesh: {exc}") from None
     except NotImplementedError as exc:
         raise UnsupportedError(f"{path}: trimesh cannot load this mesh format: {exc}") from None
+    except Exception as exc:  # a third-party parser meeting a user's file: any failure is bad data
+        raise InputDataError(f"{path}: cannot read the mesh ({type(exc).__name__}: {exc})") from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise InputDataError(f"{path}: no triangles found in the mesh file")
     positions = np.asarray(loaded.vertices, dtype=np.float64)
-    if not np.isfinite(positions).all():
-        raise InputDataError(f"{path}: the mesh has NaN or infinite vertex positions")
+    if not np.isfinite(positions).all() or np.abs(positions).max(initial=0) > np.finfo(np.float32).max:
+        raise InputDataError(f"{path}: the mesh has NaN, infinite or beyond-float32 vertex positions")
     normals = np.asarray(loaded.vertex_normals, dtype=np.float64)
     # Degenerate faces can leave zero normals, which the validator rejects: give those a unit default.
     length = np.linalg.norm(normals, axis=1)

@@ -519,7 +519,7 @@ def from_rotvec(rotvec: ArrayLike, *, degrees: bool = False) -> np.ndarray:
     angle = _norm(r)
     small = angle < 1e-4
     # sin(a/2)/a by its Taylor series near 0, where the division loses precision.
-    a2 = angle * angle
+    a2 = np.where(small, angle, 0.0) ** 2
     scale = np.where(
         small, 0.5 - a2 / 48.0 + a2 * a2 / 3840.0, np.sin(0.5 * angle) / np.where(small, 1.0, angle)
     )

@@ -245,7 +245,19 @@ def test_mesh_none_and_mesh_file(tmp_path):
     positions = gltf_readback.accessor(doc, with_mesh, doc.meshes[0].primitives[0].attributes.POSITION)
     assert positions.shape == (4, 3)
     missing = run(src, "-o", str(tmp_path / "x.glb"), "--euler", "XYZ", "--degrees", "--mesh", "nope.stl")
-    assert missing.exit_code == 3 and "nope.stl" in missing.stderr
+    assert missing.exit_code == 2 and "nope.stl" in missing.stderr
+    textured = tmp_path / "uv.obj"  # texture coordinates, as most Blender exports have
+    textured.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n")
+    uv = run(src, "-o", str(tmp_path / "uv.glb"), "--euler", "XYZ", "--degrees", "--mesh", str(textured))
+    assert uv.exit_code == 0, uv.output
+    junk = tmp_path / "junk.stl"
+    junk.write_bytes(bytes(range(84)))
+    broken = run(src, "-o", str(tmp_path / "j.glb"), "--euler", "XYZ", "--degrees", "--mesh", str(junk))
+    assert (
+        broken.exit_code == 3
+        and broken.stderr.startswith(f"Error: {junk}:")
+        and "Traceback" not in broken.output
+    )
 
 
 def test_columns_and_delimiter_options(tmp_path):
@@ -260,6 +272,48 @@ def test_columns_and_delimiter_options(tmp_path):
     _, values, _ = gltf_readback.animations(out)["imu"][("imu", "rotation")]
     expected = Rotation.from_euler("xyz", [[0, 0, 0], [10, 20, 30]], degrees=True)
     assert oracle.max_angle_deg(values, expected) < 1e-4
+
+
+def test_lone_cr_line_ends_read(tmp_path):
+    src = tmp_path / "mac.csv"
+    src.write_bytes(b"time,qx,qy,qz,qw\r0,0,0,0,1\r1,0,0,1,0\r")
+    result = run(str(src), "-o", str(tmp_path / "mac.glb"))
+    assert result.exit_code == 0, result.output
+    assert "2 keys in" in result.stderr
+
+
+def test_rotation_vectors_in_degrees_by_mistake_warn(tmp_path):
+    src = tmp_path / "rv.csv"
+    src.write_text("time,rvx,rvy,rvz\n0,0,0,0\n1,0,0,90\n")
+    result = run(str(src), "-o", str(tmp_path / "rv.glb"))
+    assert result.exit_code == 0 and "W-RADIANS-LOOK-LIKE-DEGREES" in result.stderr
+    quiet = run(str(src), "-o", str(tmp_path / "rv2.glb"), "--degrees")
+    assert "W-RADIANS" not in quiet.stderr
+
+
+def test_options_that_do_nothing_for_the_input_warn(tmp_path):
+    result = run(str(FIXTURES / "arm_quat.csv"), "-o", str(tmp_path / "a.glb"), "--euler", "XYZ", "--degrees")
+    assert result.exit_code == 0
+    assert "--euler and --degrees/--radians have no effect on quat input [W-OPTION-IGNORED]" in result.stderr
+
+
+def test_many_interleaved_nodes_group_correctly(tmp_path):
+    nodes = 3000
+    lines = ["time,node,qx,qy,qz,qw"]
+    for k in range(2):
+        lines += [
+            f"{k},n{i},0,0,{np.sin(k * 0.1 + i * 1e-3):.9f},{np.cos(k * 0.1 + i * 1e-3):.9f}"
+            for i in range(nodes)
+        ]
+    src = tmp_path / "crowd.csv"
+    src.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "crowd.glb"
+    result = run(str(src), "-o", str(out), "--mesh", "none")
+    assert result.exit_code == 0, result.output
+    anim = gltf_readback.animations(out)["crowd"]
+    assert len(anim) == nodes
+    _, values, _ = anim[("n2999", "rotation")]
+    np.testing.assert_allclose(values[1], [0, 0, np.sin(0.1 + 2.999), np.cos(0.1 + 2.999)], atol=1e-6)
 
 
 def test_radians_column_with_degree_values_warns(tmp_path):
@@ -307,13 +361,19 @@ ERROR_CASES = [
     ("utf16", "time,qx,qy,qz,qw\n0,0,0,0,1\n".encode("utf-16"), [], 3, "in.csv:1: the file is UTF-16"),
     ("latin1", "time,node,qx,qy,qz,qw\n0,caf\xe9,0,0,0,1\n".encode("latin-1"), [], 3, "in.csv:2: not valid UTF-8"),
     ("decimal-comma", b"time;qx;qy;qz;qw\n0;0;0;0,5;1\n", [], 3, "decimal comma"),
-    ("float32-time-collision", b"time,qx,qy,qz,qw\n1000.00001,0,0,0,1\n1000.00002,0,0,1,0\n", [], 3, "fall on the same float32 time"),
+    ("float32-time-collision", b"time,qx,qy,qz,qw\n1000.00001,0,0,0,1\n1000.00002,0,0,1,0\n", [], 3, "in.csv:3: time 1000.00002 and line 2's 1000.00001 are the same in float32"),
     ("missing-euler", b"time,rx,ry,rz\n0,0,0,0\n", ["--degrees"], 2, "need their order: pass --euler SEQ"),
     ("missing-unit", b"time,rx,ry,rz\n0,0,0,0\n", ["--euler", "XYZ"], 2, "need a unit: pass --degrees or --radians"),
     ("unknown-euler", b"time,rx,ry,rz\n0,0,0,0\n", ["--euler", "XYW", "--degrees"], 2, "'XYW' is not an Euler sequence"),
     ("mixed-case-euler", b"time,rx,ry,rz\n0,0,0,0\n", ["--euler", "XyZ", "--degrees"], 2, "is not an Euler sequence"),
     ("repeated-axis-euler", b"time,rx,ry,rz\n0,0,0,0\n", ["--euler", "xxy", "--degrees"], 2, "consecutive axes must differ"),
     ("unknown-column-name", b"time,qx,qy,qz,qw\n0,0,0,0,1\n", ["--columns", "tim=time"], 2, "'tim' is not a column name"),
+    ("huge-time", b"time,qx,qy,qz,qw\n0,0,0,0,1\n1e39,0,0,1,0\n", [], 3, "in.csv:3: time 1e+39 s is too large for glTF's float32 times"),
+    ("underscore-number", b"time,qx,qy,qz,qw\n0,0,0,0,1_0\n", [], 3, "in.csv:2: column 'qw': '1_0' is not a number"),
+    ("fps-too-many-keys", b"time,qx,qy,qz,qw\n0,0,0,0,1\n100000000,0,0,1,0\n", ["--fps", "100"], 3, "would make 1e+10 keys"),
+    ("two-names-one-header", b"time,a,b,c\n0,0,0,0\n", ["--columns", "rx=a,ry=a,rz=c"], 2, "rx and ry both map to the column 'a'"),
+    ("name-given-twice", b"time,a,b,c\n0,0,0,0\n", ["--columns", "rx=a,rx=b"], 2, "rx is given twice"),
+    ("empty-node-option", b"time,qx,qy,qz,qw\n0,0,0,0,1\n", ["--node", ""], 2, "must not be empty"),
     ("mapped-header-missing", b"time,qx,qy,qz,qw\n0,0,0,0,1\n", ["--columns", "time=stamp"], 3, "in.csv:1: --columns maps time to 'stamp'"),
 ]  # fmt: skip
 

@@ -175,8 +175,9 @@ def test_fast_and_careful_parsers_agree(angles, delimiter, newline, add_comment)
     plain = newline.join([header, *rows]) + newline
     # A comment line sends the same data down the careful path.
     careful = newline.join([header, "# note", *rows]) + newline if add_comment else plain + "# end" + newline
-    fast_clip, _ = read(plain, euler="ZYX", degrees=True)
-    careful_clip, _ = read(careful, euler="ZYX", degrees=True)
+    fast_clip, fast_info = read(plain, euler="ZYX", degrees=True)
+    careful_clip, careful_info = read(careful, euler="ZYX", degrees=True)
+    assert (fast_info.parser, careful_info.parser) == ("fast", "careful")
     np.testing.assert_array_equal(fast_clip.tracks[0].times, careful_clip.tracks[0].times)
     np.testing.assert_array_equal(fast_clip.tracks[0].values, careful_clip.tracks[0].values)
 
@@ -189,7 +190,8 @@ def test_large_file_takes_the_fast_path_and_keeps_precision(tmp_path):
     with path.open("w") as f:
         f.write("time,rx,ry,rz\n")
         np.savetxt(f, np.column_stack([t, angles]), fmt="%.9f", delimiter=",")
-    clip = read_csv(path, euler="XYZ", degrees=True)
+    clip, info = read_csv(path, euler="XYZ", degrees=True, return_info=True)
+    assert info.parser == "fast"
     np.testing.assert_allclose(clip.tracks[0].times, np.round(t, 9), rtol=0, atol=1e-12)
     assert clip.tracks[0].key_count == n
 
