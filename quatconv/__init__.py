@@ -1,7 +1,7 @@
 """quatconv: rotation keyframes (Euler, axis-angle, rotation vectors, matrices, quaternions) to glTF 2.0.
 
-Everything below is loaded on first use: `import quatconv` costs nothing, the core (rotations,
-interpolation, Track/Clip) needs only numpy, and read_csv / write_gltf bring in pygltflib when used.
+Everything below is loaded on first use: `import quatconv` costs nothing, and the core (rotations,
+interpolation, Track/Clip) and the readers and writers need only numpy.
 
 >>> import quatconv
 >>> quatconv.from_euler("xyz", [0, 0, 90], degrees=True).round(4)
@@ -48,7 +48,9 @@ _EXPORTS = {
     ),
     "interpolate": ("frame_times", "resample", "resample_clip", "sample", "slerp"),
     "csv_io": ("read_csv",),
+    "gltf_read": ("load_gltf", "read_gltf"),
     "gltf_write": ("write_gltf",),
+    "pipeline": ("ConvertOptions", "convert"),
 }
 _MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
 __all__ = sorted(_MODULE_OF) + ["__version__"]
@@ -64,9 +66,11 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports
         UnsupportedError,
         UsageError,
     )
+    from .gltf_read import load_gltf, read_gltf
     from .gltf_write import write_gltf
     from .interpolate import frame_times, resample, resample_clip, sample, slerp
     from .model import Clip, Track
+    from .pipeline import ConvertOptions, convert
     from .rotations import (
         EULER_SEQUENCES,
         angle_between,

@@ -539,9 +539,23 @@ def _read_channel(doc: GltfDocument, a: int, c: int, channel: dict[str, Any], sa
         raise InputDataError(f"{doc.at(opointer)}: {path} output must be FLOAT")
     if output_accessor.get("componentType") != 5126 and output_accessor.get("normalized") is not True:
         raise InputDataError(f"{doc.at(opointer)}: integer {path} output must be normalized")
-    values = read_accessor(doc, sampler["output"], spointer + "/output")
     n = times.size
     cubic = interpolation == "CUBICSPLINE"
+    # Check the count the output claims against the times before reading (and allocating) it.
+    claimed = output_accessor.get("count")
+    per = 3 * n if cubic else n
+    if (
+        isinstance(claimed, int)
+        and not isinstance(claimed, bool)
+        and claimed > 0
+        and (claimed % per if path == "weights" else claimed != per)
+    ):
+        raise InputDataError(
+            f"{doc.at(opointer)}: {claimed} output elements for {n} input times"
+            + (" (CUBICSPLINE needs 3 per key)" if cubic else "")
+            + (" (weights: a multiple of the keys)" if path == "weights" else "")
+        )
+    values = read_accessor(doc, sampler["output"], spointer + "/output")
     if cubic and n < 2:
         raise InputDataError(f"{doc.at(spointer)}: CUBICSPLINE needs at least 2 keys, got {n}")
     per_key = 3 if cubic else 1

@@ -45,3 +45,19 @@ def test_import_quatconv_does_not_load_the_io_modules_or_the_cli():
     after_import, after_core_use = (json.loads(line) for line in run_python(code).splitlines())
     assert after_import == []
     assert after_core_use == []
+
+
+@pytest.mark.parametrize(
+    "module",
+    [
+        "quatconv.csv_io",
+        "quatconv.gltf_read",
+        "quatconv.gltf_write",
+        "quatconv.gltf_edit",
+        "quatconv.pipeline",
+    ],
+)
+def test_readers_and_writers_need_numpy_only(module):
+    # pygltflib is the tests' independent reader, trimesh is loaded only for --mesh FILE.
+    code = f"import {module}, sys; print(sorted(m for m in {HEAVY!r} if m in sys.modules))"
+    assert run_python(code).strip() == "[]"

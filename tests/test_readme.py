@@ -1,4 +1,4 @@
-"""README shows the real --help text and the real demo output, so it cannot drift from the code."""
+"""README quotes the real --help text and what `make demo` prints, so it cannot drift from the code."""
 
 from __future__ import annotations
 
@@ -23,3 +23,18 @@ def test_readme_quotes_convert_help_exactly():
 def test_readme_documents_every_exit_code():
     for code in ("| 0 |", "| 1 |", "| 2 |", "| 3 |", "| 4 |", "| 5 |"):
         assert code in README
+
+
+def test_readme_shows_what_make_demo_prints(tmp_path, monkeypatch):
+    block = re.search(r"`make demo` prints what it read and wrote:\n\n```\n(.*?)\n```", README, re.S)
+    assert block, "README lacks the demo output"
+    makefile = (Path(__file__).resolve().parent.parent / "Makefile").read_text()
+    command = re.search(r"\$\(BIN\)/quatconv (convert .*)", makefile).group(1).split()
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "fixtures").mkdir()
+    (tmp_path / "build").mkdir()
+    fixture = Path(__file__).resolve().parent.parent / "fixtures" / "door_euler.csv"
+    (tmp_path / "fixtures" / "door_euler.csv").write_bytes(fixture.read_bytes())
+    result = CliRunner().invoke(cli, command)
+    assert result.exit_code == 0, result.output
+    assert result.stderr.strip() == block.group(1)
