@@ -12,7 +12,6 @@ import csv
 import math
 import os
 import re
-import sys
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -25,6 +24,7 @@ from . import rotations
 from .csv_fast import parse_numeric
 from .defaults import COLUMN_NAMES, MATRIX_TOLERANCE, NODE_NAMES, REPRESENTATIONS, TIME_NAMES, VECTOR_COLUMNS
 from .errors import InputDataError, QuatconvWarning, RotationValueError, UsageError
+from .inputs import read_input
 from .model import Clip, Track
 
 DELIMITERS = {",": "comma", ";": "semicolon", "\t": "tab"}
@@ -70,22 +70,6 @@ class _Source:
         if self._lines is None:
             self._lines = _decode(self).split("\n")
         return self._lines
-
-
-def _read_bytes(source: str | os.PathLike[str] | BinaryIO) -> tuple[str, bytes]:
-    if isinstance(source, (str, os.PathLike)):
-        if os.fspath(source) == "-":
-            return "<stdin>", sys.stdin.buffer.read()
-        path = Path(source)
-        try:
-            return str(source), path.read_bytes()
-        except FileNotFoundError:
-            raise InputDataError(f"{source}: no such file") from None
-        except IsADirectoryError:
-            raise InputDataError(f"{source}: is a directory, expected a CSV file") from None
-        except OSError as exc:
-            raise InputDataError(f"{source}: cannot read: {exc.strerror or exc}") from None
-    return getattr(source, "name", "<stream>"), source.read()
 
 
 def _decode(src: _Source) -> str:
@@ -314,7 +298,7 @@ def read_csv(
     >>> clip.tracks[0].node, clip.tracks[0].values[1].tolist()
     ('door', [0.0, 0.0, 1.0, 0.0])
     """
-    source_name, data = _read_bytes(source)
+    source_name, data, _ = read_input(source, "a CSV file")
     src = _Source(source_name, data)
     warn = on_warning or _warn_default
     collected: list[tuple[str, str]] = []

@@ -14,7 +14,6 @@ import binascii
 import json
 import os
 import struct
-import sys
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,6 +23,7 @@ from urllib.parse import unquote
 import numpy as np
 
 from .errors import InputDataError, RotationValueError, UnsupportedError
+from .inputs import read_input
 from .model import CUBIC_UNIT_TOLERANCE, PATHS, Clip, Track
 from .rotations import normalize
 
@@ -94,24 +94,6 @@ class GltfDocument:
 
 def _fail(doc_name: str, pointer: str, message: str) -> InputDataError:
     return InputDataError(f"{doc_name}: {pointer}: {message}" if pointer else f"{doc_name}: {message}")
-
-
-def _read_source(source: str | os.PathLike[str] | BinaryIO) -> tuple[str, bytes, Path | None]:
-    if isinstance(source, (str, os.PathLike)):
-        if os.fspath(source) == "-":
-            return "<stdin>", sys.stdin.buffer.read(), None
-        path = Path(source)
-        try:
-            return str(source), path.read_bytes(), path.resolve().parent
-        except FileNotFoundError:
-            raise InputDataError(f"{source}: no such file") from None
-        except IsADirectoryError:
-            raise InputDataError(f"{source}: is a directory, expected a .gltf or .glb file") from None
-        except OSError as exc:
-            raise InputDataError(f"{source}: cannot read: {exc.strerror or exc}") from None
-    name = getattr(source, "name", "<stream>")
-    folder = Path(name).resolve().parent if isinstance(name, str) and not name.startswith("<") else None
-    return str(name), source.read(), folder
 
 
 def _parse_glb(name: str, data: bytes) -> tuple[bytes, bytes | None]:
@@ -266,7 +248,7 @@ def _object(doc: GltfDocument, key: str, index: Any, pointer_from: str) -> dict[
 
 def load_gltf(source: str | os.PathLike[str] | BinaryIO) -> GltfDocument:
     """Parse a .gltf or .glb file ("-" for stdin) and load its buffers, checking every size."""
-    name, data, folder = _read_source(source)
+    name, data, folder = read_input(source, "a .gltf or .glb file")
     binary = data[:4] == b"glTF"
     if binary:
         json_chunk, bin_chunk = _parse_glb(name, data)
