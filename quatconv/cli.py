@@ -52,10 +52,11 @@ class QuatconvGroup(click.Group):
 def _check_euler(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
     if value is None:
         return None
+    from .defaults import resolve_euler
     from .rotations import parse_euler_seq
 
     try:
-        parse_euler_seq(value)
+        parse_euler_seq(resolve_euler(value))
     except ValueError as exc:
         raise click.BadParameter(str(exc)) from None
     return value
@@ -116,7 +117,9 @@ def _parse_delimiter(ctx: click.Context, param: click.Parameter, value: str | No
         raise click.BadParameter(f"{value!r}: expected comma, semicolon or tab") from None
 
 
-def _check_output(ctx: click.Context, param: click.Parameter, value: str) -> str:
+def _check_output(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is None:
+        return None
     lower = value.lower()
     if value != "-" and not (lower.endswith(".glb") or lower.endswith(".gltf")):
         raise click.BadParameter(
@@ -146,7 +149,6 @@ def cli() -> None:
     "-o",
     "--output",
     metavar="PATH",
-    required=True,
     callback=_check_output,
     help="OUT.glb, OUT.gltf, or - (GLB to stdout).",
 )
@@ -154,8 +156,8 @@ def cli() -> None:
     "--euler",
     metavar="SEQ",
     callback=_check_euler,
-    help="Euler sequence of rx ry rz columns: XYZ = intrinsic (rotating axes), xyz = extrinsic (fixed axes). "
-    "Required for Euler input.",
+    help="Euler sequence of rx ry rz columns: XYZ = intrinsic (rotating axes), xyz = extrinsic (fixed axes), "
+    "or a preset: blender:XYZ (any Blender mode), maya:xyz, ros-rpy, aerospace-ypr. Required for Euler input.",
 )
 @click.option(
     "--degrees/--radians",
@@ -245,8 +247,28 @@ def cli() -> None:
     is_flag=True,
     help="With --model: keep an animation of the same name and add this one beside it.",
 )
+@click.option(
+    "--max-step",
+    metavar="DEG",
+    type=click.FloatRange(min=0),
+    default=90.0,
+    show_default=True,
+    help="Euler, axis-angle and rotvec input: add keys (interpolating the source angles) so no step turns "
+    "more than DEG degrees, keeping turns over 180 degrees; 0 turns it off. Quaternion and matrix input: "
+    "warn about such steps.",
+)
+@click.option(
+    "--unwrap",
+    type=click.Choice(["auto", "always", "never"], case_sensitive=False),
+    default="auto",
+    show_default=True,
+    help="Euler angle columns wrapped at +-180 degrees (179 -> -179): auto unwraps columns that look wrapped.",
+)
+@click.option(
+    "--dry-run", is_flag=True, help="Print how the input reads and each node's first key; write nothing."
+)
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
-def convert(input: str, output: str, quiet: bool, mesh: str, **settings: Any) -> None:
+def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: Any) -> None:
     """Convert rotation keyframes in a CSV or glTF/GLB file (- for stdin) into a glTF animation.
 
     \b
@@ -257,7 +279,9 @@ def convert(input: str, output: str, quiet: bool, mesh: str, **settings: Any) ->
       quatconv convert baked.glb -o walk30.glb --fps 30 --rotation-storage short
       quatconv convert walk.csv --model character.glb -o character_walk.glb --euler XYZ --degrees
     """
-    if settings["embed"] and not output.lower().endswith(".gltf"):
+    if output is None and not settings["dry_run"]:
+        raise click.UsageError("Missing option '-o' / '--output' (only --dry-run goes without it).")
+    if settings["embed"] and not (output or "").lower().endswith(".gltf"):
         raise click.BadParameter("--embed applies to .gltf output only", param_hint="'--embed'")
     if (settings["node_map"] or settings["append"]) and not settings["model"]:
         raise click.BadParameter("--node-map and --append go with --model", param_hint="'--model'")
@@ -266,12 +290,19 @@ def convert(input: str, output: str, quiet: bool, mesh: str, **settings: Any) ->
 
     def on_warning(code: str, message: str) -> None:
         if not quiet:
-            click.echo(f"Warning: {message} [{code}]", err=True)
+            # I- codes are notes: what quatconv did on purpose. W- codes are warnings: check the input.
+            click.echo(f"{'Note' if code.startswith('I-') else 'Warning'}: {message} [{code}]", err=True)
+
+    def on_read(line: str) -> None:
+        if not quiet:
+            click.echo(line, err=True)
 
     settings["interpolation"] = settings["interpolation"].upper()
     settings["rotation_storage"] = settings["rotation_storage"].lower()
-    report = run_conversion(input, output, ConvertOptions(mesh=mesh, **settings), on_warning)
-    if not quiet:
+    settings["unwrap"] = settings["unwrap"].lower()
+    options = ConvertOptions(mesh=mesh, **settings)
+    report = run_conversion(input, output or "-", options, on_warning, on_read)
+    if not quiet or settings["dry_run"]:
         click.echo(report.summary(), err=True)
 
 

@@ -22,10 +22,20 @@ import numpy as np
 
 from . import rotations
 from .csv_fast import parse_numeric
-from .defaults import COLUMN_NAMES, MATRIX_TOLERANCE, NODE_NAMES, REPRESENTATIONS, TIME_NAMES, VECTOR_COLUMNS
+from .defaults import (
+    COLUMN_NAMES,
+    MATRIX_TOLERANCE,
+    NODE_NAMES,
+    REPRESENTATIONS,
+    TIME_NAMES,
+    VECTOR_COLUMNS,
+    resolve_euler,
+)
 from .errors import InputDataError, QuatconvWarning, RotationValueError, UsageError
 from .inputs import read_input
 from .model import Clip, Track
+from .motion import MAX_STEP_DEGREES, densify, large_steps, step_bound_deg
+from .motion import unwrap as unwrap_angles
 
 DELIMITERS = {",": "comma", ";": "semicolon", "\t": "tab"}
 
@@ -43,10 +53,14 @@ class CsvInfo:
     rows: int
     nodes: list[str]
     euler: str | None = None
+    euler_preset: str | None = None  # the --euler preset the sequence came from, if any
     degrees: bool | None = None
     matrix_deviation: float | None = None
     warnings: list[tuple[str, str]] = field(default_factory=list)
     parser: str = "careful"  # "fast" when numpy's parser read the whole body at once
+    unwrapped: list[str] = field(default_factory=list)  # wrapped angle columns that were unwrapped
+    inserted_keys: int = 0  # keys added so no step exceeds max_step
+    ambiguous_steps: int = 0  # quaternion/matrix steps over max_step (taken the short way)
 
 
 def _warn_default(code: str, message: str) -> None:
@@ -282,6 +296,8 @@ def read_csv(
     delimiter: str | None = None,
     name: str | None = None,
     interpolation: str = "LINEAR",
+    max_step: float = MAX_STEP_DEGREES,
+    unwrap: str = "auto",
     on_warning: WarningHandler | None = None,
     return_info: bool = False,
 ) -> Clip | tuple[Clip, CsvInfo]:
@@ -291,12 +307,16 @@ def read_csv(
     degrees: the unit of Euler and axis-angle input (required for them); rotation vectors default to radians.
     node: the node name when the file has no node column (default: the file's stem).
     columns: canonical name -> header, e.g. {"time": "timestamp", "rx": "roll"}.
+    max_step: for Euler, axis-angle and rotation vectors, keys are added (interpolating the source
+    parameters) so no step turns more than this many degrees; 0 turns it off. For quaternions and
+    matrices, larger steps get a warning (they carry no turn count).
+    unwrap: "auto" unwraps angle columns that look wrapped at +-180 degrees; "always"; "never".
     on_warning(code, message) receives warnings (default: warnings.warn with QuatconvWarning).
 
     >>> import io
-    >>> clip = read_csv(io.BytesIO(b"time,qx,qy,qz,qw\\n0,0,0,0,1\\n1,0,0,1,0\\n"), node="door")
+    >>> clip = read_csv(io.BytesIO(b"time,qx,qy,qz,qw\\n0,0,0,0,1\\n1,0,0,0.6,0.8\\n"), node="door")
     >>> clip.tracks[0].node, clip.tracks[0].values[1].tolist()
-    ('door', [0.0, 0.0, 1.0, 0.0])
+    ('door', [0.0, 0.0, 0.6, 0.8])
     """
     source_name, data, _ = read_input(source, "a CSV file")
     src = _Source(source_name, data)
@@ -339,7 +359,10 @@ def read_csv(
         raise UsageError(
             f"{src.at(header_line)}: --node is for files without a node column, and this one has one"
         )
+    euler_preset = None
     if euler is not None:
+        sequence = resolve_euler(euler)
+        euler_preset, euler = (euler, sequence) if sequence != euler else (None, euler)
         rotations.parse_euler_seq(euler)
     euler_input = representation in ("euler", "euler-sequence")
     if euler_input and euler is None:
@@ -442,6 +465,22 @@ def read_csv(
         cells = ", ".join(f"{headers[found[c]]}={col[c][row]:g}" for c in rep_columns)
         raise InputDataError(f"{src.at(line_of(row))}: {exc.reason} ({cells})") from None
 
+    ambiguous: list[int] = []  # lines of quaternion/matrix keys more than max_step from the previous one
+    motion = (
+        _Motion(
+            representation,
+            values[:, 1 : 1 + len(rep_columns)],
+            euler,
+            bool(degrees),
+            unwrap,
+            max_step,
+            headers,
+            found,
+        )
+        if representation in MOTION_REPRESENTATIONS
+        else None
+    )
+
     groups: list[tuple[str, slice | np.ndarray]]
     if node_names is None:
         # One node: slices are views, so a million-row file is not copied again.
@@ -469,13 +508,33 @@ def read_csv(
                 f"line {line_of(first)} has {node_times[k]:.9g}; times must strictly increase"
             )
         _check_float32_times(src, node_times, rows, line_of, node_name if node_names is not None else None)
-        node_quats = rotations.make_continuous(quats[rows], copy=False)
-        tracks.append(Track(node_name, "rotation", node_times, node_quats, interpolation))
+        key_times, node_quats = node_times, quats[rows]
+        if motion is not None:
+            key_times, node_quats = motion.apply(node_name, rows, node_times, node_quats)
+        elif max_step > 0:
+            for k in large_steps(node_quats, max_step):
+                ambiguous.append(line_of(k + 1 if isinstance(rows, slice) else int(rows[k + 1])))
+        node_quats = rotations.make_continuous(node_quats, copy=False)
+        tracks.append(Track(node_name, "rotation", key_times, node_quats, interpolation))
         for path, cols in VECTOR_COLUMNS.items():
             if cols[0] in found:
                 vec = np.stack([col[c][rows] for c in cols], axis=-1)
                 tracks.append(Track(node_name, path, node_times, vec, interpolation))
 
+    if ambiguous:
+        shown = ", ".join(str(line) for line in ambiguous[:5])
+        emit(
+            "W-AMBIGUOUS-STEP",
+            f"{src.at(None)}: {len(ambiguous)} key(s) turn more than {max_step:g} degrees from the previous one "
+            f"(first at line {shown}); {representation} keys carry no turn count, so the motion between them "
+            "is taken the short way",
+        )
+    if motion is not None and motion.unwrapped:
+        emit(
+            "I-UNWRAPPED",
+            f"{src.at(None)}: column(s) {', '.join(sorted(motion.unwrapped))} wrap at +-180 degrees and were "
+            "unwrapped (pass --unwrap never to take them as written)",
+        )
     clip = Clip(name or _default_name(src.name), tracks)
     if not return_info:
         return clip
@@ -487,12 +546,83 @@ def read_csv(
         rows=int(values.shape[0]),
         nodes=clip.nodes,
         euler=euler if euler_input else None,
+        euler_preset=euler_preset if euler_input else None,
         degrees=degrees if euler_input or representation in ("axis-angle", "rotvec") else None,
         matrix_deviation=matrix_deviation,
         warnings=collected,
         parser="careful" if node_names is not None or parsed_carefully else "fast",
+        unwrapped=sorted(motion.unwrapped) if motion is not None else [],
+        inserted_keys=motion.inserted if motion is not None else 0,
+        ambiguous_steps=len(ambiguous),
     )
     return clip, info
+
+
+MOTION_REPRESENTATIONS = ("euler", "euler-sequence", "axis-angle", "rotvec")
+
+
+class _Motion:
+    """Per node: unwrap wrapped Euler columns and add keys where a step turns more than max_step."""
+
+    def __init__(
+        self,
+        representation: str,
+        columns: np.ndarray,
+        euler: str | None,
+        degrees: bool,
+        unwrap: str,
+        max_step: float,
+        headers: list[str],
+        found: dict[str, int],
+    ):
+        self.representation = representation
+        self.euler = euler
+        self.degrees = degrees
+        self.unwrap = unwrap
+        self.max_step = max_step
+        self.unwrapped: set[str] = set()
+        self.inserted = 0
+        rep_columns = REPRESENTATIONS[representation]
+        if representation == "euler":
+            assert euler is not None
+            # Angles in the order of the letters, as from_euler takes them.
+            order = ["xyz".index(a) for a in euler.lower()]
+            self.params = columns[:, order]
+            self.names = [headers[found[rep_columns[i]]] for i in order]
+        elif representation == "axis-angle":
+            # Interpolated as the rotation vector axis * angle, the issue's "source parameters".
+            axis = columns[:, :3]
+            length = np.linalg.norm(axis, axis=1, keepdims=True)
+            self.params = axis / np.where(length > 0, length, 1.0) * columns[:, 3:4]
+            self.names = []
+        else:
+            self.params = columns
+            self.names = [headers[found[c]] for c in rep_columns]
+
+    def to_quat(self, params: np.ndarray) -> np.ndarray:
+        if self.representation in ("euler", "euler-sequence"):
+            assert self.euler is not None
+            return rotations.from_euler(self.euler, params, degrees=self.degrees)
+        return rotations.from_rotvec(params, degrees=self.degrees)
+
+    def apply(
+        self, node: str, rows: slice | np.ndarray, times: np.ndarray, quats: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        params = self.params[rows]
+        if self.representation in ("euler", "euler-sequence") and self.unwrap != "never":
+            params, columns = unwrap_angles(params, 180.0 if self.degrees else math.pi, self.unwrap)
+            if columns:
+                self.unwrapped.update(self.names[c] for c in columns)
+                quats = self.to_quat(params)
+        if self.max_step <= 0 or times.size < 2:
+            return times, quats
+        kind = "euler" if self.representation in ("euler", "euler-sequence") else "rotvec"
+        bound = step_bound_deg(params, kind, self.degrees)
+        if not (bound > self.max_step).any():
+            return times, quats
+        times, _, quats, inserted = densify(times, params, self.to_quat, bound, self.max_step)
+        self.inserted += inserted
+        return times, quats
 
 
 def _check_float32_times(

@@ -25,3 +25,31 @@ COLUMN_NAMES = (
     + tuple(c for cols in VECTOR_COLUMNS.values() for c in cols)
 )
 """The canonical column names that --columns NAME=HEADER accepts."""
+
+# --euler presets: what a tool's rotation mode means as a sequence name (angles still come from rx ry rz,
+# the angle about each axis). Checked facts in ROTATIONS.md: Blender's mode 'ZXY' is extrinsic 'zxy';
+# Maya's rotateOrder behaves like Blender's; ROS roll-pitch-yaw is extrinsic 'xyz'; aerospace
+# yaw-pitch-roll is intrinsic 'ZYX' (the same rotation).
+_TAIT_BRYAN = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
+EULER_PRESETS: dict[str, str] = {
+    **{f"blender:{s.upper()}": s for s in _TAIT_BRYAN},
+    **{f"maya:{s}": s for s in _TAIT_BRYAN},
+    "ros-rpy": "xyz",
+    "aerospace-ypr": "ZYX",
+}
+
+
+def resolve_euler(name: str) -> str:
+    """A preset's sequence, or the name itself (checked later as a sequence).
+
+    >>> resolve_euler("blender:zxy"), resolve_euler("aerospace-ypr"), resolve_euler("XYZ")
+    ('zxy', 'ZYX', 'XYZ')
+    """
+    if ":" in name:
+        tool, _, mode = name.partition(":")
+        key = f"{tool.lower()}:{mode.upper() if tool.lower() == 'blender' else mode.lower()}"
+        if key not in EULER_PRESETS:
+            known = ", ".join(EULER_PRESETS)
+            raise ValueError(f"{name!r} is not a known preset; presets: {known}")
+        return EULER_PRESETS[key]
+    return EULER_PRESETS.get(name.lower(), name)

@@ -291,6 +291,11 @@ def load_gltf(source: str | os.PathLike[str] | BinaryIO) -> GltfDocument:
                 f"{doc.at(pointer)}: byteLength {length}, but only {len(content)} bytes are present"
             )
         doc.buffers.append(content)
+    # Image URIs are read only when an output needs them, but a bad one is refused now, before any work.
+    for index, image in enumerate(doc.items("images")):
+        uri = image.get("uri") if isinstance(image, dict) else None
+        if isinstance(uri, str) and not uri.startswith("data:"):
+            doc.resolve_uri(uri, f"/images/{index}")
     return doc
 
 

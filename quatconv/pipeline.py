@@ -37,6 +37,11 @@ class ConvertOptions:
     name: str | None = None
     columns: dict[str, str] = field(default_factory=dict)
     delimiter: str | None = None
+    # intended motion
+    max_step: float = 90.0
+    unwrap: str = "auto"
+    # run
+    dry_run: bool = False
     # glTF input and --model
     animations: tuple[str, ...] = ()
     model: str | None = None
@@ -60,22 +65,32 @@ class ConvertReport:
     fps: float | None = None
     rotation_error_deg: float = 0.0
     warnings: list[tuple[str, str]] = field(default_factory=list)
+    # dry runs: each node's first rotation key
+    first_frames: list[tuple[str, tuple[float, ...]]] = field(default_factory=list)
 
     def summary(self) -> str:
+        """What was written, in one line (or, for a dry run, each node's first key)."""
         from .gltf_write import format_size
 
+        if not self.files:
+            frames = "; ".join(
+                f"{node} ({', '.join(f'{c:.7g}' for c in q)})" for node, q in self.first_frames
+            )
+            return f"quatconv: {self.input}: dry run, nothing written; frame 0 as (x, y, z, w): {frames}"
         rate = f" at {self.fps:g} fps" if self.fps is not None else ""
         written = ", ".join(path for path, _ in self.files)
         size = format_size(sum(s for _, s in self.files))
-        quantized = (
-            f"; rotations quantized, worst error {self.rotation_error_deg:.3g} deg"
-            if self.rotation_error_deg
-            else ""
-        )
+        quantized = ""
+        if self.rotation_error_deg:
+            quantized = f"; rotations quantized, worst error {self.rotation_error_deg:.3g} deg"
         return (
-            f"quatconv: {self.input}: {self.read_as}; {self.keys_in} keys in -> {self.keys_out} keys out{rate}"
+            f"quatconv: {self.input}: {self.keys_in} keys in -> {self.keys_out} keys out{rate}"
             f"{quantized}; wrote {written} ({self.format.upper()}, {size})"
         )
+
+    def conventions(self) -> str:
+        """How the input was read, in one line (printed before anything is written)."""
+        return f"quatconv: {self.input}: read as {self.read_as}"
 
 
 def _plural(n: int, word: str) -> str:
@@ -111,13 +126,23 @@ def _stream(name: str, data: bytes) -> BinaryIO:
 
 
 def convert(
-    input: str, output: str, options: ConvertOptions | None = None, on_warning: WarningHandler | None = None
+    input: str,
+    output: str,
+    options: ConvertOptions | None = None,
+    on_warning: WarningHandler | None = None,
+    on_read: Callable[[str], None] | None = None,
 ) -> ConvertReport:
-    """Convert one input (CSV or glTF, "-" for stdin) into a glTF output ("-" for GLB on stdout)."""
+    """Convert one input (CSV or glTF, "-" for stdin) into a glTF output ("-" for GLB on stdout).
+
+    on_warning(code, message) gets warnings and notes; on_read(line) gets the one line saying how the
+    input was read, as soon as it is known (before anything is written). With options.dry_run nothing
+    is written and the report holds each node's first rotation key.
+    """
     from .gltf_write import ROTATION_STORAGES, output_format
 
     options = options or ConvertOptions()
-    output_format(output)
+    if not options.dry_run:
+        output_format(output)
     if options.rotation_storage not in ROTATION_STORAGES:
         raise ValueError(f"rotation_storage must be one of {', '.join(ROTATION_STORAGES)}")
     name, data = _open_input(input)
@@ -130,10 +155,10 @@ def convert(
                 "--" + opt.replace("_", "-") for opt in [*given, *(["model"] if options.model else [])]
             )
             raise UsageError(f"{name}: {listed} apply to CSV input; this input is glTF")
-        return _convert_gltf(name, source, output, options)
+        return _convert_gltf(name, source, output, options, on_read)
     if options.animations:
         raise UsageError(f"{name}: --animation applies to glTF input; this input is CSV")
-    return _convert_csv(name, source, output, options, on_warning)
+    return _convert_csv(name, source, output, options, on_warning, on_read)
 
 
 def _head(path: str) -> bytes:
@@ -145,7 +170,12 @@ def _head(path: str) -> bytes:
 
 
 def _convert_csv(
-    name: str, source: Any, output: str, options: ConvertOptions, on_warning: WarningHandler | None
+    name: str,
+    source: Any,
+    output: str,
+    options: ConvertOptions,
+    on_warning: WarningHandler | None,
+    on_read: Callable[[str], None] | None,
 ) -> ConvertReport:
     from .csv_io import read_csv
     from .gltf_write import build_document, write_document
@@ -161,16 +191,27 @@ def _convert_csv(
         delimiter=options.delimiter,
         name=options.name,
         interpolation=options.interpolation,
+        max_step=options.max_step,
+        unwrap=options.unwrap,
         on_warning=on_warning,
         return_info=True,
     )
-    keys_in = clip.key_count
+    keys_in = clip.key_count - info.inserted_keys
+    report = ConvertReport(
+        name, output, describe_csv(info), 1, len(clip.tracks), keys_in, clip.key_count, "", [],
+        options.fps, 0.0, list(info.warnings),
+    )  # fmt: skip
+    if on_read:
+        on_read(report.conventions())
+    if options.dry_run:
+        report.first_frames = [
+            (t.node, tuple(float(c) for c in t.values[0])) for t in clip.tracks if t.path == "rotation"
+        ]
+        return report
     if options.fps is not None:
         clip = resample_clip(clip, options.fps)
-    read_as = f"{describe_csv(info)}; {_plural(len(info.nodes), 'node')}, {info.rows} rows"
     if options.model:
         doc, blob, extra, error = _attach(clip, output, options)
-        read_as += f"; attached to {options.model}"
     else:
         mesh: Any = {"triad": "triad", "none": None}.get(options.mesh.lower())
         if options.mesh.lower() not in ("triad", "none"):
@@ -179,11 +220,9 @@ def _convert_csv(
             mesh = load_mesh(options.mesh)
         doc, blob, error = build_document(clip, mesh=mesh, rotation_storage=options.rotation_storage)
         extra = []
-    fmt, files = write_document(doc, blob, output, embed=options.embed, extra_files=extra)
-    return ConvertReport(
-        name, output, read_as, 1, len(clip.tracks), keys_in, clip.key_count, fmt, files, options.fps, error,
-        list(info.warnings),
-    )  # fmt: skip
+    report.format, report.files = write_document(doc, blob, output, embed=options.embed, extra_files=extra)
+    report.keys_out, report.rotation_error_deg = clip.key_count, error
+    return report
 
 
 def _attach(
@@ -237,7 +276,9 @@ def _attach(
     )
 
 
-def _convert_gltf(name: str, source: Any, output: str, options: ConvertOptions) -> ConvertReport:
+def _convert_gltf(
+    name: str, source: Any, output: str, options: ConvertOptions, on_read: Callable[[str], None] | None
+) -> ConvertReport:
     from .gltf_edit import edit_document
     from .gltf_read import read_gltf
     from .gltf_write import write_document
@@ -255,35 +296,69 @@ def _convert_gltf(name: str, source: Any, output: str, options: ConvertOptions) 
                 f"{name}: no animation named {', '.join(map(repr, missing))}; the file has {', '.join(names)}"
             )
         selected = [a for a in animations if a.clip.name in options.animations]
+    channels = sum(len(a.clip.tracks) for a in selected)
+    keys_in = sum(a.clip.key_count for a in selected)
+    nodes = len({t.target for a in selected for t in a.clip.tracks})
+    read_as = (
+        f"glTF{' (GLB)' if doc.binary else ''}, {_plural(len(selected), 'animation')}, "
+        f"{_plural(channels, 'channel')} on {_plural(nodes, 'node')}"
+    )
+    report = ConvertReport(
+        name, output, read_as, len(selected), channels, keys_in, keys_in, "", [], options.fps
+    )
+    if on_read:
+        on_read(report.conventions())
+    if options.dry_run:
+        report.first_frames = [
+            (t.node, tuple(float(c) for c in t.key_values[0]))
+            for a in selected
+            for t in a.clip.tracks
+            if t.path == "rotation"
+        ]
+        return report
     replacements = {}
-    keys_in = keys_out = channels = 0
     for animation in selected:
-        clip = animation.clip
-        keys_in += clip.key_count
-        if options.fps is not None:
-            clip = resample_clip(clip, options.fps)
-        keys_out += clip.key_count
-        channels += len(clip.tracks)
+        clip = resample_clip(animation.clip, options.fps) if options.fps is not None else animation.clip
         replacements[animation.index] = clip
     edited, blob, extra, error = edit_document(
         doc, animations, replacements, [], output, rotation_storage=options.rotation_storage
     )
-    fmt, files = write_document(edited, blob, output, embed=options.embed, extra_files=extra)
-    read_as = f"glTF{' (GLB)' if doc.binary else ''}, {_plural(len(selected), 'animation')}, {_plural(channels, 'channel')}"
-    return ConvertReport(
-        name, output, read_as, len(selected), channels, keys_in, keys_out, fmt, files, options.fps, error
-    )
+    report.format, report.files = write_document(edited, blob, output, embed=options.embed, extra_files=extra)
+    report.keys_out = sum(c.key_count for c in replacements.values())
+    report.rotation_error_deg = error
+    return report
 
 
-def describe_csv(info: Any) -> str:
-    """How a CSV was read, in a few words: representation, Euler sequence and kind, unit."""
+def _describe_rotation(info: Any) -> str:
+    """The rotation part of how a CSV was read: representation, Euler sequence and kind, unit."""
     unit = {True: "degrees", False: "radians", None: ""}[info.degrees]
     if info.representation in ("euler", "euler-sequence"):
         kind = "intrinsic" if info.euler.isupper() else "extrinsic"
         columns = " ".join(info.columns[c] for c in ("rx", "ry", "rz", "e1", "e2", "e3") if c in info.columns)
-        return f"euler {info.euler} ({kind}, {unit}; columns {columns})"
+        preset = f"{info.euler_preset} = " if info.euler_preset else ""
+        return f"euler {preset}{info.euler} ({kind}, {unit}; columns {columns})"
     if info.representation == "matrix":
         return f"matrix (worst |M^T M - I| {info.matrix_deviation:.2g})"
     if info.representation == "quat":
-        return "quaternion (x, y, z, w)"
+        return (
+            f"quaternion (columns {' '.join(info.columns[c] for c in ('qx', 'qy', 'qz', 'qw'))} as x y z w)"
+        )
     return f"{info.representation} ({unit or 'radians'})"
+
+
+def describe_csv(info: Any) -> str:
+    """How a CSV was read: representation and units, then time, node column and counts."""
+    node = (
+        f"node column {info.columns['node']!r}"
+        if "node" in info.columns
+        else f"no node column (node {info.nodes[0]!r})"
+    )
+    extra = ""
+    if info.unwrapped:
+        extra += f"; unwrapped {', '.join(info.unwrapped)}"
+    if info.inserted_keys:
+        extra += f"; {info.inserted_keys} keys added so no step exceeds the maximum"
+    return (
+        f"{_describe_rotation(info)}; time column {info.columns['time']!r} in s; {node}; "
+        f"{_plural(len(info.nodes), 'node')}, {info.rows} rows{extra}"
+    )

@@ -83,7 +83,8 @@ def test_rx_ry_rz_are_angles_about_their_axes_in_every_order(tmp_path, seq):
     src = tmp_path / "e.csv"
     src.write_text("time,rz,rx,ry\n0,30,10,20\n1,-60,170,-80\n")
     out = tmp_path / "e.glb"
-    assert run(str(src), "-o", str(out), "--euler", seq, "--degrees").exit_code == 0
+    # --max-step 0: only the keys themselves, no keys added for the large second step.
+    assert run(str(src), "-o", str(out), "--euler", seq, "--degrees", "--max-step", "0").exit_code == 0
     _, values, _ = gltf_readback.animations(out)["e"][("e", "rotation")]
     about = {"x": [10, 170], "y": [20, -80], "z": [30, -60]}
     expected = Rotation.from_euler(seq, np.array([about[a] for a in seq.lower()]).T, degrees=True)
@@ -107,7 +108,7 @@ def test_proper_euler_takes_e1_e2_e3_and_refuses_rx_ry_rz(tmp_path, seq):
     src = tmp_path / "p.csv"
     src.write_text("time,e1,e2,e3\n0,10,20,30\n1,100,-50,-170\n")
     out = tmp_path / "p.glb"
-    assert run(str(src), "-o", str(out), "--euler", seq, "--degrees").exit_code == 0
+    assert run(str(src), "-o", str(out), "--euler", seq, "--degrees", "--max-step", "0").exit_code == 0
     _, values, _ = gltf_readback.animations(out)["p"][("p", "rotation")]
     expected = Rotation.from_euler(seq, [[10, 20, 30], [100, -50, -170]], degrees=True)
     assert oracle.max_angle_deg(values, expected) < 1e-4
@@ -185,7 +186,9 @@ def test_file_output_leaves_stdout_empty_and_quiet_silences_stderr(tmp_path):
     args = [str(FIXTURES / "door_euler.csv"), "-o", str(out), "--euler", "XYZ", "--degrees"]
     loud = run(*args)
     assert loud.exit_code == 0 and loud.stdout == ""
-    assert loud.stderr.count("\n") == 1 and "5 keys in -> 5 keys out" in loud.stderr
+    lines = loud.stderr.splitlines()
+    assert len(lines) == 2 and "read as euler XYZ (intrinsic, degrees" in lines[0]
+    assert "5 keys in -> 5 keys out" in lines[1]
     quiet = run(*args, "-q")
     assert quiet.exit_code == 0 and quiet.stdout == "" and quiet.stderr == ""
 
@@ -255,7 +258,7 @@ def test_mesh_none_and_mesh_file(tmp_path):
     broken = run(src, "-o", str(tmp_path / "j.glb"), "--euler", "XYZ", "--degrees", "--mesh", str(junk))
     assert (
         broken.exit_code == 3
-        and broken.stderr.startswith(f"Error: {junk}:")
+        and broken.stderr.splitlines()[-1].startswith(f"Error: {junk}:")
         and "Traceback" not in broken.output
     )
 
@@ -444,7 +447,7 @@ def test_unwritable_output_is_exit_5_in_a_real_process(tmp_path):
         capture_output=True, text=True, check=False,
     )  # fmt: skip
     assert proc.returncode == 5, proc.stderr
-    assert proc.stderr.startswith("Error: ") and "does not exist" in proc.stderr
+    assert proc.stderr.splitlines()[-1].startswith("Error: ") and "does not exist" in proc.stderr
     assert "Traceback" not in proc.stderr
 
 

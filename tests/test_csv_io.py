@@ -19,6 +19,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def read(text: str | bytes, **kw):
+    # These tests are about parsing; motion (max_step) has its own tests in test_motion.py.
+    kw.setdefault("max_step", 0)
     data = text.encode() if isinstance(text, str) else text
     stream = io.BytesIO(data)
     stream.name = "t.csv"
@@ -209,10 +211,10 @@ def test_two_process_parse_equals_one_process_parse(tmp_path, monkeypatch, newli
     path = tmp_path / "p.csv"
     path.write_bytes(("time,rx,ry,rz" + newline + newline.join(rows) + newline).encode())
     monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 10**12)
-    single = read_csv(path, euler="xyz", degrees=True)
+    single = read_csv(path, euler="xyz", degrees=True, max_step=0, unwrap="never")
     monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 1)
     assert csv_fast._can_fork(), "this test needs Linux with two usable cores"
-    double = read_csv(path, euler="xyz", degrees=True)
+    double = read_csv(path, euler="xyz", degrees=True, max_step=0, unwrap="never")
     np.testing.assert_array_equal(single.tracks[0].times, double.tracks[0].times)
     np.testing.assert_array_equal(single.tracks[0].values, double.tracks[0].values)
     assert double.tracks[0].key_count == 4000
