@@ -84,6 +84,19 @@ def _parse_columns(ctx: click.Context, param: click.Parameter, value: str | None
     return mapping
 
 
+def _parse_time_offset(ctx: click.Context, param: click.Parameter, value: str) -> str | float:
+    text = value.strip().lower()
+    if text in ("auto", "none"):
+        return text
+    try:
+        seconds = float(text)
+    except ValueError:
+        raise click.BadParameter(f"{value!r}: expected auto, none or a number of seconds") from None
+    if seconds != seconds or seconds in (float("inf"), float("-inf")):
+        raise click.BadParameter(f"{value!r}: expected a finite number of seconds")
+    return seconds
+
+
 def _non_empty(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
     if value is not None and not value.strip():
         raise click.BadParameter("must not be empty")
@@ -265,6 +278,38 @@ def cli() -> None:
     help="Euler angle columns wrapped at +-180 degrees (179 -> -179): auto unwraps columns that look wrapped.",
 )
 @click.option(
+    "--time-unit",
+    type=click.Choice(["s", "ms", "us", "ns", "frame"], case_sensitive=False),
+    default="s",
+    show_default=True,
+    help="Unit of the time column; frame needs --frame-rate.",
+)
+@click.option(
+    "--frame-rate",
+    metavar="FPS",
+    type=click.FloatRange(min=0, min_open=True),
+    help="Frames per second of a frame-number time column (--time-unit frame).",
+)
+@click.option(
+    "--time-offset",
+    metavar="auto|none|SECONDS",
+    default="auto",
+    show_default=True,
+    callback=_parse_time_offset,
+    help="Seconds subtracted from every time. auto: shift to start at 0 when times are negative or too large "
+    "for float32 to hold the key spacing (epoch logs); none: as written.",
+)
+@click.option(
+    "--sort", is_flag=True, help="Sort rows by time within each node instead of refusing unsorted rows."
+)
+@click.option(
+    "--duplicates",
+    type=click.Choice(["error", "first", "last", "mean"], case_sensitive=False),
+    default="error",
+    show_default=True,
+    help="Rows of one node with the same time: an error, or keep the first, the last, or their mean.",
+)
+@click.option(
     "--dry-run", is_flag=True, help="Print how the input reads and each node's first key; write nothing."
 )
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
@@ -283,6 +328,8 @@ def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: 
         raise click.UsageError("Missing option '-o' / '--output' (only --dry-run goes without it).")
     if settings["embed"] and not (output or "").lower().endswith(".gltf"):
         raise click.BadParameter("--embed applies to .gltf output only", param_hint="'--embed'")
+    if settings["time_unit"] == "frame" and settings["frame_rate"] is None:
+        raise click.BadParameter("--time-unit frame needs --frame-rate FPS", param_hint="'--time-unit'")
     if (settings["node_map"] or settings["append"]) and not settings["model"]:
         raise click.BadParameter("--node-map and --append go with --model", param_hint="'--model'")
     from .pipeline import ConvertOptions
@@ -300,6 +347,8 @@ def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: 
     settings["interpolation"] = settings["interpolation"].upper()
     settings["rotation_storage"] = settings["rotation_storage"].lower()
     settings["unwrap"] = settings["unwrap"].lower()
+    settings["time_unit"] = settings["time_unit"].lower()
+    settings["duplicates"] = settings["duplicates"].lower()
     options = ConvertOptions(mesh=mesh, **settings)
     report = run_conversion(input, output or "-", options, on_warning, on_read)
     if not quiet or settings["dry_run"]:

@@ -36,6 +36,15 @@ from .inputs import read_input
 from .model import Clip, Track
 from .motion import MAX_STEP_DEGREES, densify, large_steps, step_bound_deg
 from .motion import unwrap as unwrap_angles
+from .timebase import (
+    DEFAULT_DUPLICATES,
+    DEFAULT_TIME_OFFSET,
+    DEFAULT_TIME_UNIT,
+    TimeError,
+    convert_times,
+    order_rows,
+    resolve_duplicates,
+)
 
 DELIMITERS = {",": "comma", ";": "semicolon", "\t": "tab"}
 
@@ -61,6 +70,8 @@ class CsvInfo:
     unwrapped: list[str] = field(default_factory=list)  # wrapped angle columns that were unwrapped
     inserted_keys: int = 0  # keys added so no step exceeds max_step
     ambiguous_steps: int = 0  # quaternion/matrix steps over max_step (taken the short way)
+    time_unit: str = "s"
+    time_shift: float = 0.0  # seconds subtracted from every time
 
 
 def _warn_default(code: str, message: str) -> None:
@@ -298,6 +309,11 @@ def read_csv(
     interpolation: str = "LINEAR",
     max_step: float = MAX_STEP_DEGREES,
     unwrap: str = "auto",
+    time_unit: str = DEFAULT_TIME_UNIT,
+    frame_rate: float | None = None,
+    time_offset: str | float = DEFAULT_TIME_OFFSET,
+    sort: bool = False,
+    duplicates: str = DEFAULT_DUPLICATES,
     on_warning: WarningHandler | None = None,
     return_info: bool = False,
 ) -> Clip | tuple[Clip, CsvInfo]:
@@ -311,6 +327,10 @@ def read_csv(
     parameters) so no step turns more than this many degrees; 0 turns it off. For quaternions and
     matrices, larger steps get a warning (they carry no turn count).
     unwrap: "auto" unwraps angle columns that look wrapped at +-180 degrees; "always"; "never".
+    time_unit: s, ms, us, ns, or frame (with frame_rate). time_offset: "auto" shifts a clip to start at 0
+    when its times are negative or too large for float32 to hold the key spacing (an epoch log); "none";
+    or seconds to subtract. sort: sort rows by time within each node instead of refusing unsorted rows.
+    duplicates: "error", or keep the "first" or "last" of rows with equal times, or their "mean".
     on_warning(code, message) receives warnings (default: warnings.warn with QuatconvWarning).
 
     >>> import io
@@ -416,14 +436,71 @@ def read_csv(
             )
         return int(line_numbers[row])
 
+    # Node ids per row, numbered in first-seen order, for the per-node time rules and the grouping.
+    group_ids: np.ndarray | None = None
+    group_names: list[str] = [node or _default_node(src.name)]
+    if node_names is not None:
+        unique, first_seen, inverse = np.unique(
+            np.asarray(node_names), return_index=True, return_inverse=True
+        )
+        by_first = np.argsort(first_seen, kind="stable")
+        rank = np.empty_like(by_first)
+        rank[by_first] = np.arange(by_first.size)
+        group_ids = rank[inverse]
+        group_names = [str(unique[u]) for u in by_first]
+    file_line_of = line_of
+    origin: np.ndarray | None = None  # row now -> row in the file, once rows are sorted or merged
+
+    def line_of(row: int) -> int:
+        return file_line_of(int(origin[row]) if origin is not None else row)
+
+    def located(exc: TimeError, line: Callable[[int], int]) -> InputDataError:
+        where = src.at(line(exc.rows[-1]))
+        also = f" (line {line(exc.rows[0])})" if len(exc.rows) > 1 else ""
+        return InputDataError(f"{where}: column {headers[found['time']]!r}: {exc.reason}{also}")
+
+    try:
+        times, time_shift = convert_times(values[:, 0], time_unit, frame_rate, time_offset)
+        order = order_rows(times, group_ids, sort=sort)
+    except TimeError as exc:
+        raise located(exc, file_line_of) from None
+    if (order != np.arange(order.size)).any():
+        values, times, origin = values[order], times[order], order
+        group_ids = group_ids[order] if group_ids is not None else None
+    rep_width = len(rep_columns)
+    try:
+        kept, (rep_part, rest) = resolve_duplicates(
+            times,
+            [values[:, 1 : 1 + rep_width], values[:, 1 + rep_width :]],
+            group_ids,
+            duplicates,
+            quaternions=[0] if representation == "quat" else (),
+        )
+    except TimeError as exc:
+        raise located(exc, line_of) from None
+    if kept.size < times.size:
+        merged = times.size - kept.size
+        origin = (origin if origin is not None else np.arange(times.size))[kept]
+        times = times[kept]
+        values = np.column_stack([times, rep_part, rest])
+        group_ids = group_ids[kept] if group_ids is not None else None
+        emit(
+            "I-DUPLICATES-MERGED",
+            f"{src.at(None)}: {merged} row(s) repeating an earlier time were merged (--duplicates {duplicates})",
+        )
+    else:
+        values[:, 0] = times
+    if time_shift:
+        emit("I-TIME-SHIFTED", f"{src.at(None)}: times were shifted by {-time_shift:+.10g} s to start at 0")
+
     col = {n: values[:, i] for i, n in enumerate(numeric_names)}
     times = col["time"]
     negative = np.flatnonzero(times < 0)
     if negative.size:
         row = int(negative[0])
         raise InputDataError(
-            f"{src.at(line_of(row))}: column {headers[found['time']]!r}: time {times[row]:g} is negative; "
-            "glTF animation times start at 0"
+            f"{src.at(line_of(row))}: column {headers[found['time']]!r}: time {times[row]:g} s is negative and "
+            "glTF animation times start at 0; shift the clip with --time-offset auto (or SECONDS)"
         )
 
     if (euler_input or representation == "axis-angle") and not degrees:
@@ -482,31 +559,18 @@ def read_csv(
     )
 
     groups: list[tuple[str, slice | np.ndarray]]
-    if node_names is None:
+    if group_ids is None:
         # One node: slices are views, so a million-row file is not copied again.
-        groups = [(node or _default_node(src.name), slice(None))]
+        groups = [(group_names[0], slice(None))]
     else:
-        unique, first_seen, inverse = np.unique(
-            np.asarray(node_names), return_index=True, return_inverse=True
-        )
         # One stable sort groups the rows of every node, in file order: no pass per node.
-        order = np.argsort(inverse, kind="stable")
-        bounds = np.cumsum(np.bincount(inverse, minlength=unique.size))[:-1]
-        rows_of = np.split(order, bounds)
-        groups = [(str(unique[u]), rows_of[u]) for u in np.argsort(first_seen, kind="stable")]
+        order = np.argsort(group_ids, kind="stable")
+        bounds = np.cumsum(np.bincount(group_ids, minlength=len(group_names)))[:-1]
+        groups = list(zip(group_names, np.split(order, bounds), strict=True))
 
     tracks: list[Track] = []
     for node_name, rows in groups:
-        node_times = times[rows]
-        steps = np.diff(node_times)
-        if steps.size and not (steps > 0).all():
-            k = int(np.flatnonzero(steps <= 0)[0])
-            first, second = (k, k + 1) if isinstance(rows, slice) else (int(rows[k]), int(rows[k + 1]))
-            whose = f" for node {node_name!r}" if node_names is not None else ""
-            raise InputDataError(
-                f"{src.at(line_of(second))}: time {node_times[k + 1]:.9g}{whose} does not increase: "
-                f"line {line_of(first)} has {node_times[k]:.9g}; times must strictly increase"
-            )
+        node_times = times[rows]  # increasing: order_rows and resolve_duplicates saw to that
         _check_float32_times(src, node_times, rows, line_of, node_name if node_names is not None else None)
         key_times, node_quats = node_times, quats[rows]
         if motion is not None:
@@ -554,6 +618,8 @@ def read_csv(
         unwrapped=sorted(motion.unwrapped) if motion is not None else [],
         inserted_keys=motion.inserted if motion is not None else 0,
         ambiguous_steps=len(ambiguous),
+        time_unit=time_unit,
+        time_shift=time_shift,
     )
     return clip, info
 

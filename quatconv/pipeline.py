@@ -17,7 +17,7 @@ from .defaults import MATRIX_TOLERANCE
 from .errors import InputDataError, UsageError
 
 WarningHandler = Callable[[str, str], None]
-CSV_ONLY_OPTIONS = ("euler", "degrees", "node", "columns", "delimiter")
+CSV_ONLY_OPTIONS = ("euler", "degrees", "node", "columns", "delimiter", "frame_rate")
 
 
 @dataclass
@@ -37,6 +37,12 @@ class ConvertOptions:
     name: str | None = None
     columns: dict[str, str] = field(default_factory=dict)
     delimiter: str | None = None
+    # time
+    time_unit: str = "s"
+    frame_rate: float | None = None
+    time_offset: str | float = "auto"
+    sort: bool = False
+    duplicates: str = "error"
     # intended motion
     max_step: float = 90.0
     unwrap: str = "auto"
@@ -193,6 +199,11 @@ def _convert_csv(
         interpolation=options.interpolation,
         max_step=options.max_step,
         unwrap=options.unwrap,
+        time_unit=options.time_unit,
+        frame_rate=options.frame_rate,
+        time_offset=options.time_offset,
+        sort=options.sort,
+        duplicates=options.duplicates,
         on_warning=on_warning,
         return_info=True,
     )
@@ -353,12 +364,13 @@ def describe_csv(info: Any) -> str:
         if "node" in info.columns
         else f"no node column (node {info.nodes[0]!r})"
     )
+    shift = f", shifted by {-info.time_shift:+.10g} s" if info.time_shift else ""
     extra = ""
     if info.unwrapped:
         extra += f"; unwrapped {', '.join(info.unwrapped)}"
     if info.inserted_keys:
         extra += f"; {info.inserted_keys} keys added so no step exceeds the maximum"
     return (
-        f"{_describe_rotation(info)}; time column {info.columns['time']!r} in s; {node}; "
+        f"{_describe_rotation(info)}; time column {info.columns['time']!r} in {info.time_unit}{shift}; {node}; "
         f"{_plural(len(info.nodes), 'node')}, {info.rows} rows{extra}"
     )

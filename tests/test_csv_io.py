@@ -52,7 +52,7 @@ def test_error_lines_count_comment_and_blank_lines():
 
 def test_time_error_after_fast_parse_names_both_lines_with_blank_lines():
     # The fast path parses this file; the locations come from the careful line scan.
-    with pytest.raises(InputDataError, match=r"^t\.csv:5: time 0\.5 does not increase: line 3 has 0\.5"):
+    with pytest.raises(InputDataError, match=r"^t\.csv:5: column 'time': time 0\.5 repeats .* \(line 3\)$"):
         read("time,qx,qy,qz,qw\n0,0,0,0,1\n0.5,0,0,0,1\n\n0.5,0,0,0,1\n")
 
 
