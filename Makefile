@@ -4,6 +4,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 VALIDATOR := tools/validator/node_modules/gltf-validator/package.json
+GLTFPACK := bench/node_modules/gltfpack/package.json
 
 .PHONY: demo test lint format bench clean
 
@@ -28,6 +29,11 @@ $(VALIDATOR): tools/validator/package.json tools/validator/package-lock.json
 	cd tools/validator && npm ci --no-audit --no-fund --loglevel=error
 	touch $@
 
+# gltfpack (npm, a WebAssembly build run with node): the competitor in the benchmark's glTF part.
+$(GLTFPACK): bench/package.json bench/package-lock.json
+	cd bench && npm ci --no-audit --no-fund --loglevel=error
+	touch $@
+
 demo: $(VENV)/.installed
 	@mkdir -p build
 	$(BIN)/quatconv convert fixtures/door_euler.csv -o build/demo.glb --euler XYZ --degrees --fps 30
@@ -44,7 +50,7 @@ format: $(VENV)/.installed-test
 	$(BIN)/ruff format quatconv tests bench fixtures
 	$(BIN)/ruff check --fix quatconv tests bench fixtures
 
-bench: $(VENV)/.installed-test
+bench: $(VENV)/.installed-test $(VALIDATOR) $(GLTFPACK)
 	$(BIN)/python -m compileall -q quatconv
 	$(BIN)/python bench/run.py
 

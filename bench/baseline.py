@@ -33,6 +33,8 @@ def convert(src: str, dst: str, fps: float = 30.0) -> None:
     times = df["time"].to_numpy(dtype=np.float64)
     rotations = Rotation.from_euler("XYZ", df[["rx", "ry", "rz"]].to_numpy(dtype=np.float64), degrees=True)
     ts = grid(float(times[0]), float(times[-1]), fps)
+    # Sample at the times as stored (float32), as quatconv does, so the two outputs are comparable.
+    ts[1:-1] = ts[1:-1].astype(np.float32).astype(np.float64)
     q = Slerp(times, rotations)(ts).as_quat()
     # Sign continuity: flip a key into the hemisphere of the previous one.
     flips = np.einsum("ij,ij->i", q[1:], q[:-1]) < 0

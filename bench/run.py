@@ -15,6 +15,14 @@ What is measured, and how:
    and scipy alternate in one loop after a warm-up call each; medians in ns per key.
 3. Start-up: `quatconv --help` and a 10-row convert, alternating, wall milliseconds. For reference the
    baseline column shows a bare `python -c pass` and bench/baseline.py on the same 10 rows.
+4. glTF in: a seeded GLB of 100 nodes x 20,000 LINEAR rotation keys at 60 fps (333.3 s a track, 40 MB,
+   written by bench/glb.py with numpy + json + struct and checked once with the Khronos validator).
+   `quatconv convert IN.glb -o OUT.glb --fps 30 -q` and `gltfpack -i IN.glb -o OUT.glb -af 30` (npm
+   gltfpack, pinned in bench/package-lock.json; a WebAssembly build run by node) alternate as in part 1.
+   Both outputs are read back (bench/glb.py's own reader; gltfpack stores rotations as normalized SHORT,
+   uncompressed as it runs without -c) and every output key is compared, channel by node name, with the
+   input's exact LINEAR curve (slerp) at that key's time: the worst angle in degrees. In process,
+   quatconv.gltf_read.read_gltf and pygltflib's GLTF2().load alternate on the same file.
 
 Timings are never asserted (the machine may be shared and noisy): the script exits 0 unless a command
 fails. The Markdown summary is printed and written to bench/out/results.md.
@@ -23,8 +31,10 @@ fails. The Markdown summary is printed and written to bench/out/results.md.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
+import shutil
 import statistics
 import subprocess
 import sys
@@ -34,6 +44,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import glb
 import numpy as np
 
 BENCH = Path(__file__).resolve().parent
@@ -50,6 +61,14 @@ SEED = 20240613
 E2E_BUDGET_S = 75.0  # 7 end-to-end pairs if the warm-up pair says they fit in this, else 5 (~3 min in all)
 INPROC_REPEATS = 5
 STARTUP_REPEATS = 7
+GLB_NODES = 100
+GLB_KEYS = 20_000  # per node
+GLB_RATE = 60.0  # fps of the generated keys
+GLB_RUNS = 7  # alternating pairs of the GLB convert
+GLB_READ_REPEATS = 7
+GLTFPACK = BENCH / "node_modules" / ".bin" / "gltfpack"  # npm ci in bench/ (make bench does it)
+VALIDATOR = BENCH.parent / "tools" / "validator" / "validate.js"  # npm ci in tools/validator
+PARTS = ("csv", "inproc", "startup", "gltf")
 
 
 # --- data --------------------------------------------------------------------------------------------
@@ -350,6 +369,169 @@ def startup(work: Path, notes: list[str]) -> list[Row]:
     ]
 
 
+def validate(paths: Sequence[Path]) -> dict[Path, dict]:
+    """The Khronos validator's issue counts per file (one node process for all of them)."""
+    node = shutil.which("node")
+    if node is None or not (VALIDATOR.parent / "node_modules" / "gltf-validator").is_dir():
+        raise RuntimeError(
+            "the Khronos validator is not installed: run `make bench` (npm ci in tools/validator)"
+        )
+    done = subprocess.run(
+        [node, str(VALIDATOR)],
+        input="".join(f"{p}\n" for p in paths),
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=300,
+    )
+    reports = {}
+    for line in done.stdout.splitlines():
+        report = json.loads(line)
+        if "error" in report:
+            raise RuntimeError(f"validator failed on {report['path']}: {report['error']}")
+        reports[Path(report["path"])] = report["issues"]
+    return reports
+
+
+def counts(issues: dict) -> str:
+    """'0 errors, 0 warnings, 100 infos (NODE_EMPTY), 0 hints'."""
+    info_codes = sorted({m["code"] for m in issues["messages"] if m["severity"] == 2})
+    infos = f" ({', '.join(info_codes)})" if info_codes else ""
+    return (
+        f"{issues['numErrors']} errors, {issues['numWarnings']} warnings, "
+        f"{issues['numInfos']} infos{infos}, {issues['numHints']} hints"
+    )
+
+
+def gltf_in(work: Path, notes: list[str]) -> list[Row]:
+    """Part 4: quatconv vs gltfpack converting a 40 MB GLB (subprocesses); read_gltf vs pygltflib."""
+    if not GLTFPACK.exists():
+        raise RuntimeError(f"{GLTFPACK} is missing: run `make bench` (npm ci in bench/)")
+    src = work / "in.glb"
+    t0 = time.perf_counter()
+    size = glb.write_rotation_glb(src, GLB_NODES, GLB_KEYS, GLB_RATE, SEED + 3)
+    print(
+        f"wrote {src.name}: {GLB_NODES} nodes x {GLB_KEYS:,} keys, {size / 1e6:.1f} MB "
+        f"({time.perf_counter() - t0:.1f} s)"
+    )
+    issues = validate([src])[src]
+    if issues["numErrors"] or issues["numWarnings"]:
+        raise RuntimeError(f"{src}: the generated benchmark input is not valid glTF: {counts(issues)}")
+    source = glb.read_rotations(src)
+    speed = max(float(glb.angles_deg(t.quats[1:], t.quats[:-1]).max()) for t in source.values()) * GLB_RATE
+    duration = max(float(t.times[-1]) for t in source.values())
+    notes.append(
+        f"input GLB: {GLB_NODES} nodes x {GLB_KEYS:,} LINEAR rotation keys at {GLB_RATE:g} fps "
+        f"({duration:.1f} s a track, one float32 time accessor per node), {size / 1e6:.1f} MB, fastest joint "
+        f"{speed:.0f} deg/s; validator: {counts(issues)}"
+    )
+
+    out_q, out_g = work / "out_q.glb", work / "out_g.glb"
+    cmd_q = [QUATCONV, "convert", str(src), "-o", str(out_q), "--fps", str(FPS), "-q"]
+    cmd_g = [str(GLTFPACK), "-i", str(src), "-o", str(out_g), "-af", str(FPS)]
+    warm_q, warm_g = run_child(cmd_q), run_child(cmd_g)
+    print(
+        f"GLB convert: warm-up {warm_q.wall_s:.2f} s / {warm_g.wall_s:.2f} s; {GLB_RUNS} alternating runs each"
+    )
+    res_q, res_g = alternate([cmd_q, cmd_g], GLB_RUNS)
+    wall_q = statistics.median(c.wall_s for c in res_q)
+    wall_g = statistics.median(c.wall_s for c in res_g)
+    rss_q = statistics.median(c.rss_mb for c in res_q)
+    rss_g = statistics.median(c.rss_mb for c in res_g)
+    notes.append(
+        f"GLB convert: {GLB_RUNS} runs each, alternating; wall spread quatconv "
+        f"{spread([c.wall_s for c in res_q], 's')}, gltfpack {spread([c.wall_s for c in res_g], 's')}"
+    )
+
+    got_q, got_g = glb.read_rotations(out_q), glb.read_rotations(out_g)
+    cmp_q, cmp_g = glb.compare(source, got_q), glb.compare(source, got_g)
+    storage = {5126: "float32", 5122: "normalized SHORT", 5120: "normalized BYTE"}
+    for label, path, c in (("quatconv", out_q, cmp_q), ("gltfpack", out_g, cmp_g)):
+        kinds = "/".join(storage.get(t, str(t)) for t in sorted(c.component_types))
+        notes.append(
+            f"{label} output: {c.channels} rotation channels, {c.keys:,} keys ({kinds}), times "
+            f"{c.time_range[0]:.4f}-{c.time_range[1]:.4f} s, {path.stat().st_size / 1e6:.1f} MB; "
+            f"worst angle to the input curve {c.max_deg:.2g} deg (node {c.worst_node})"
+        )
+    # Where gltfpack's error comes from: it samples the input at float32(i) / 30 but stores the time
+    # float32(i) * float32(1 / 30), which can be 1 ulp later; at the times it sampled, only SHORT rounding is left.
+    frames = np.arange(max(t.times.size for t in got_g.values()), dtype=np.float32)
+    sampled = (frames / np.float32(FPS)).astype(np.float64)
+    at_sampled = max(
+        float(glb.angles_deg(glb.slerp_at(s.times, s.quats, sampled[: g.times.size]), g.quats).max())
+        for s, g in ((source[n], got_g[n]) for n in source)
+    )
+    moved = np.mean([float(np.mean(g.times != sampled[: g.times.size])) for g in got_g.values()])
+    notes.append(
+        f"gltfpack error split: vs the input at float32(i)/30 (the times it evaluates) {at_sampled:.2g} deg "
+        f"(16-bit rounding); its stored times differ from those on {moved:.0%} of keys (1 ulp, "
+        f"float32(i) * float32(1/30)), which moves the keys along the curve"
+    )
+    out_g16 = work / "out_g16.glb"
+    run_child([str(GLTFPACK), "-i", str(src), "-o", str(out_g16), "-af", str(FPS), "-ar", "16"])
+    same = out_g16.read_bytes() == out_g.read_bytes()
+    notes.append(
+        "gltfpack -ar 16: output "
+        + (
+            "byte-identical to the default's (without -cc rotations are always stored as 16-bit SHORT; -ar "
+            "sets the bits of the meshopt QUATERNION filter, which only -cc applies), so no second "
+            "configuration is timed"
+            if same
+            else f"differs from the default's; worst angle {glb.compare(source, glb.read_rotations(out_g16)).max_deg:.2g} deg"
+        )
+    )
+    checked = validate([out_q, out_g])
+    notes.append(
+        f"validator: quatconv output {counts(checked[out_q])}; gltfpack output {counts(checked[out_g])}"
+    )
+
+    import pygltflib
+
+    from quatconv import gltf_read
+
+    a, b = time_pair(
+        lambda: gltf_read.read_gltf(src), lambda: pygltflib.GLTF2().load(str(src)), GLB_READ_REPEATS
+    )
+    read_q, read_p = statistics.median(a) * 1e3, statistics.median(b) * 1e3
+    print(f"read GLB: quatconv {read_q:.0f} ms, pygltflib {read_p:.0f} ms")
+    notes.append(
+        f"GLB read in process: {GLB_READ_REPEATS} alternating calls each after a warm-up; spread read_gltf "
+        f"{spread(a, 'ms', 1e3, '.0f')}, pygltflib {spread(b, 'ms', 1e3, '.0f')}"
+    )
+    notes.append(
+        "GLB convert ratio is quatconv/gltfpack (lower is better); every other ratio is the other tool's figure "
+        "over quatconv's"
+    )
+    ratio = wall_q / wall_g
+    return [
+        Row(
+            "GLB convert 100x20k keys, wall s (vs gltfpack)",
+            f"{wall_q:.3f}",
+            f"{wall_g:.3f}",
+            fmt_ratio(ratio),
+            "<= 1.5x gltfpack",
+            verdict(ratio <= 1.5),
+        ),
+        Row("GLB convert, peak RSS MB (vs gltfpack)", f"{rss_q:.0f}", f"{rss_g:.0f}", "", "", ""),
+        Row(
+            "GLB convert, worst rotation error deg (vs gltfpack)",
+            f"{cmp_q.max_deg:.2g}",
+            f"{cmp_g.max_deg:.2g}",
+            "",
+            "< 0.01 deg",
+            verdict(cmp_q.max_deg < 0.01),
+        ),
+        Row(
+            "read 40 MB GLB in process, ms (vs pygltflib)",
+            f"{read_q:.0f}",
+            f"{read_p:.0f}",
+            fmt_ratio(read_p / read_q),
+            "< 150 ms",
+            verdict(read_q < 150),
+        ),
+    ]
+
+
 # --- report ------------------------------------------------------------------------------------------
 
 
@@ -377,7 +559,25 @@ def machine() -> list[str]:
         + " ".join(f"{x:.2f}" for x in os.getloadavg()),
         f"- Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
         f"pandas {pandas.__version__}, pygltflib {pygltflib.__version__}, quatconv {quatconv.__version__}",
+        f"- Node.js {node_version()}, gltfpack {npm_version(BENCH, 'gltfpack')}, "
+        f"gltf-validator {npm_version(VALIDATOR.parent, 'gltf-validator')}",
     ]
+
+
+def node_version() -> str:
+    node = shutil.which("node")
+    if node is None:
+        return "not found"
+    done = subprocess.run([node, "--version"], capture_output=True, text=True, check=False)
+    return done.stdout.strip().lstrip("v") or "unknown"
+
+
+def npm_version(folder: Path, package: str) -> str:
+    """The installed version of an npm package under folder/node_modules, or 'not installed'."""
+    try:
+        return json.loads((folder / "node_modules" / package / "package.json").read_text())["version"]
+    except (OSError, ValueError, KeyError):
+        return "not installed"
 
 
 def table(rows: Sequence[Row]) -> list[str]:
@@ -405,7 +605,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--keep", type=Path, help="write the generated data here and keep it (default: a temp folder)"
     )
+    parser.add_argument(
+        "--parts",
+        default=",".join(PARTS),
+        help=f"comma-separated parts to run, of {','.join(PARTS)} (default: all)",
+    )
     args = parser.parse_args(argv)
+    parts = args.parts.split(",")
+    if not parts or set(parts) - set(PARTS):
+        parser.error(f"--parts: choose from {','.join(PARTS)}")
     started = time.perf_counter()
     header = machine()
     print("\n".join(header), flush=True)
@@ -415,9 +623,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.keep is not None:
             work = args.keep.resolve()
             work.mkdir(parents=True, exist_ok=True)
-        rows = end_to_end(work, args.runs, notes)
-        rows += in_process(notes)
-        rows += startup(work, notes)
+        rows: list[Row] = []
+        if "csv" in parts:
+            rows += end_to_end(work, args.runs, notes)
+        if "inproc" in parts:
+            rows += in_process(notes)
+        if "startup" in parts:
+            rows += startup(work, notes)
+        if "gltf" in parts:
+            rows += gltf_in(work, notes)
     total = time.perf_counter() - started
     notes.append(
         f"total benchmark time {total:.0f} s; load average at end: "

@@ -310,6 +310,22 @@ def cli() -> None:
     help="Rows of one node with the same time: an error, or keep the first, the last, or their mean.",
 )
 @click.option(
+    "--source-frame",
+    metavar="FRAME",
+    help="Axes of the source: gltf (default), z-up, blender, ros, or a map like x,z,-y naming the source "
+    "axis that becomes glTF's X, Y and Z. Rotations and translations are changed to glTF's +Y-up frame.",
+)
+@click.option("--axes", metavar="MAP", help="Same as --source-frame MAP, e.g. --axes x,z,-y.")
+@click.option(
+    "--allow-mirror", is_flag=True, help="Accept a left-handed axis map (it mirrors every rotation)."
+)
+@click.option(
+    "--relative-to",
+    metavar="first|frame:N|quat:x,y,z,w",
+    help="Rotations relative to a reference pose (q_ref^-1 q), for sensors whose zero is not the rest pose.",
+)
+@click.option("--loop", is_flag=True, help="End the clip on its first pose, one step after its last key.")
+@click.option(
     "--dry-run", is_flag=True, help="Print how the input reads and each node's first key; write nothing."
 )
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
@@ -328,6 +344,10 @@ def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: 
         raise click.UsageError("Missing option '-o' / '--output' (only --dry-run goes without it).")
     if settings["embed"] and not (output or "").lower().endswith(".gltf"):
         raise click.BadParameter("--embed applies to .gltf output only", param_hint="'--embed'")
+    axes = settings.pop("axes")
+    if axes and settings["source_frame"]:
+        raise click.BadParameter("give --source-frame or --axes, not both", param_hint="'--axes'")
+    settings["source_frame"] = settings["source_frame"] or axes
     if settings["time_unit"] == "frame" and settings["frame_rate"] is None:
         raise click.BadParameter("--time-unit frame needs --frame-rate FPS", param_hint="'--time-unit'")
     if (settings["node_map"] or settings["append"]) and not settings["model"]:

@@ -17,7 +17,16 @@ from .defaults import MATRIX_TOLERANCE
 from .errors import InputDataError, UsageError
 
 WarningHandler = Callable[[str, str], None]
-CSV_ONLY_OPTIONS = ("euler", "degrees", "node", "columns", "delimiter", "frame_rate")
+CSV_ONLY_OPTIONS = (
+    "euler",
+    "degrees",
+    "node",
+    "columns",
+    "delimiter",
+    "frame_rate",
+    "source_frame",
+    "relative_to",
+)
 
 
 @dataclass
@@ -43,6 +52,11 @@ class ConvertOptions:
     time_offset: str | float = "auto"
     sort: bool = False
     duplicates: str = "error"
+    # frames and poses
+    source_frame: str | None = None  # a preset (gltf, z-up, blender, ros) or an axis map "x,z,-y"
+    allow_mirror: bool = False
+    relative_to: str | None = None  # first, frame:N or quat:x,y,z,w
+    loop: bool = False
     # intended motion
     max_step: float = 90.0
     unwrap: str = "auto"
@@ -234,6 +248,31 @@ def _convert_csv(
     report.format, report.files = write_document(doc, blob, output, embed=options.embed, extra_files=extra)
     report.keys_out, report.rotation_error_deg = clip.key_count, error
     return report
+
+
+def _clip_options(clip: Any, options: ConvertOptions, report: ConvertReport) -> Any:
+    """--relative-to, --source-frame/--axes and --loop, in that order, noted in the read line."""
+    from .clip_ops import change_clip_basis, close_loop, relative_to
+    from .frames import axis_map, format_axes
+
+    if options.relative_to:
+        try:
+            clip = relative_to(clip, options.relative_to)
+        except ValueError as exc:
+            raise UsageError(f"--relative-to: {exc}") from None
+        report.read_as += f"; rotations relative to {options.relative_to}"
+    if options.source_frame and options.source_frame.strip().lower() != "gltf":
+        try:
+            basis = axis_map(options.source_frame)
+        except ValueError as exc:
+            raise UsageError(f"--source-frame: {exc}") from None
+        clip = change_clip_basis(clip, basis, allow_mirror=options.allow_mirror)
+        report.read_as += f"; source frame {options.source_frame} (glTF x,y,z = source {format_axes(basis)})"
+    if options.loop:
+        clip = close_loop(clip)
+        report.read_as += "; loop closed on the first pose"
+    report.keys_out = clip.key_count
+    return clip
 
 
 def _attach(
