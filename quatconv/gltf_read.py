@@ -108,6 +108,7 @@ def _parse_glb(name: str, data: bytes) -> tuple[bytes, bytes | None]:
         what = "truncated GLB" if length > len(data) else "GLB length mismatch"
         raise _fail(name, "", f"{what}: the header says {length} bytes, the file has {len(data)}")
     offset = 12
+    view = memoryview(data)  # chunks as views: a 40 MB BIN chunk is not copied
     chunks: list[tuple[int, bytes]] = []
     while offset < length:
         if offset + 8 > length:
@@ -124,7 +125,7 @@ def _parse_glb(name: str, data: bytes) -> tuple[bytes, bytes | None]:
             raise _fail(
                 name, "", f"GLB chunk at byte {offset} has length {chunk_length}, not a multiple of 4"
             )
-        chunks.append((chunk_type, data[start : start + chunk_length]))
+        chunks.append((chunk_type, view[start : start + chunk_length]))
         offset = start + chunk_length
     if not chunks or chunks[0][0] != CHUNK_JSON:
         raise _fail(name, "", "GLB's first chunk must be the JSON chunk")
@@ -133,7 +134,7 @@ def _parse_glb(name: str, data: bytes) -> tuple[bytes, bytes | None]:
         binary = chunks[1][1]
     if any(t == CHUNK_JSON for t, _ in chunks[1:]) or any(t == CHUNK_BIN for t, _ in chunks[2:]):
         raise _fail(name, "", "GLB has more than one JSON or BIN chunk, or a BIN chunk out of order")
-    return chunks[0][1], binary
+    return bytes(chunks[0][1]), binary
 
 
 def _depth(value: Any) -> int:

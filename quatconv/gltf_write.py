@@ -274,7 +274,7 @@ class DocumentBuilder:
             self.doc["buffers"] = [{"byteLength": len(self.blob)}]
         else:
             self.doc.pop("buffers", None)
-        return self.doc, bytes(self.blob)
+        return self.doc, self.blob  # a bytearray: no 16 MB copy for a large file
 
 
 def unique_name(name: str, used: set[str]) -> str:
@@ -335,15 +335,22 @@ def build_document(
     return doc, blob, b.rotation_error_deg
 
 
-def glb_bytes(doc: dict[str, Any], blob: bytes) -> bytes:
-    """The GLB container: header, JSON chunk padded with spaces, BIN chunk (if any) padded with zeros."""
+def glb_chunks(doc: dict[str, Any], blob: bytes) -> list[bytes]:
+    """The GLB container as pieces to write in order (no copy of the buffer): header, JSON chunk padded
+    with spaces, BIN chunk (if any) padded with zeros."""
     text = json.dumps(doc, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
     text += b" " * (-len(text) % 4)
-    chunks = struct.pack("<II", len(text), 0x4E4F534A) + text
+    pieces = [struct.pack("<II", len(text), 0x4E4F534A), text]
     if blob:
-        data = blob + b"\x00" * (-len(blob) % 4)
-        chunks += struct.pack("<II", len(data), 0x004E4942) + data
-    return struct.pack("<III", 0x46546C67, 2, 12 + len(chunks)) + chunks
+        pad = -len(blob) % 4
+        pieces += [struct.pack("<II", len(blob) + pad, 0x004E4942), blob, b"\x00" * pad]
+    total = 12 + sum(len(p) for p in pieces)
+    return [struct.pack("<III", 0x46546C67, 2, total), *pieces]
+
+
+def glb_bytes(doc: dict[str, Any], blob: bytes) -> bytes:
+    """The GLB container as one bytes object (see glb_chunks)."""
+    return b"".join(glb_chunks(doc, blob))
 
 
 def json_bytes(doc: dict[str, Any]) -> bytes:
@@ -368,10 +375,10 @@ def write_document(
     if fmt == "glb":
         if blob:
             doc["buffers"][0].pop("uri", None)  # buffer 0 of a GLB is its BIN chunk
-        data = glb_bytes(doc, blob)
+        data = glb_chunks(doc, blob)
         if path == "-":
-            return "glb", [("-", write_stdout([data]))]
-        return "glb", write_files_atomically([*((p, [b]) for p, b in extra), (path, [data])])
+            return "glb", [("-", write_stdout(data))]
+        return "glb", write_files_atomically([*((p, [b]) for p, b in extra), (path, data)])
     files = [(p, [b]) for p, b in extra]
     if blob and embed:
         doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(blob).decode(

@@ -29,23 +29,36 @@ GRID_MARGIN_FRAMES = 1e-3
 def slerp(q0: ArrayLike, q1: ArrayLike, u: ArrayLike) -> np.ndarray:
     """Spherical linear interpolation on the short arc, u in [0, 1]; q(0) = q0, q(1) = +-q1.
 
+    Inputs are unit quaternions (as Tracks hold them); the result is unit to rounding.
+
     >>> slerp([0, 0, 0, 1], [0, 0, 1, 0], 0.5).round(4)
     array([0.    , 0.    , 0.7071, 0.7071])
     """
     q0 = np.asarray(q0, dtype=np.float64)
     q1 = np.asarray(q1, dtype=np.float64)
-    u = np.asarray(u, dtype=np.float64)[..., None]
-    dot = np.einsum("...i,...i->...", q0, q1)[..., None]
+    u = np.asarray(u, dtype=np.float64)
+    dot = np.einsum("...i,...i->...", q0, q1)
     # q and -q are the same rotation: go the short way by flipping q1 into q0's hemisphere.
-    q1 = np.where(dot < 0, -q1, q1)
+    sign = np.where(dot < 0, -1.0, 1.0)
+    q1 = q1 * sign[..., None]
     # phi from the chord lengths is accurate for tiny and large angles alike, unlike acos(dot).
-    phi = 2.0 * np.arctan2(np.linalg.norm(q1 - q0, axis=-1), np.linalg.norm(q1 + q0, axis=-1))[..., None]
+    phi = 2.0 * np.arctan2(np.linalg.norm(q1 - q0, axis=-1), np.linalg.norm(q1 + q0, axis=-1))
     small = phi < NLERP_ANGLE
-    sin_phi = np.where(small, 1.0, np.sin(phi))
-    w0 = np.where(small, 1.0 - u, np.sin((1.0 - u) * phi) / sin_phi)
-    w1 = np.where(small, u, np.sin(u * phi) / sin_phi)
-    q = w0 * q0 + w1 * q1
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    safe = np.where(small, 1.0, np.sin(phi))
+    w0 = np.sin((1.0 - u) * phi) / safe
+    w1 = np.sin(u * phi) / safe
+    # The ends exactly: q(0) = q0 and q(1) = q1, not a rounding away from them.
+    w0, w1 = (
+        np.where(u == 0.0, 1.0, np.where(u == 1.0, 0.0, w0)),
+        np.where(u == 0.0, 0.0, np.where(u == 1.0, 1.0, w1)),
+    )
+    q = w0[..., None] * q0 + w1[..., None] * q1
+    if small.any():
+        # sin(phi) too small to divide by: normalized lerp, which is exact to second order there.
+        lerp = (1.0 - u)[..., None] * q0 + u[..., None] * q1
+        lerp /= np.linalg.norm(lerp, axis=-1, keepdims=True)
+        q = np.where(small[..., None], lerp, q)
+    return q
 
 
 def _segments(key_times: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -76,14 +89,18 @@ def sample(track: Track, times: ArrayLike) -> np.ndarray:
     k, u = _segments(key_times, times)
     if track.interpolation == "CUBICSPLINE":
         return _hermite(track, k, u)
-    v0, v1 = values[k], values[k + 1]
-    if track.path == "rotation":
-        out = slerp(v0, v1, u)
-    else:
-        out = v0 + u[..., None] * (v1 - v0)
-    # Exactly on a key (and clamped outside the keys) the key's own value, not a recomputed one.
-    out = np.where((u == 0.0)[..., None], v0, out)
-    return np.where((u == 1.0)[..., None], v1, out)
+    # Exactly on a key (and clamped outside the keys) the key's own value, not a recomputed one; only
+    # the times strictly between keys are interpolated (all of them, when resampling 60 fps at 30, are on keys).
+    out = np.take(values, k, axis=0)  # a new array even for one scalar time
+    at_next = u == 1.0
+    if at_next.any():
+        out[at_next] = values[k[at_next] + 1]
+    between = (u > 0.0) & ~at_next
+    if between.any():
+        kb, ub = k[between], u[between]
+        v0, v1 = values[kb], values[kb + 1]
+        out[between] = slerp(v0, v1, ub) if track.path == "rotation" else v0 + ub[..., None] * (v1 - v0)
+    return out
 
 
 def _hermite(track: Track, k: np.ndarray, u: np.ndarray) -> np.ndarray:

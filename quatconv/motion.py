@@ -72,11 +72,12 @@ def step_bound_deg(params: np.ndarray, representation: str, degrees: bool) -> np
         return np.abs(d).sum(axis=1) * scale
     if representation == "rotvec":
         return np.linalg.norm(d, axis=1) * scale
-    # axis-angle: turn change, plus the largest angle times the axis direction change (in radians).
+    # axis-angle: turn change, plus the largest angle times the axis direction change, in radians.
+    to_radians = math.radians(1.0) if degrees else 1.0
     axes = params[:, :3] / np.maximum(np.linalg.norm(params[:, :3], axis=1, keepdims=True), 1e-300)
     swing = np.linalg.norm(np.diff(axes, axis=0), axis=1)
-    largest = np.maximum(np.abs(params[:-1, 3]), np.abs(params[1:, 3])) / scale  # radians
-    return (np.abs(d[:, 3]) / scale + 2 * largest * swing) * scale
+    largest = np.maximum(np.abs(params[:-1, 3]), np.abs(params[1:, 3])) * to_radians
+    return np.degrees(np.abs(d[:, 3]) * to_radians + 2 * largest * swing)
 
 
 def densify(

@@ -85,14 +85,15 @@ def normalize(q: ArrayLike) -> np.ndarray:
     q = np.asarray(q, dtype=np.float64)
     if q.shape[-1:] != (4,):
         raise ValueError(f"quaternions must have shape (..., 4), got {q.shape}")
-    bad = ~np.all(np.isfinite(q), axis=-1)
-    if bad.any():
-        raise RotationValueError("quaternion has a NaN or infinite component", _first_indices(bad))
-    with np.errstate(over="ignore"):
+    with np.errstate(over="ignore", invalid="ignore"):
         norm = np.sqrt(np.einsum("...i,...i->...", q, q))
-    overflow = ~np.isfinite(norm)
-    if overflow.any():
-        norm = np.where(overflow, _norm(q), norm)
+    finite = np.isfinite(norm)
+    if not finite.all():
+        # A NaN or inf component makes the norm non-finite; so does a finite but huge one (overflow).
+        bad = ~np.all(np.isfinite(q), axis=-1)
+        if bad.any():
+            raise RotationValueError("quaternion has a NaN or infinite component", _first_indices(bad))
+        norm = np.where(finite, norm, _norm(q))
     # A length this small has no direction worth trusting (float64 noise on a zero quaternion).
     zero = norm < 1e-12
     if zero.any():
@@ -217,7 +218,7 @@ def from_euler(seq: str, angles: ArrayLike, *, degrees: bool = False) -> np.ndar
     angles = np.asarray(angles, dtype=np.float64)
     if angles.shape[-1:] != (3,):
         raise ValueError(f"Euler angles must have shape (..., 3), got {angles.shape}")
-    bad = ~np.all(np.isfinite(angles), axis=-1)
+    bad = ~np.all(np.isfinite(angles), axis=-1) if not np.isfinite(angles).all() else np.zeros(1, bool)
     if bad.any():
         raise RotationValueError("Euler angle is NaN or infinite", _first_indices(bad))
     lead = angles.shape[:-1]
@@ -400,7 +401,7 @@ def from_matrix(
     m = np.asarray(m, dtype=np.float64)
     if m.shape[-2:] != (3, 3):
         raise ValueError(f"matrices must have shape (..., 3, 3), got {m.shape}")
-    bad = ~np.isfinite(m).all(axis=(-2, -1))
+    bad = ~np.isfinite(m).all(axis=(-2, -1)) if not np.isfinite(m).all() else np.zeros(1, bool)
     if bad.any():
         raise RotationValueError("matrix has a NaN or infinite element", _first_indices(bad))
     det = _determinant(m)
@@ -511,7 +512,7 @@ def from_rotvec(rotvec: ArrayLike, *, degrees: bool = False) -> np.ndarray:
     r = np.asarray(rotvec, dtype=np.float64)
     if r.shape[-1:] != (3,):
         raise ValueError(f"rotation vectors must have shape (..., 3), got {r.shape}")
-    bad = ~np.all(np.isfinite(r), axis=-1)
+    bad = ~np.all(np.isfinite(r), axis=-1) if not np.isfinite(r).all() else np.zeros(1, bool)
     if bad.any():
         raise RotationValueError("rotation vector is NaN or infinite", _first_indices(bad))
     if degrees:
