@@ -226,6 +226,7 @@ def _convert_csv(
         name, output, describe_csv(info), 1, len(clip.tracks), keys_in, clip.key_count, "", [],
         options.fps, 0.0, list(info.warnings),
     )  # fmt: skip
+    clip = _clip_options(clip, options, report)
     if on_read:
         on_read(report.conventions())
     if options.dry_run:
