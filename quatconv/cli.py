@@ -310,6 +310,14 @@ def cli() -> None:
     help="Rows of one node with the same time: an error, or keep the first, the last, or their mean.",
 )
 @click.option(
+    "--on-invalid",
+    type=click.Choice(["error", "drop", "hold", "interpolate"], case_sensitive=False),
+    default="error",
+    show_default=True,
+    help="Rows whose rotation is blank, NaN, a zero quaternion or a degenerate matrix (sensor dropouts): "
+    "an error naming the line, or drop them, hold the previous rotation, or interpolate.",
+)
+@click.option(
     "--source-frame",
     metavar="FRAME",
     help="Axes of the source: gltf (default), z-up, blender, ros, or a map like x,z,-y naming the source "
@@ -369,6 +377,7 @@ def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: 
     settings["unwrap"] = settings["unwrap"].lower()
     settings["time_unit"] = settings["time_unit"].lower()
     settings["duplicates"] = settings["duplicates"].lower()
+    settings["on_invalid"] = settings["on_invalid"].lower()
     options = ConvertOptions(mesh=mesh, **settings)
     report = run_conversion(input, output or "-", options, on_warning, on_read)
     if not quiet or settings["dry_run"]:

@@ -72,6 +72,7 @@ class CsvInfo:
     ambiguous_steps: int = 0  # quaternion/matrix steps over max_step (taken the short way)
     time_unit: str = "s"
     time_shift: float = 0.0  # seconds subtracted from every time
+    invalid_rows: dict[str, int] = field(default_factory=dict)  # {"dropped"|"held"|"filled": rows}
 
 
 def _warn_default(code: str, message: str) -> None:
@@ -231,6 +232,9 @@ def _not_a_number(src: _Source, line: int, header: str, cell: str, delimiter: st
     return InputDataError(f"{src.at(line)}: column {header!r}: {cell.strip()!r} is not a number{hint}")
 
 
+_NOT_FINITE = frozenset({"nan", "-nan", "+nan", "inf", "-inf", "+inf", "infinity", "-infinity", "+infinity"})
+
+
 def _parse_slow(
     src: _Source,
     body_lines: list[str],
@@ -240,8 +244,13 @@ def _parse_slow(
     numeric: dict[str, int],
     node_index: int | None,
     headers: list[str],
+    tolerant: frozenset[int] = frozenset(),
 ) -> tuple[np.ndarray, list[str] | None, np.ndarray]:
-    """Row by row, with the exact location of the first problem. Returns (values, nodes, line numbers)."""
+    """Row by row, with the exact location of the first problem. Returns (values, nodes, line numbers).
+
+    Cells of the tolerant columns (rotation columns under --on-invalid other than error) that are blank
+    or not finite become NaN instead of an error: the row is then a dropout for the policy to handle.
+    """
     kept: list[str] = []
     line_numbers: list[int] = []
     for offset, text in enumerate(body_lines):
@@ -263,6 +272,9 @@ def _parse_slow(
             )
         for j, col in enumerate(order):
             cell = row[col]
+            if col in tolerant and (not cell.strip() or cell.strip().lower() in _NOT_FINITE):
+                values[row_index, j] = math.nan
+                continue
             try:
                 # float() also takes '1_000' and non-ASCII digits; a CSV number is plain ASCII.
                 if "_" in cell or not cell.isascii():
@@ -314,6 +326,7 @@ def read_csv(
     time_offset: str | float = DEFAULT_TIME_OFFSET,
     sort: bool = False,
     duplicates: str = DEFAULT_DUPLICATES,
+    on_invalid: str = "error",
     on_warning: WarningHandler | None = None,
     return_info: bool = False,
 ) -> Clip | tuple[Clip, CsvInfo]:
@@ -331,6 +344,9 @@ def read_csv(
     when its times are negative or too large for float32 to hold the key spacing (an epoch log); "none";
     or seconds to subtract. sort: sort rows by time within each node instead of refusing unsorted rows.
     duplicates: "error", or keep the "first" or "last" of rows with equal times, or their "mean".
+    on_invalid: rows whose rotation is blank, NaN, a zero quaternion or a degenerate matrix: "error"
+    (naming the line and column), "drop" them, "hold" the previous valid rotation, or "interpolate"
+    between the valid neighbours (by time, per node).
     on_warning(code, message) receives warnings (default: warnings.warn with QuatconvWarning).
 
     >>> import io
@@ -422,8 +438,9 @@ def read_csv(
 
     parsed_carefully = values is None
     if values is None:
+        tolerant = frozenset(found[c] for c in rep_columns) if on_invalid != "error" else frozenset()
         values, node_names, line_numbers = _parse_slow(
-            src, body_lines(), header_line + 1, delimiter, ncols, numeric, node_index, headers
+            src, body_lines(), header_line + 1, delimiter, ncols, numeric, node_index, headers, tolerant
         )
     if values.shape[0] == 0:
         raise InputDataError(f"{src.at(header_line)}: no keyframe rows after the header")
@@ -490,8 +507,40 @@ def read_csv(
         )
     else:
         values[:, 0] = times
+    invalid_counts: dict[str, int] = {}
+    if on_invalid != "error":
+        rep = values[:, 1 : 1 + rep_width]
+        bad = _invalid_rotations(representation, rep)
+        if bad.any():
+            if on_invalid == "drop":
+                keep = ~bad
+                values, times = values[keep], times[keep]
+                origin = (origin if origin is not None else np.arange(keep.size))[keep]
+                group_ids = group_ids[keep] if group_ids is not None else None
+                if values.shape[0] == 0:
+                    raise InputDataError(
+                        f"{src.at(None)}: every row has an invalid rotation; nothing is left"
+                    )
+            else:
+                try:
+                    values[:, 1 : 1 + rep_width] = _fill_invalid(
+                        representation, rep, times, group_ids, bad, on_invalid, matrix_tolerance
+                    )
+                except ValueError as exc:
+                    raise InputDataError(f"{src.at(None)}: --on-invalid {on_invalid}: {exc}") from None
+            done = {"drop": "dropped", "hold": "held", "interpolate": "filled"}[on_invalid]
+            invalid_counts[done] = int(bad.sum())
+            emit(
+                "I-INVALID-ROWS",
+                f"{src.at(None)}: {int(bad.sum())} row(s) with a blank, NaN, zero or degenerate rotation were "
+                f"{done} (--on-invalid {on_invalid}); the first at line {line_of(int(np.flatnonzero(bad)[0]))}"
+                if on_invalid != "drop"
+                else f"{src.at(None)}: {int(bad.sum())} row(s) with a blank, NaN, zero or degenerate rotation "
+                "were dropped (--on-invalid drop)",
+            )
     if time_shift:
-        emit("I-TIME-SHIFTED", f"{src.at(None)}: times were shifted by {-time_shift:+.10g} s to start at 0")
+        why = "to start at 0" if time_offset == "auto" else f"(--time-offset {time_offset:g})"
+        emit("I-TIME-SHIFTED", f"{src.at(None)}: times were shifted by {-time_shift:+.10g} s {why}")
 
     col = {n: values[:, i] for i, n in enumerate(numeric_names)}
     times = col["time"]
@@ -620,6 +669,7 @@ def read_csv(
         ambiguous_steps=len(ambiguous),
         time_unit=time_unit,
         time_shift=time_shift,
+        invalid_rows=invalid_counts,
     )
     return clip, info
 
@@ -689,6 +739,64 @@ class _Motion:
         times, _, quats, inserted = densify(times, params, self.to_quat, bound, self.max_step)
         self.inserted += inserted
         return times, quats
+
+
+def _invalid_rotations(representation: str, rep: np.ndarray) -> np.ndarray:
+    """Rows whose rotation parameters cannot make a rotation: NaN (blank cells read as NaN), a zero
+    quaternion, a degenerate matrix, a zero axis with a non-zero angle."""
+    bad = ~np.isfinite(rep).all(axis=1)
+    clean = np.where(bad[:, None], 0.0, rep)
+    if representation == "quat":
+        bad |= np.einsum("ij,ij->i", clean, clean) < 1e-24
+    elif representation == "matrix":
+        bad |= np.abs(np.linalg.det(clean.reshape(-1, 3, 3))) < 1e-6
+    elif representation == "axis-angle":
+        bad |= (np.linalg.norm(clean[:, :3], axis=1) < 1e-12) & (clean[:, 3] != 0)
+    return bad
+
+
+def _fill_invalid(
+    representation: str,
+    rep: np.ndarray,
+    times: np.ndarray,
+    group_ids: np.ndarray | None,
+    bad: np.ndarray,
+    policy: str,
+    tolerance: float,
+) -> np.ndarray:
+    """Rotation parameters for the bad rows from the valid ones of the same node: the previous valid row
+    (hold; the first valid one before any), or interpolated by time between valid neighbours.
+
+    Euler angles and rotation vectors interpolate as parameters (the motion model between keys);
+    quaternions and matrices by slerp, through quaternions.
+    """
+    from .interpolate import sample
+
+    out = rep.copy()
+    ids = group_ids if group_ids is not None else np.zeros(rep.shape[0], dtype=np.int64)
+    for g in np.unique(ids[bad]):
+        rows = np.flatnonzero(ids == g)
+        valid, missing = rows[~bad[rows]], rows[bad[rows]]
+        if valid.size == 0:
+            raise ValueError("a node has no valid rotation at all")
+        if policy == "hold":
+            # Index of the last valid row at or before each missing one (or the first valid row).
+            before = np.searchsorted(valid, missing, side="right") - 1
+            out[missing] = rep[valid[np.maximum(before, 0)]]
+            continue
+        if representation in ("quat", "matrix"):
+            quats = (
+                rotations.from_quat(rep[valid])
+                if representation == "quat"
+                else rotations.from_matrix(rep[valid].reshape(-1, 3, 3), tolerance=tolerance)
+            )
+            track = Track("fill", "rotation", times[valid], rotations.make_continuous(quats))
+            filled = sample(track, times[missing])
+            out[missing] = filled if representation == "quat" else rotations.as_matrix(filled).reshape(-1, 9)
+        else:
+            for c in range(rep.shape[1]):
+                out[missing, c] = np.interp(times[missing], times[valid], rep[valid, c])
+    return out
 
 
 def _check_float32_times(

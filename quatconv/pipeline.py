@@ -52,6 +52,7 @@ class ConvertOptions:
     time_offset: str | float = "auto"
     sort: bool = False
     duplicates: str = "error"
+    on_invalid: str = "error"
     # frames and poses
     source_frame: str | None = None  # a preset (gltf, z-up, blender, ros) or an axis map "x,z,-y"
     allow_mirror: bool = False
@@ -218,6 +219,7 @@ def _convert_csv(
         time_offset=options.time_offset,
         sort=options.sort,
         duplicates=options.duplicates,
+        on_invalid=options.on_invalid,
         on_warning=on_warning,
         return_info=True,
     )
@@ -253,14 +255,15 @@ def _convert_csv(
 
 def _clip_options(clip: Any, options: ConvertOptions, report: ConvertReport) -> Any:
     """--relative-to, --source-frame/--axes and --loop, in that order, noted in the read line."""
-    from .clip_ops import change_clip_basis, close_loop, relative_to
+    from .clip_ops import change_clip_basis, close_loop, parse_reference, relative_to
     from .frames import axis_map, format_axes
 
     if options.relative_to:
         try:
-            clip = relative_to(clip, options.relative_to)
+            parse_reference(options.relative_to)
         except ValueError as exc:
             raise UsageError(f"--relative-to: {exc}") from None
+        clip = relative_to(clip, options.relative_to)  # a frame beyond a node's keys is a data error
         report.read_as += f"; rotations relative to {options.relative_to}"
     if options.source_frame and options.source_frame.strip().lower() != "gltf":
         try:
@@ -410,6 +413,8 @@ def describe_csv(info: Any) -> str:
         extra += f"; unwrapped {', '.join(info.unwrapped)}"
     if info.inserted_keys:
         extra += f"; {info.inserted_keys} keys added so no step exceeds the maximum"
+    for done, rows in info.invalid_rows.items():
+        extra += f"; {rows} invalid rotation row(s) {done}"
     return (
         f"{_describe_rotation(info)}; time column {info.columns['time']!r} in {info.time_unit}{shift}; {node}; "
         f"{_plural(len(info.nodes), 'node')}, {info.rows} rows{extra}"

@@ -1,0 +1,114 @@
+"""--on-invalid: sensor dropouts (blank cells, NaN, zero quaternions, degenerate matrices) by policy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from scipy.spatial.transform import Rotation
+
+from quatconv.cli import cli
+from tests import gltf_readback, oracle
+
+DROPOUTS = (
+    "time,qx,qy,qz,qw\n0,0,0,0,1\n1,,,,\n2,0,0,0.7071068,0.7071068\n3,0,0,0,0\n4,nan,0,0,1\n5,0,0,1,0\n"
+)
+
+
+def run(*args: str):
+    return CliRunner().invoke(cli, ["convert", *args], catch_exceptions=False)
+
+
+def _rotation(out):
+    name = out.stem
+    return gltf_readback.animations(out)[name][(name, "rotation")]
+
+
+@pytest.fixture
+def dropouts(tmp_path):
+    path = tmp_path / "imu.csv"
+    path.write_text(DROPOUTS)
+    return path
+
+
+def test_default_is_an_error_naming_line_and_column(tmp_path, dropouts):
+    result = run(str(dropouts), "-o", str(tmp_path / "x.glb"))
+    assert result.exit_code == 3
+    assert "imu.csv:3: column 'qx': empty cell, expected a number" in result.stderr
+    assert not (tmp_path / "x.glb").exists()
+
+
+def test_drop_removes_the_rows(tmp_path, dropouts):
+    out = tmp_path / "imu.glb"
+    result = run(str(dropouts), "-o", str(out), "--on-invalid", "drop", "--max-step", "0")
+    assert result.exit_code == 0, result.output
+    assert "3 invalid rotation row(s) dropped" in result.stderr and "[I-INVALID-ROWS]" in result.stderr
+    times, values, _ = _rotation(out)
+    np.testing.assert_array_equal(times, [0, 2, 5])
+    expected = Rotation.from_quat([[0, 0, 0, 1], [0, 0, 0.7071068, 0.7071068], [0, 0, 1, 0]])
+    assert oracle.max_angle_deg(values, expected) < 1e-4
+
+
+def test_hold_repeats_the_previous_valid_rotation(tmp_path, dropouts):
+    out = tmp_path / "imu.glb"
+    result = run(str(dropouts), "-o", str(out), "--on-invalid", "hold", "--max-step", "0")
+    assert result.exit_code == 0, result.output
+    assert "3 invalid rotation row(s) held" in result.stderr
+    times, values, _ = _rotation(out)
+    np.testing.assert_array_equal(times, [0, 1, 2, 3, 4, 5])
+    z = [0, 0, 0.7071068, 0.7071068]
+    expected = Rotation.from_quat([[0, 0, 0, 1], [0, 0, 0, 1], z, z, z, [0, 0, 1, 0]])
+    assert oracle.max_angle_deg(values, expected) < 1e-4
+
+
+def test_interpolate_fills_by_slerp_between_valid_neighbours(tmp_path, dropouts):
+    out = tmp_path / "imu.glb"
+    result = run(str(dropouts), "-o", str(out), "--on-invalid", "interpolate", "--max-step", "0")
+    assert result.exit_code == 0, result.output
+    _, values, _ = _rotation(out)
+    # Rotations about z: 0 at t=0, 90 at t=2, 180 at t=5; the gaps at 1, 3, 4 fall on that line.
+    angles = [0, 45, 90, 120, 150, 180]
+    expected = Rotation.from_euler("z", np.array(angles)[:, None], degrees=True)
+    assert oracle.max_angle_deg(values, expected) < 1e-4
+
+
+def test_interpolate_euler_parameters_and_matrices(tmp_path):
+    euler = tmp_path / "e.csv"
+    euler.write_text("time,rx,ry,rz\n0,0,0,0\n1,,,\n2,0,0,80\n")
+    out = tmp_path / "e.glb"
+    assert (
+        run(
+            str(euler), "-o", str(out), "--euler", "xyz", "--degrees", "--on-invalid", "interpolate"
+        ).exit_code
+        == 0
+    )
+    _, values, _ = _rotation(out)
+    assert oracle.max_angle_deg(values, Rotation.from_euler("z", [[0], [40], [80]], degrees=True)) < 1e-4
+    matrix = tmp_path / "m.csv"
+    matrix.write_text(
+        "time,m00,m01,m02,m10,m11,m12,m20,m21,m22\n0,1,0,0,0,1,0,0,0,1\n1,0,0,0,0,0,0,0,0,0\n2,0,-1,0,1,0,0,0,0,1\n"
+    )
+    out = tmp_path / "m.glb"
+    assert run(str(matrix), "-o", str(out), "--on-invalid", "interpolate").exit_code == 0
+    _, values, _ = _rotation(out)
+    assert oracle.max_angle_deg(values, Rotation.from_euler("z", [[0], [45], [90]], degrees=True)) < 1e-4
+
+
+def test_multi_node_holds_within_each_node(tmp_path):
+    path = tmp_path / "two.csv"
+    path.write_text("time,node,qx,qy,qz,qw\n0,a,0,0,0,1\n0,b,0,0,1,0\n1,a,,,,\n1,b,,,,\n")
+    out = tmp_path / "two.glb"
+    assert run(str(path), "-o", str(out), "--on-invalid", "hold", "--max-step", "0").exit_code == 0
+    anim = gltf_readback.animations(out)["two"]
+    np.testing.assert_allclose(np.abs(anim[("a", "rotation")][1][1]), [0, 0, 0, 1], atol=1e-7)
+    np.testing.assert_allclose(np.abs(anim[("b", "rotation")][1][1]), [0, 0, 1, 0], atol=1e-7)
+
+
+def test_a_node_without_any_valid_rotation_is_an_error(tmp_path):
+    path = tmp_path / "none.csv"
+    path.write_text("time,qx,qy,qz,qw\n0,,,,\n1,0,0,0,0\n")
+    result = run(str(path), "-o", str(tmp_path / "n.glb"), "--on-invalid", "hold")
+    assert result.exit_code == 3 and "no valid rotation" in result.stderr
+    dropped = run(str(path), "-o", str(tmp_path / "n.glb"), "--on-invalid", "drop")
+    assert dropped.exit_code == 3 and "nothing is left" in dropped.stderr
+    assert not (tmp_path / "n.glb").exists()
