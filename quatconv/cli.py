@@ -58,7 +58,10 @@ def _check_euler(ctx: click.Context, param: click.Parameter, value: str | None) 
     try:
         parse_euler_seq(resolve_euler(value))
     except ValueError as exc:
-        raise click.BadParameter(str(exc)) from None
+        from .defaults import EULER_PRESETS
+
+        presets = "" if ":" in value else f"; or a preset: {', '.join(EULER_PRESETS)}"
+        raise click.BadParameter(f"{exc}{presets}") from None
     return value
 
 

@@ -71,6 +71,7 @@ class CsvInfo:
     inserted_keys: int = 0  # keys added so no step exceeds max_step
     ambiguous_steps: int = 0  # quaternion/matrix steps over max_step (taken the short way)
     time_unit: str = "s"
+    frame_rate: float | None = None
     time_shift: float = 0.0  # seconds subtracted from every time
     invalid_rows: dict[str, int] = field(default_factory=dict)  # {"dropped"|"held"|"filled": rows}
 
@@ -668,6 +669,7 @@ def read_csv(
         inserted_keys=motion.inserted if motion is not None else 0,
         ambiguous_steps=len(ambiguous),
         time_unit=time_unit,
+        frame_rate=frame_rate,
         time_shift=time_shift,
         invalid_rows=invalid_counts,
     )

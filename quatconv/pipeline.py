@@ -408,6 +408,7 @@ def describe_csv(info: Any) -> str:
         else f"no node column (node {info.nodes[0]!r})"
     )
     shift = f", shifted by {-info.time_shift:+.10g} s" if info.time_shift else ""
+    unit = f"frames at {info.frame_rate:g} fps" if info.time_unit == "frame" else info.time_unit
     extra = ""
     if info.unwrapped:
         extra += f"; unwrapped {', '.join(info.unwrapped)}"
@@ -416,6 +417,6 @@ def describe_csv(info: Any) -> str:
     for done, rows in info.invalid_rows.items():
         extra += f"; {rows} invalid rotation row(s) {done}"
     return (
-        f"{_describe_rotation(info)}; time column {info.columns['time']!r} in {info.time_unit}{shift}; {node}; "
+        f"{_describe_rotation(info)}; time column {info.columns['time']!r} in {unit}{shift}; {node}; "
         f"{_plural(len(info.nodes), 'node')}, {info.rows} rows{extra}"
     )
