@@ -581,7 +581,8 @@ def _read_channel(doc: GltfDocument, a: int, c: int, channel: dict[str, Any], sa
                 values = normalize(values)
         except RotationValueError as exc:
             raise InputDataError(f"{doc.at(opointer)}: key {exc.indices[0]}: {exc.reason}") from None
-    return Track(_node_name(doc, node), path, times, values, interpolation, target=node)
+    # Everything Track would check key by key was checked above (finite, increasing, normalized).
+    return Track.trusted(_node_name(doc, node), path, times, values, interpolation, target=node)
 
 
 def _animations(doc: GltfDocument) -> Iterator[GltfAnimation]:

@@ -37,7 +37,38 @@ class Track:
     target: int | None = None
     """Index of the animated node in the glTF document the track was read from (names need not be unique)."""
 
+    @classmethod
+    def trusted(
+        cls,
+        node: str,
+        path: str,
+        times: np.ndarray,
+        values: np.ndarray,
+        interpolation: str = "LINEAR",
+        target: int | None = None,
+    ) -> Track:
+        """A Track from float64 data its reader has already checked value by value (finite, strictly
+        increasing times, unit rotations): only the shapes are checked again, not every key.
+
+        For readers of large files, where the second pass over millions of keys is a third of the time.
+
+        >>> Track.trusted("n", "scale", np.array([0.0]), np.array([[1.0, 1.0, 1.0]])).key_count
+        1
+        """
+        track = object.__new__(cls)
+        for name, value in zip(
+            ("node", "path", "times", "values", "interpolation", "target"),
+            (node, path, times, values, interpolation, target),
+            strict=True,
+        ):
+            object.__setattr__(track, name, value)
+        track._check(values_too=False)
+        return track
+
     def __post_init__(self) -> None:
+        self._check(values_too=True)
+
+    def _check(self, *, values_too: bool) -> None:
         where = f"track {self.node!r} {self.path}"
         if self.path not in PATHS:
             raise InputDataError(f"{where}: path must be one of {', '.join(PATHS)}")
@@ -50,9 +81,9 @@ class Track:
         values = np.asarray(self.values, dtype=np.float64).view()
         if times.ndim != 1 or times.size == 0:
             raise InputDataError(f"{where}: times must be a non-empty 1-D array, got shape {times.shape}")
-        if not np.all(np.isfinite(times)):
+        if values_too and not np.all(np.isfinite(times)):
             raise InputDataError(f"{where}: times must be finite")
-        if times.size > 1 and not np.all(np.diff(times) > 0):
+        if values_too and times.size > 1 and not np.all(np.diff(times) > 0):
             k = int(np.flatnonzero(np.diff(times) <= 0)[0])
             raise InputDataError(
                 f"{where}: times must strictly increase, key {k + 1} ({float(times[k + 1])!r}) "
@@ -72,9 +103,9 @@ class Track:
             shape = f"({times.size}, 3, {width or 'W'})" if cubic else f"({times.size}, {width or 'W'})"
             raise InputDataError(f"{where}: values must have shape {shape}, got {values.shape}")
         element = values[:, 1] if cubic else values
-        if not np.all(np.isfinite(values)):
+        if values_too and not np.all(np.isfinite(values)):
             raise InputDataError(f"{where}: values must be finite")
-        if self.path == "rotation":
+        if values_too and self.path == "rotation":
             norms = np.sqrt(np.einsum("...i,...i->...", element, element))
             # CUBICSPLINE values are kept as a file stores them (the spline is normalized after
             # interpolation, per the spec); they need only be near unit, as the validator asks.
