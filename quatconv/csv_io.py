@@ -34,7 +34,7 @@ from .defaults import (
 from .errors import InputDataError, QuatconvWarning, RotationValueError, UsageError
 from .inputs import read_input
 from .model import Clip, Track
-from .motion import MAX_STEP_DEGREES, densify, large_steps, step_bound_deg
+from .motion import MAX_STEP_DEGREES, densify, large_steps, step_bound_deg, wrapped_columns
 from .motion import unwrap as unwrap_angles
 from .timebase import (
     DEFAULT_DUPLICATES,
@@ -479,20 +479,27 @@ def read_csv(
 
     try:
         times, time_shift = convert_times(values[:, 0], time_unit, frame_rate, time_offset)
-        order = order_rows(times, group_ids, sort=sort)
+        # The common case, one node with increasing times, needs neither ordering nor merging: skip
+        # their sorts and copies (a million-row log would pay them in time and memory).
+        simple = group_ids is None and bool(np.all(np.diff(times) > 0))
+        order = np.arange(times.size) if simple else order_rows(times, group_ids, sort=sort)
     except TimeError as exc:
         raise located(exc, file_line_of) from None
-    if (order != np.arange(order.size)).any():
+    if not simple and (order != np.arange(order.size)).any():
         values, times, origin = values[order], times[order], order
         group_ids = group_ids[order] if group_ids is not None else None
     rep_width = len(rep_columns)
     try:
-        kept, (rep_part, rest) = resolve_duplicates(
-            times,
-            [values[:, 1 : 1 + rep_width], values[:, 1 + rep_width :]],
-            group_ids,
-            duplicates,
-            quaternions=[0] if representation == "quat" else (),
+        kept, (rep_part, rest) = (
+            (np.arange(times.size), [None, None])
+            if simple
+            else resolve_duplicates(
+                times,
+                [values[:, 1 : 1 + rep_width], values[:, 1 + rep_width :]],
+                group_ids,
+                duplicates,
+                quaternions=[0] if representation == "quat" else (),
+            )
         )
     except TimeError as exc:
         raise located(exc, line_of) from None
@@ -700,13 +707,14 @@ class _Motion:
         self.max_step = max_step
         self.unwrapped: set[str] = set()
         self.inserted = 0
+        self.order: list[int] | None = None
         rep_columns = REPRESENTATIONS[representation]
         if representation == "euler":
             assert euler is not None
-            # Angles in the order of the letters, as from_euler takes them.
-            order = ["xyz".index(a) for a in euler.lower()]
-            self.params = columns[:, order]
-            self.names = [headers[found[rep_columns[i]]] for i in order]
+            # Angles in the order of the letters, as from_euler takes them (reordered per node, when used).
+            self.order = ["xyz".index(a) for a in euler.lower()]
+            self.params = columns
+            self.names = [headers[found[rep_columns[i]]] for i in self.order]
         elif representation == "axis-angle":
             # Interpolated as the rotation vector axis * angle, the issue's "source parameters".
             axis = columns[:, :3]
@@ -716,6 +724,17 @@ class _Motion:
         else:
             self.params = columns
             self.names = [headers[found[c]] for c in rep_columns]
+
+    def _any_step_over(self, params: np.ndarray) -> bool:
+        """Whether some step's bound exceeds max_step, in chunks so a million rows need no big temporaries."""
+        limit = self.max_step if self.degrees else math.radians(self.max_step)
+        for start in range(0, params.shape[0] - 1, CHUNK_ROWS):
+            part = np.abs(np.diff(params[start : start + CHUNK_ROWS + 1], axis=0))
+            # Three angle changes each under a third of the limit cannot add up to it: the usual case,
+            # decided by one flat max; only otherwise the row sums.
+            if part.max() * 3 > limit and (part[:, 0] + part[:, 1] + part[:, 2] > limit).any():
+                return True
+        return False
 
     def to_quat(self, params: np.ndarray) -> np.ndarray:
         if self.representation in ("euler", "euler-sequence"):
@@ -727,6 +746,17 @@ class _Motion:
         self, node: str, rows: slice | np.ndarray, times: np.ndarray, quats: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         params = self.params[rows]
+        if self.order is not None:
+            # The step bound and the wrap test do not depend on the order of the angles: only reorder
+            # (a copy) when keys are added or columns unwrapped.
+            kind = "euler"
+            needed = self.max_step > 0 and times.size > 1 and self._any_step_over(params)
+            wrapped = self.unwrap == "always" or (
+                self.unwrap == "auto" and wrapped_columns(params, 180.0 if self.degrees else math.pi)
+            )
+            if not needed and not wrapped:
+                return times, quats
+            params = params[:, self.order]
         if self.representation in ("euler", "euler-sequence") and self.unwrap != "never":
             params, columns = unwrap_angles(params, 180.0 if self.degrees else math.pi, self.unwrap)
             if columns:

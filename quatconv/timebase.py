@@ -168,10 +168,14 @@ def float32_holds_spacing(times_s: ArrayLike) -> bool:
     largest = float(np.abs(t).max())
     if largest > FLOAT32_MAX:
         return False
-    distinct = np.unique(t)
-    if distinct.size < 2:
-        return True
-    smallest_step = float(np.diff(distinct).min())
+    steps = np.diff(t)
+    if steps.size and (steps > 0).all():
+        smallest_step = float(steps.min())  # one node, in order (the common log): no sort needed
+    else:
+        distinct = np.unique(t)
+        if distinct.size < 2:
+            return True
+        smallest_step = float(np.diff(distinct).min())
     return float(np.spacing(np.float32(largest))) <= smallest_step * FLOAT32_STEP_FRACTION
 
 
