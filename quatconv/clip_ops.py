@@ -116,8 +116,13 @@ def close_loop(clip: Clip) -> Clip:
             raise InputDataError(
                 f"track {track.node!r} {track.path}: --loop is not supported for CUBICSPLINE tracks"
             )
-        values = np.concatenate([track.values, track.values[:1]])
+        times, values = track.times, track.values
+        if times[-1] < clip.end:
+            # A track that ends early holds its last value until the clip's end, as it did before;
+            # only the closing step moves back to the first pose.
+            times, values = np.append(times, clip.end), np.concatenate([values, values[-1:]])
+        values = np.concatenate([values, track.values[:1]])
         if track.path == "rotation":
             values = make_continuous(values)
-        tracks.append(_replace(track, np.append(track.times, end), values))
+        tracks.append(_replace(track, np.append(times, end), values))
     return Clip(clip.name, tracks)

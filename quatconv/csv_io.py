@@ -499,6 +499,8 @@ def read_csv(
                 group_ids,
                 duplicates,
                 quaternions=[0] if representation == "quat" else (),
+                angles=[0] if representation in ("euler", "euler-sequence") else (),
+                period=360.0 if degrees else 2 * math.pi,
             )
         )
     except TimeError as exc:
@@ -532,8 +534,9 @@ def read_csv(
             else:
                 try:
                     values[:, 1 : 1 + rep_width] = _fill_invalid(
-                        representation, rep, times, group_ids, bad, on_invalid, matrix_tolerance
-                    )
+                        representation, rep, times, group_ids, bad, on_invalid, matrix_tolerance,
+                        180.0 if degrees else math.pi,
+                    )  # fmt: skip
                 except ValueError as exc:
                     raise InputDataError(f"{src.at(None)}: --on-invalid {on_invalid}: {exc}") from None
             done = {"drop": "dropped", "hold": "held", "interpolate": "filled"}[on_invalid]
@@ -541,7 +544,7 @@ def read_csv(
             emit(
                 "I-INVALID-ROWS",
                 f"{src.at(None)}: {int(bad.sum())} row(s) with a blank, NaN, zero or degenerate rotation were "
-                f"{done} (--on-invalid {on_invalid}); the first at line {line_of(int(np.flatnonzero(bad)[0]))}"
+                f"{done} (--on-invalid {on_invalid}); the first at line {min(line_of(int(i)) for i in np.flatnonzero(bad)[:1000])}"
                 if on_invalid != "drop"
                 else f"{src.at(None)}: {int(bad.sum())} row(s) with a blank, NaN, zero or degenerate rotation "
                 "were dropped (--on-invalid drop)",
@@ -795,6 +798,7 @@ def _fill_invalid(
     bad: np.ndarray,
     policy: str,
     tolerance: float,
+    half_turn: float = 180.0,
 ) -> np.ndarray:
     """Rotation parameters for the bad rows from the valid ones of the same node: the previous valid row
     (hold; the first valid one before any), or interpolated by time between valid neighbours.
@@ -826,8 +830,15 @@ def _fill_invalid(
             filled = sample(track, times[missing])
             out[missing] = filled if representation == "quat" else rotations.as_matrix(filled).reshape(-1, 9)
         else:
+            known = rep[valid]
+            if representation in ("euler", "euler-sequence"):
+                # Interpolate wrapped angle columns unwrapped, so a gap in 179 -> -179 fills at 180, not 0.
+                known, _ = unwrap_angles(known, half_turn, "auto")
             for c in range(rep.shape[1]):
-                out[missing, c] = np.interp(times[missing], times[valid], rep[valid, c])
+                filled = np.interp(times[missing], times[valid], known[:, c])
+                if representation in ("euler", "euler-sequence") and known is not rep[valid]:
+                    filled = (filled + half_turn) % (2 * half_turn) - half_turn
+                out[missing, c] = filled
     return out
 
 

@@ -45,8 +45,11 @@ def decompose_matrix(matrix: list[float], where: str) -> dict[str, list[float]]:
     >>> decompose_matrix([2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 1, 2, 3, 1], "n")["scale"]
     [2.0, 2.0, 2.0]
     """
-    m = np.asarray(matrix, dtype=np.float64).reshape(4, 4).T  # column-major in JSON
-    if m.shape != (4, 4) or not np.allclose(m[3], [0, 0, 0, 1], atol=1e-7):
+    try:
+        m = np.asarray(matrix, dtype=np.float64).reshape(4, 4).T  # column-major in JSON
+    except (ValueError, TypeError):
+        raise InputDataError(f"{where}: matrix must be 16 numbers") from None
+    if not np.isfinite(m).all() or not np.allclose(m[3], [0, 0, 0, 1], atol=1e-7):
         raise InputDataError(f"{where}: matrix has a projective row; it is not translation-rotation-scale")
     linear = m[:3, :3]
     scale = np.linalg.norm(linear, axis=0)
@@ -128,7 +131,21 @@ def _image_bytes(source: GltfDocument, image: dict[str, Any], index: int) -> tup
     return data, mime
 
 
-def edit_document(
+def edit_document(*args: Any, **kwargs: Any) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
+    """The edited document (see _edit_document); malformed JSON outside the animations is a data error."""
+    source: GltfDocument = args[0] if args else kwargs["source"]
+    try:
+        return _edit_document(*args, **kwargs)
+    except (IndexError, KeyError, TypeError, AttributeError) as exc:
+        # The reader checks everything animations use; the rest of a file is passed through, and a
+        # reference there that points nowhere (a mesh attribute to accessor 99, say) surfaces here.
+        raise InputDataError(
+            f"{source.name}: a reference outside the animations points nowhere or has the wrong type "
+            f"({type(exc).__name__}: {exc}); the file does not pass the glTF validator"
+        ) from None
+
+
+def _edit_document(
     source: GltfDocument,
     animations: list[GltfAnimation],
     replacements: dict[int, Clip],

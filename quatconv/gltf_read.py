@@ -168,7 +168,10 @@ def _parse_json(name: str, text: bytes) -> dict[str, Any]:
         raise UnsupportedError(f"{name}: /asset/version: glTF {version!r}; quatconv reads glTF 2.0")
     if _depth(doc) > MAX_JSON_DEPTH:
         raise _fail(name, "", f"the glTF JSON is nested deeper than {MAX_JSON_DEPTH} levels")
-    unknown = [e for e in doc.get("extensionsRequired", []) if e not in PASS_THROUGH_EXTENSIONS]
+    required = doc.get("extensionsRequired", [])
+    if not isinstance(required, list) or not all(isinstance(e, str) for e in required):
+        raise _fail(name, "/extensionsRequired", "expected an array of extension names")
+    unknown = [e for e in required if e not in PASS_THROUGH_EXTENSIONS]
     if unknown:
         raise UnsupportedError(
             f"{name}: /extensionsRequired: quatconv does not support the required extension "

@@ -40,6 +40,7 @@ ELEMENT_ARRAY_BUFFER = 34963
 _TYPE_OF_WIDTH = {1: "SCALAR", 3: "VEC3", 4: "VEC4"}
 # Signed normalized integers: the largest code, and the dtype. -32768 and -128 are never written, since
 # decoders that skip the spec's max(c / 32767, -1) (three.js) would read them as slightly below -1.
+UNIT_LENGTH_TOLERANCE = 0.00769  # the validator's |length - 1| limit for rotation outputs
 _QUANTIZED = {"short": (32767, "<i2", SHORT), "byte": (127, "<i1", BYTE)}
 
 
@@ -115,6 +116,22 @@ def quantize_rotations(q: np.ndarray, storage: str) -> tuple[np.ndarray, float]:
     """
     scale, dtype, _ = _QUANTIZED[storage]
     codes = np.clip(np.rint(q * scale), -scale, scale)
+    # Rounding each component can leave a length just outside the validator's 0.00769 (for BYTE, e.g.
+    # (0.5, 0.5, 0.5, 0.5) -> 64/127 each, length 1.0079): move by one code the component whose rounding
+    # pushed the length that way most, until the length is well inside.
+    for _ in range(4):
+        length = np.linalg.norm(codes / scale, axis=-1)
+        off = np.flatnonzero(np.abs(length - 1.0) > 0.5 * UNIT_LENGTH_TOLERANCE)
+        if off.size == 0:
+            break
+        longer = length[off] > 1.0
+        # How much each component's rounding lengthened (> 0) or shortened the quaternion.
+        grew = (np.abs(codes[off]) - np.abs(q[off] * scale)) * np.where(longer, 1.0, -1.0)[:, None]
+        pick = np.argmax(grew, axis=1)
+        towards_zero = -np.sign(codes[off, pick])
+        step = np.where(longer, towards_zero, -towards_zero)
+        step = np.where(step == 0, 1.0, step)
+        codes[off, pick] = np.clip(codes[off, pick] + step, -scale, scale)
     decoded = normalize(codes / scale)
     if codes.shape[0] > 1:
         flips = np.einsum("ij,ij->i", decoded[1:], decoded[:-1]) < 0

@@ -18,15 +18,11 @@ from .errors import InputDataError, UsageError
 
 WarningHandler = Callable[[str, str], None]
 CSV_ONLY_OPTIONS = (
-    "euler",
-    "degrees",
-    "node",
-    "columns",
-    "delimiter",
-    "frame_rate",
-    "source_frame",
-    "relative_to",
-)
+    "euler", "degrees", "node", "name", "columns", "delimiter", "interpolation", "mesh", "time_unit",
+    "frame_rate", "time_offset", "sort", "duplicates", "on_invalid", "source_frame", "allow_mirror",
+    "relative_to", "loop", "max_step", "unwrap", "matrix_tolerance",
+)  # fmt: skip
+"""Options that shape how a CSV is read or a new document is built: an error with glTF input, not ignored."""
 
 
 @dataclass
@@ -170,7 +166,8 @@ def convert(
     head = data[:64] if data is not None else _head(input)
     source: Any = _stream(name, data) if data is not None else input
     if input_kind(name, head) == "gltf":
-        given = [opt for opt in CSV_ONLY_OPTIONS if getattr(options, opt) not in (None, {}, ())]
+        defaults = ConvertOptions()
+        given = [opt for opt in CSV_ONLY_OPTIONS if getattr(options, opt) != getattr(defaults, opt)]
         if given or options.model:
             listed = ", ".join(
                 "--" + opt.replace("_", "-") for opt in [*given, *(["model"] if options.model else [])]

@@ -355,6 +355,8 @@ def resolve_duplicates(
     policy: str = DEFAULT_DUPLICATES,
     *,
     quaternions: Collection[int] = (),
+    angles: Collection[int] = (),
+    period: float = 360.0,
 ) -> tuple[np.ndarray, list[np.ndarray]]:
     """Rows with equal times within a group -> (kept rows in ascending order, values at those rows).
 
@@ -362,7 +364,8 @@ def resolve_duplicates(
     each run of equal times in file order; "mean": the first row, holding the mean of the run.
     'mean' averages the raw parameter values as written, fine for the near-equal values of a repeated
     timestamp but not for angles that wrap between them (179 and -179 average to 0: use first or last).
-    The arrays listed by index in `quaternions` ((n, 4) each) are averaged with mean_quaternions' sign
+    The arrays listed by index in `angles` are averaged on the circle of the given period (360 for
+    degrees, 2 pi for radians). The arrays listed by index in `quaternions` ((n, 4) each) are averaged with mean_quaternions' sign
     alignment and normalized. Rows without a duplicate keep their values bit for bit; without any
     duplicate the arrays come back as given.
 
@@ -414,6 +417,10 @@ def resolve_duplicates(
         grouped = v[by_time].astype(np.float64)
         if index in quaternions:
             grouped = _aligned(grouped, grouped[starts][run_of_row])
+        elif index in angles:
+            # Angle columns average on the circle: 179 and -179 give 180, not 0 (a swing the other way).
+            first = grouped[starts][run_of_row]
+            grouped = first + (grouped - first + period / 2) % period - period / 2
         # reduceat sums each run in one pass; the division broadcasts the counts over trailing axes.
         means = np.add.reduceat(grouped, starts, axis=0) / counts.reshape((-1,) + (1,) * (v.ndim - 1))
         if index in quaternions:

@@ -112,3 +112,39 @@ def test_a_node_without_any_valid_rotation_is_an_error(tmp_path):
     dropped = run(str(path), "-o", str(tmp_path / "n.glb"), "--on-invalid", "drop")
     assert dropped.exit_code == 3 and "nothing is left" in dropped.stderr
     assert not (tmp_path / "n.glb").exists()
+
+
+def test_interpolating_a_gap_in_a_wrapped_column_takes_the_short_way(tmp_path):
+    path = tmp_path / "yaw.csv"
+    path.write_text("time,rx,ry,rz\n0,0,0,170\n1,0,0,179\n2,0,0,\n3,0,0,-179\n4,0,0,-170\n")
+    out = tmp_path / "yaw.glb"
+    assert (
+        run(str(path), "-o", str(out), "--euler", "XYZ", "--degrees", "--on-invalid", "interpolate").exit_code
+        == 0
+    )
+    _, values, _ = _rotation(out)
+    expected = Rotation.from_euler("z", [[170], [179], [180], [181], [190]], degrees=True)
+    assert oracle.max_angle_deg(values, expected) < 1e-4
+
+
+def test_duplicate_mean_of_wrapped_angles_is_taken_on_the_circle(tmp_path):
+    path = tmp_path / "dup.csv"
+    path.write_text("time,rx,ry,rz\n0,0,0,170\n1,0,0,179\n1,0,0,-179\n2,0,0,-170\n")
+    out = tmp_path / "dup.glb"
+    result = run(str(path), "-o", str(out), "--euler", "XYZ", "--degrees", "--duplicates", "mean")
+    assert result.exit_code == 0, result.output
+    _, values, _ = _rotation(out)
+    assert oracle.max_angle_deg(values, Rotation.from_euler("z", [[170], [180], [190]], degrees=True)) < 1e-4
+
+
+def test_loop_holds_a_track_that_ends_early(tmp_path):
+    path = tmp_path / "loop.csv"
+    path.write_text(
+        "time,node,qx,qy,qz,qw\n0,a,0,0,0,1\n1,a,0,0,0.3826834,0.9238795\n0,b,0,0,0,1\n4,b,0,0,0,1\n"
+    )
+    out = tmp_path / "loop.glb"
+    assert run(str(path), "-o", str(out), "--loop", "--max-step", "0").exit_code == 0
+    times, values, _ = gltf_readback.animations(out)["loop"][("a", "rotation")]
+    np.testing.assert_array_equal(times, [0, 1, 4, 6.5])  # one median step (of 1 and 4) after the end
+    np.testing.assert_allclose(np.abs(values[2]), np.abs(values[1]), atol=1e-7)  # held until the clip's end
+    np.testing.assert_allclose(np.abs(values[3]), [0, 0, 0, 1], atol=1e-7)  # then back to the first pose

@@ -389,3 +389,29 @@ def test_model_with_external_buffers_and_images_attaches(tmp_path, allow_issues_
     result = run(str(csv_path), "--model", str(model), "-o", str(out), "--fps", "10")
     assert result.exit_code == 0, result.output
     assert len(_json(out)["animations"]) == len(_json(model)["animations"]) + 1
+
+
+def test_options_for_csv_are_refused_with_gltf_input(tmp_path):
+    source = str(REAL / "khronos" / "BoxAnimated.gltf")
+    for option in (
+        ["--loop"],
+        ["--interpolation", "step"],
+        ["--name", "X"],
+        ["--sort"],
+        ["--max-step", "30"],
+    ):
+        result = run(source, "-o", str(tmp_path / "x.glb"), *option)
+        assert result.exit_code == 2 and "apply to CSV input" in result.stderr, option
+    assert not (tmp_path / "x.glb").exists()
+
+
+@pytest.mark.no_validate  # the input is broken on purpose
+def test_broken_reference_outside_the_animations_is_a_data_error(tmp_path):
+    doc = json.loads((REAL / "khronos" / "BoxAnimated.gltf").read_text())
+    doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 99
+    broken = tmp_path / "broken.gltf"
+    broken.write_text(json.dumps(doc))
+    result = run(str(broken), "-o", str(tmp_path / "out.glb"), "--fps", "10")
+    assert result.exit_code == 3 and "Traceback" not in result.output
+    assert result.stderr.splitlines()[-1].startswith(f"Error: {broken}:")
+    assert not (tmp_path / "out.glb").exists()

@@ -158,3 +158,30 @@ def test_atomic_writer_gives_normal_permissions(tmp_path):
     finally:
         os.umask(old)
     assert target.stat().st_mode & 0o777 == 0o644
+
+
+@pytest.mark.parametrize("storage", ["byte", "short"])
+def test_quantized_rotations_stay_within_the_validator_length_limit(storage, tmp_path):
+    rng = np.random.default_rng(12)
+    q = rng.normal(size=(20000, 4))
+    q = np.concatenate(
+        [[[0.5, 0.5, 0.5, 0.5], [0.5, -0.5, 0.5, 0.5]], q / np.linalg.norm(q, axis=1, keepdims=True)]
+    )
+    from quatconv.gltf_write import quantize_rotations
+
+    codes, error = quantize_rotations(q, storage)
+    scale = 127 if storage == "byte" else 32767
+    lengths = np.linalg.norm(codes / scale, axis=1)
+    assert np.abs(lengths - 1).max() < 0.00769
+    assert codes.min() >= -scale
+    assert error < (2.0 if storage == "byte" else 0.01)
+    # The case the review found, through the writer and the validator (autouse fixture).
+    clip = Clip(
+        "q",
+        [
+            Track(
+                "n", "rotation", [0.0, 1.0, 2.0], [[0, 0, 0, 1], [0.5, 0.5, 0.5, 0.5], [0.5, -0.5, 0.5, 0.5]]
+            )
+        ],
+    )
+    write_gltf(clip, tmp_path / "q.glb", rotation_storage=storage)
