@@ -233,3 +233,18 @@ def test_two_process_parse_leaves_bad_rows_to_the_careful_reader(tmp_path, monke
         InputDataError, match=rf"^{re.escape(str(path))}:{bad_row + 2}: column 'ry': 'zz' is not a number"
     ):
         read_csv(path, euler="xyz", degrees=True)
+
+
+def test_threaded_conversion_reports_the_first_bad_row(tmp_path):
+    from quatconv import csv_io
+
+    n = csv_io.THREADED_ROWS + 50_000
+    q = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
+    q[n - 10] = 0.0  # a zero quaternion late in the file, converted by the other thread
+    q[300] = 0.0  # and the first one, which the message must name
+    path = tmp_path / "big.csv"
+    with path.open("w") as f:
+        f.write("time,qx,qy,qz,qw\n")
+        np.savetxt(f, np.column_stack([np.arange(n) / 100.0, q]), fmt="%.2f", delimiter=",")
+    with pytest.raises(InputDataError, match=r"^.*big\.csv:302: quaternion has zero length"):
+        read_csv(path)
