@@ -31,11 +31,11 @@ from .defaults import (
     VECTOR_COLUMNS,
     resolve_euler,
 )
+from .dropouts import fill_invalid, invalid_rotations
 from .errors import InputDataError, QuatconvWarning, RotationValueError, UsageError
 from .inputs import read_input
 from .model import Clip, Track
-from .motion import MAX_STEP_DEGREES, densify, large_steps, step_bound_deg, wrapped_columns
-from .motion import unwrap as unwrap_angles
+from .motion import MAX_STEP_DEGREES, MOTION_REPRESENTATIONS, NodeMotion, large_steps
 from .timebase import (
     DEFAULT_DUPLICATES,
     DEFAULT_TIME_OFFSET,
@@ -520,7 +520,7 @@ def read_csv(
     invalid_counts: dict[str, int] = {}
     if on_invalid != "error":
         rep = values[:, 1 : 1 + rep_width]
-        bad = _invalid_rotations(representation, rep)
+        bad = invalid_rotations(representation, rep)
         if bad.any():
             if on_invalid == "drop":
                 keep = ~bad
@@ -533,7 +533,7 @@ def read_csv(
                     )
             else:
                 try:
-                    values[:, 1 : 1 + rep_width] = _fill_invalid(
+                    values[:, 1 : 1 + rep_width] = fill_invalid(
                         representation, rep, times, group_ids, bad, on_invalid, matrix_tolerance,
                         180.0 if degrees else math.pi,
                     )  # fmt: skip
@@ -604,7 +604,7 @@ def read_csv(
 
     ambiguous: list[int] = []  # lines of quaternion/matrix keys more than max_step from the previous one
     motion = (
-        _Motion(
+        NodeMotion(
             representation,
             values[:, 1 : 1 + len(rep_columns)],
             euler,
@@ -684,162 +684,6 @@ def read_csv(
         invalid_rows=invalid_counts,
     )
     return clip, info
-
-
-MOTION_REPRESENTATIONS = ("euler", "euler-sequence", "axis-angle", "rotvec")
-
-
-class _Motion:
-    """Per node: unwrap wrapped Euler columns and add keys where a step turns more than max_step."""
-
-    def __init__(
-        self,
-        representation: str,
-        columns: np.ndarray,
-        euler: str | None,
-        degrees: bool,
-        unwrap: str,
-        max_step: float,
-        headers: list[str],
-        found: dict[str, int],
-    ):
-        self.representation = representation
-        self.euler = euler
-        self.degrees = degrees
-        self.unwrap = unwrap
-        self.max_step = max_step
-        self.unwrapped: set[str] = set()
-        self.inserted = 0
-        self.order: list[int] | None = None
-        rep_columns = REPRESENTATIONS[representation]
-        if representation == "euler":
-            assert euler is not None
-            # Angles in the order of the letters, as from_euler takes them (reordered per node, when used).
-            self.order = ["xyz".index(a) for a in euler.lower()]
-            self.params = columns
-            self.names = [headers[found[rep_columns[i]]] for i in self.order]
-        elif representation == "axis-angle":
-            # Interpolated as the rotation vector axis * angle, the issue's "source parameters".
-            axis = columns[:, :3]
-            length = np.linalg.norm(axis, axis=1, keepdims=True)
-            self.params = axis / np.where(length > 0, length, 1.0) * columns[:, 3:4]
-            self.names = []
-        else:
-            self.params = columns
-            self.names = [headers[found[c]] for c in rep_columns]
-
-    def _any_step_over(self, params: np.ndarray) -> bool:
-        """Whether some step's bound exceeds max_step, in chunks so a million rows need no big temporaries."""
-        limit = self.max_step if self.degrees else math.radians(self.max_step)
-        for start in range(0, params.shape[0] - 1, CHUNK_ROWS):
-            part = np.abs(np.diff(params[start : start + CHUNK_ROWS + 1], axis=0))
-            # Three angle changes each under a third of the limit cannot add up to it: the usual case,
-            # decided by one flat max; only otherwise the row sums.
-            if part.max() * 3 > limit and (part[:, 0] + part[:, 1] + part[:, 2] > limit).any():
-                return True
-        return False
-
-    def to_quat(self, params: np.ndarray) -> np.ndarray:
-        if self.representation in ("euler", "euler-sequence"):
-            assert self.euler is not None
-            return rotations.from_euler(self.euler, params, degrees=self.degrees)
-        return rotations.from_rotvec(params, degrees=self.degrees)
-
-    def apply(
-        self, node: str, rows: slice | np.ndarray, times: np.ndarray, quats: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        params = self.params[rows]
-        if self.order is not None:
-            # The step bound and the wrap test do not depend on the order of the angles: only reorder
-            # (a copy) when keys are added or columns unwrapped.
-            kind = "euler"
-            needed = self.max_step > 0 and times.size > 1 and self._any_step_over(params)
-            wrapped = self.unwrap == "always" or (
-                self.unwrap == "auto" and wrapped_columns(params, 180.0 if self.degrees else math.pi)
-            )
-            if not needed and not wrapped:
-                return times, quats
-            params = params[:, self.order]
-        if self.representation in ("euler", "euler-sequence") and self.unwrap != "never":
-            params, columns = unwrap_angles(params, 180.0 if self.degrees else math.pi, self.unwrap)
-            if columns:
-                self.unwrapped.update(self.names[c] for c in columns)
-                quats = self.to_quat(params)
-        if self.max_step <= 0 or times.size < 2:
-            return times, quats
-        kind = "euler" if self.representation in ("euler", "euler-sequence") else "rotvec"
-        bound = step_bound_deg(params, kind, self.degrees)
-        if not (bound > self.max_step).any():
-            return times, quats
-        times, _, quats, inserted = densify(times, params, self.to_quat, bound, self.max_step)
-        self.inserted += inserted
-        return times, quats
-
-
-def _invalid_rotations(representation: str, rep: np.ndarray) -> np.ndarray:
-    """Rows whose rotation parameters cannot make a rotation: NaN (blank cells read as NaN), a zero
-    quaternion, a degenerate matrix, a zero axis with a non-zero angle."""
-    bad = ~np.isfinite(rep).all(axis=1)
-    clean = np.where(bad[:, None], 0.0, rep)
-    if representation == "quat":
-        bad |= np.einsum("ij,ij->i", clean, clean) < 1e-24
-    elif representation == "matrix":
-        bad |= np.abs(np.linalg.det(clean.reshape(-1, 3, 3))) < 1e-6
-    elif representation == "axis-angle":
-        bad |= (np.linalg.norm(clean[:, :3], axis=1) < 1e-12) & (clean[:, 3] != 0)
-    return bad
-
-
-def _fill_invalid(
-    representation: str,
-    rep: np.ndarray,
-    times: np.ndarray,
-    group_ids: np.ndarray | None,
-    bad: np.ndarray,
-    policy: str,
-    tolerance: float,
-    half_turn: float = 180.0,
-) -> np.ndarray:
-    """Rotation parameters for the bad rows from the valid ones of the same node: the previous valid row
-    (hold; the first valid one before any), or interpolated by time between valid neighbours.
-
-    Euler angles and rotation vectors interpolate as parameters (the motion model between keys);
-    quaternions and matrices by slerp, through quaternions.
-    """
-    from .interpolate import sample
-
-    out = rep.copy()
-    ids = group_ids if group_ids is not None else np.zeros(rep.shape[0], dtype=np.int64)
-    for g in np.unique(ids[bad]):
-        rows = np.flatnonzero(ids == g)
-        valid, missing = rows[~bad[rows]], rows[bad[rows]]
-        if valid.size == 0:
-            raise ValueError("a node has no valid rotation at all")
-        if policy == "hold":
-            # Index of the last valid row at or before each missing one (or the first valid row).
-            before = np.searchsorted(valid, missing, side="right") - 1
-            out[missing] = rep[valid[np.maximum(before, 0)]]
-            continue
-        if representation in ("quat", "matrix"):
-            quats = (
-                rotations.from_quat(rep[valid])
-                if representation == "quat"
-                else rotations.from_matrix(rep[valid].reshape(-1, 3, 3), tolerance=tolerance)
-            )
-            track = Track("fill", "rotation", times[valid], rotations.make_continuous(quats))
-            filled = sample(track, times[missing])
-            out[missing] = filled if representation == "quat" else rotations.as_matrix(filled).reshape(-1, 9)
-        else:
-            known = rep[valid]
-            if representation in ("euler", "euler-sequence"):
-                # Interpolate wrapped angle columns unwrapped, so a gap in 179 -> -179 fills at 180, not 0.
-                known, _ = unwrap_angles(known, half_turn, "auto")
-            for c in range(rep.shape[1]):
-                filled = np.interp(times[missing], times[valid], known[:, c])
-                if representation in ("euler", "euler-sequence") and known is not rep[valid]:
-                    filled = (filled + half_turn) % (2 * half_turn) - half_turn
-                out[missing, c] = filled
-    return out
 
 
 def _check_float32_times(

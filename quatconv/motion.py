@@ -15,6 +15,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from . import rotations
+from .defaults import REPRESENTATIONS
 from .rotations import angle_between
 
 MAX_STEP_DEGREES = 90.0
@@ -22,6 +24,8 @@ MAX_STEP_DEGREES = 90.0
 
 UNWRAP_MODES = ("auto", "always", "never")
 MAX_REFINE_ROUNDS = 8
+STEP_CHECK_ROWS = 16384
+"""Rows per chunk when checking a long track's steps: no large temporaries for a million keys."""
 
 
 def wrapped_columns(angles: np.ndarray, half_turn: float) -> list[int]:
@@ -144,3 +148,93 @@ def large_steps(quats: np.ndarray, max_step_deg: float) -> np.ndarray:
     if max_step_deg <= 0 or quats.shape[0] < 2:
         return np.empty(0, dtype=np.int64)
     return np.flatnonzero(angle_between(quats[:-1], quats[1:], degrees=True) > max_step_deg)
+
+
+MOTION_REPRESENTATIONS = ("euler", "euler-sequence", "axis-angle", "rotvec")
+
+
+class NodeMotion:
+    """Per node: unwrap wrapped Euler columns and add keys where a step turns more than max_step."""
+
+    def __init__(
+        self,
+        representation: str,
+        columns: np.ndarray,
+        euler: str | None,
+        degrees: bool,
+        unwrap: str,
+        max_step: float,
+        headers: list[str],
+        found: dict[str, int],
+    ):
+        self.representation = representation
+        self.euler = euler
+        self.degrees = degrees
+        self.unwrap = unwrap
+        self.max_step = max_step
+        self.unwrapped: set[str] = set()
+        self.inserted = 0
+        self.order: list[int] | None = None
+        rep_columns = REPRESENTATIONS[representation]
+        if representation == "euler":
+            assert euler is not None
+            # Angles in the order of the letters, as from_euler takes them (reordered per node, when used).
+            self.order = ["xyz".index(a) for a in euler.lower()]
+            self.params = columns
+            self.names = [headers[found[rep_columns[i]]] for i in self.order]
+        elif representation == "axis-angle":
+            # Interpolated as the rotation vector axis * angle, the issue's "source parameters".
+            axis = columns[:, :3]
+            length = np.linalg.norm(axis, axis=1, keepdims=True)
+            self.params = axis / np.where(length > 0, length, 1.0) * columns[:, 3:4]
+            self.names = []
+        else:
+            self.params = columns
+            self.names = [headers[found[c]] for c in rep_columns]
+
+    def _any_step_over(self, params: np.ndarray) -> bool:
+        """Whether some step's bound exceeds max_step, in chunks so a million rows need no big temporaries."""
+        limit = self.max_step if self.degrees else math.radians(self.max_step)
+        for start in range(0, params.shape[0] - 1, STEP_CHECK_ROWS):
+            part = np.abs(np.diff(params[start : start + STEP_CHECK_ROWS + 1], axis=0))
+            # Three angle changes each under a third of the limit cannot add up to it: the usual case,
+            # decided by one flat max; only otherwise the row sums.
+            if part.max() * 3 > limit and (part[:, 0] + part[:, 1] + part[:, 2] > limit).any():
+                return True
+        return False
+
+    def to_quat(self, params: np.ndarray) -> np.ndarray:
+        if self.representation in ("euler", "euler-sequence"):
+            assert self.euler is not None
+            return rotations.from_euler(self.euler, params, degrees=self.degrees)
+        return rotations.from_rotvec(params, degrees=self.degrees)
+
+    def apply(
+        self, node: str, rows: slice | np.ndarray, times: np.ndarray, quats: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        params = self.params[rows]
+        if self.order is not None:
+            # The step bound and the wrap test do not depend on the order of the angles: only reorder
+            # (a copy) when keys are added or columns unwrapped.
+            kind = "euler"
+            needed = self.max_step > 0 and times.size > 1 and self._any_step_over(params)
+            wrapped = self.unwrap == "always" or (
+                self.unwrap == "auto" and wrapped_columns(params, 180.0 if self.degrees else math.pi)
+            )
+            if not needed and not wrapped:
+                return times, quats
+            params = params[:, self.order]
+        if self.representation in ("euler", "euler-sequence") and self.unwrap != "never":
+            params, columns = unwrap(params, 180.0 if self.degrees else math.pi, self.unwrap)
+            if columns:
+                self.unwrapped.update(self.names[c] for c in columns)
+                quats = self.to_quat(params)
+        if self.max_step <= 0 or times.size < 2:
+            return times, quats
+        kind = "euler" if self.representation in ("euler", "euler-sequence") else "rotvec"
+        bound = step_bound_deg(params, kind, self.degrees)
+        if not (bound > self.max_step).any():
+            return times, quats
+        times, _, quats, inserted = densify(times, params, self.to_quat, bound, self.max_step)
+        self.inserted += inserted
+        return times, quats
