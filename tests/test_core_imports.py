@@ -11,7 +11,19 @@ import sys
 
 import pytest
 
-CORE_MODULES = ["quatconv", "quatconv.errors", "quatconv.model", "quatconv.rotations", "quatconv.interpolate"]
+CORE_MODULES = [
+    "quatconv",
+    "quatconv.errors",
+    "quatconv.model",
+    "quatconv.rotations",
+    "quatconv.interpolate",
+    "quatconv.motion",
+    "quatconv.timebase",
+    "quatconv.frames",
+    "quatconv.clip_ops",
+    "quatconv.dropouts",
+    "quatconv.reduce",
+]
 HEAVY = ("click", "pygltflib", "trimesh", "scipy", "pandas")
 IO_MODULES = ("quatconv.csv_io", "quatconv.gltf_write", "quatconv.cli")
 

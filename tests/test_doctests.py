@@ -8,7 +8,21 @@ import importlib
 import pytest
 
 
-@pytest.mark.parametrize("name", ["quatconv", "quatconv.csv_io", "quatconv.gltf_write", "quatconv.meshes"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "quatconv",
+        "quatconv.csv_io",
+        "quatconv.gltf_write",
+        "quatconv.gltf_read",
+        "quatconv.gltf_edit",
+        "quatconv.meshes",
+        "quatconv.pipeline",
+        "quatconv.clip_ops",
+        "quatconv.defaults",
+        "quatconv.reduce",
+    ],
+)
 def test_docstring_examples(name):
     module = importlib.import_module(name)
     result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)

@@ -1,0 +1,315 @@
+"""Keyframe reduction with a stated error bound: the fewest keys that keep a channel within the bound.
+
+The bound is checked against the whole source curve, at every source key time and at the midpoint of every
+source segment (the source evaluated there with interpolate.sample), with the kept keys interpolated the
+way the track declares: slerp for LINEAR rotation, linear for LINEAR translation and scale, held values for
+STEP. Errors: rotation, the angle of the relative rotation in degrees; translation and scale, the largest
+absolute component difference, in the file's units.
+
+Method: a greedy forward walk that grows each segment by exponential then binary search of its end, every
+candidate checked vectorized against all source points inside it (O(N log N)). To keep Python overhead off
+tracks that keep almost every key, the walk runs in blocks of BLOCK_KEYS keys, all blocks advanced together
+in one numpy batch per step; the forced block boundaries are then removed wherever the merged segment still
+meets the bound, pairwise up a binary tree of blocks (one batch per level), so a straight million-key track
+still comes out as its two end keys.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .interpolate import NLERP_ANGLE, sample, slerp
+from .model import Clip, Track
+from .rotations import angle_between
+
+ZERO_TOLERANCE_DEG = 1e-5
+"""Rotation bound used for max_error 0: well above float64 round-off, far below float32 storage error."""
+
+ZERO_TOLERANCE_RELATIVE = 1e-7
+"""Translation/scale bound for max_error 0, times the largest |component| of the track (at least 1 unit)."""
+
+MAX_KEY_ANGLE_DEG = 179.99
+"""Consecutive kept rotations stay below this: at 180 degrees slerp's short arc is undefined, and near it
+float32 storage could flip which way a player turns."""
+
+BLOCK_KEYS = 8192
+"""Keys per block of the batched greedy walk: few numpy calls per block step, yet many blocks per batch."""
+
+
+@dataclass(frozen=True)
+class ReductionStats:
+    """Keys in and out and the error reached over the check points (degrees, or file units).
+
+    >>> ReductionStats("hips", "rotation", 600, 40, 0.049, 0.02).keys_out
+    40
+    """
+
+    node: str
+    path: str
+    keys_in: int
+    keys_out: int
+    max_error: float
+    rms_error: float
+
+
+def _bound_for(
+    track: Track,
+    max_error_deg: float | None,
+    max_error_translation: float | None,
+    max_error_scale: float | None,
+) -> float | None:
+    """The bound for this track's path, raised to the round-off tolerance (so 0 means 'exact')."""
+    bound = {"rotation": max_error_deg, "translation": max_error_translation, "scale": max_error_scale}.get(
+        track.path
+    )
+    if bound is None:
+        return None
+    if not (math.isfinite(bound) and bound >= 0):
+        raise ValueError(f"track {track.node!r} {track.path}: max error must be >= 0, got {bound!r}")
+    if track.path == "rotation":
+        return max(bound, ZERO_TOLERANCE_DEG)
+    scale = max(1.0, float(np.abs(track.values).max()))
+    return max(bound, ZERO_TOLERANCE_RELATIVE * scale)
+
+
+def _check_points(track: Track) -> tuple[np.ndarray, np.ndarray]:
+    """Source key times and segment midpoints interleaved (key k at 2k, midpoint k at 2k+1), with values."""
+    times = track.times
+    n = times.size
+    mids = 0.5 * (times[:-1] + times[1:])
+    points = np.empty(2 * n - 1)
+    points[0::2] = times
+    points[1::2] = mids
+    ref = np.empty((2 * n - 1, track.values.shape[1]))
+    ref[0::2] = track.values
+    ref[1::2] = sample(track, mids)
+    return points, ref
+
+
+def _errors(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Error per point in the bound's unit: degrees for rotation, max |component difference| otherwise."""
+    if path == "rotation":
+        return angle_between(ref, got, degrees=True)
+    return np.abs(got - ref).max(axis=1)
+
+
+class _Checker:
+    """Batched test of candidate segments [s, e] of one track against the source points strictly inside."""
+
+    def __init__(self, track: Track, points: np.ndarray, ref: np.ndarray, bound: float) -> None:
+        self.times = track.times
+        self.values = track.values
+        self.rotation = track.path == "rotation"
+        self.step = track.interpolation == "STEP"
+        self.points = points
+        self.ref = ref
+        if self.rotation:
+            # For sign-aligned unit quaternions the chord |a - b| is 2 sin(angle / 4): exact for tiny angles,
+            # where comparing 1 - |dot| against cos(bound / 2) would drown in round-off.
+            self.limit = 2.0 * math.sin(math.radians(bound) / 4.0)
+            self.min_dot = math.cos(math.radians(MAX_KEY_ANGLE_DEG) / 2.0)
+        else:
+            self.limit = bound
+
+    def _slerp(self, s: np.ndarray, e: np.ndarray, seg: np.ndarray, u: np.ndarray) -> np.ndarray:
+        # interpolate.slerp's arithmetic, but the angle and weights' denominators once per segment rather
+        # than once per point: the check runs over every point several times, so this is most of the cost.
+        q0, q1 = self.values[s], self.values[e]
+        q1 = q1 * np.where(np.einsum("ij,ij->i", q0, q1) < 0, -1.0, 1.0)[:, None]
+        phi = 2.0 * np.arctan2(np.linalg.norm(q1 - q0, axis=1), np.linalg.norm(q1 + q0, axis=1))
+        small = phi < NLERP_ANGLE
+        if small.any():
+            return slerp(q0[seg], q1[seg], u)
+        phi_p = phi[seg]
+        inv = (1.0 / np.sin(phi))[seg]
+        return (np.sin((1.0 - u) * phi_p) * inv)[:, None] * q0[seg] + (np.sin(u * phi_p) * inv)[:, None] * q1[
+            seg
+        ]
+
+    def __call__(self, s: np.ndarray, e: np.ndarray) -> np.ndarray:
+        counts = 2 * (e - s) - 1  # midpoints and keys strictly between keys s and e
+        offsets = np.cumsum(counts) - counts
+        idx = np.arange(int(counts.sum())) - np.repeat(offsets - (2 * s + 1), counts)
+        seg = np.repeat(np.arange(s.size), counts)
+        ref = self.ref[idx]
+        if self.step:
+            got = self.values[s][seg]
+        else:
+            t0 = self.times[s][seg]
+            u = (self.points[idx] - t0) / (self.times[e][seg] - t0)
+            if self.rotation:
+                got = self._slerp(s, e, seg, u)
+            else:
+                v0, v1 = self.values[s][seg], self.values[e][seg]
+                got = v0 + u[:, None] * (v1 - v0)
+        if self.rotation:
+            sign = np.where(np.einsum("ij,ij->i", got, ref) < 0, -1.0, 1.0)
+            diff = got - sign[:, None] * ref
+            err = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        else:
+            err = np.abs(got - ref).max(axis=1)
+        ok = np.maximum.reduceat(err, offsets) <= self.limit
+        if self.rotation and not self.step:
+            ok &= np.abs(np.einsum("ij,ij->i", self.values[s], self.values[e])) > self.min_dot
+        return ok
+
+
+def _greedy_blocks(n: int, check: _Checker, block: int) -> np.ndarray:
+    """Kept-key mask: greedy walk per block (block ends forced), all blocks advanced in one batch per step."""
+    keep = np.zeros(n, dtype=bool)
+    cur = np.arange(0, n - 1, block)
+    limit = np.minimum(cur + block, n - 1)
+    keep[cur] = True
+    keep[limit] = True
+    lo = cur + 1  # [i, i + 1] reproduces the source exactly: always a valid segment
+    hi = limit + 1  # smallest end known to fail; limit + 1 while none is known
+    step = np.full(cur.size, 2)
+    expo = np.ones(cur.size, dtype=bool)
+    active = np.ones(cur.size, dtype=bool)
+    while True:
+        # Finish segments whose end is decided; a chain can finish several in a row only at its block end.
+        decided = active & ((lo == limit) | (hi - lo == 1))
+        while decided.any():
+            cur[decided] = lo[decided]
+            keep[cur[decided]] = True
+            ended = decided & (cur == limit)
+            active &= ~ended
+            restart = decided & ~ended
+            lo[restart] = cur[restart] + 1
+            hi[restart] = limit[restart] + 1
+            step[restart] = 2
+            expo[restart] = True
+            decided = active & (lo == limit)
+        if not active.any():
+            return keep
+        a = np.flatnonzero(active)
+        cand = np.where(expo[a], np.minimum(cur[a] + step[a], limit[a]), (lo[a] + hi[a]) // 2)
+        ok = check(cur[a], cand)
+        lo[a[ok]] = cand[ok]
+        hi[a[~ok]] = cand[~ok]
+        grow = a[ok & expo[a]]
+        step[grow] *= 2
+        expo[a[~ok]] = False
+
+
+def _merge_block_ends(keep: np.ndarray, check: _Checker, block: int) -> None:
+    """Drop forced block ends where the segment over them meets the bound, one tree level per batch."""
+    n = keep.size
+    level = block
+    while level < n - 1:
+        # Odd multiples of `level`: between two of them lies an even multiple, still kept, so the
+        # segments tested in one batch do not share a removable key.
+        cand = np.arange(level, n - 1, 2 * level)
+        cand = cand[keep[cand]]
+        if cand.size:
+            kept = np.flatnonzero(keep)
+            pos = np.searchsorted(kept, cand)
+            ok = check(kept[pos - 1], kept[pos + 1])
+            keep[cand[ok]] = False
+        level *= 2
+
+
+def _reduce(track: Track, bound: float) -> tuple[Track, np.ndarray, np.ndarray]:
+    points, ref = _check_points(track)
+    n = track.key_count
+    first = track.values[:1]
+    spread = _errors(track.path, np.broadcast_to(first, ref.shape), ref)
+    if spread.max() <= bound:
+        # Constant within the bound: glTF allows a one-key sampler, and the writer handles it.
+        keep = np.zeros(n, dtype=bool)
+        keep[0] = True
+    else:
+        check = _Checker(track, points, ref, bound)
+        keep = _greedy_blocks(n, check, BLOCK_KEYS)
+        _merge_block_ends(keep, check, BLOCK_KEYS)
+    out = Track.trusted(
+        track.node, track.path, track.times[keep], track.values[keep], track.interpolation, track.target
+    )
+    return out, points, ref
+
+
+def reduce_track(
+    track: Track,
+    *,
+    max_error_deg: float | None = None,
+    max_error_translation: float | None = None,
+    max_error_scale: float | None = None,
+) -> Track:
+    """The fewest keys (greedy) that reproduce the track within the bound for its path.
+
+    Checked at every source key time and segment midpoint, interpolated as the track declares. First and
+    last keys are kept; a channel constant within the bound becomes one key. Consecutive kept rotations
+    are less than MAX_KEY_ANGLE_DEG apart. Bounds: degrees (relative rotation angle) for rotation, absolute
+    component difference in the file's units for translation and scale; 0 means exact within
+    ZERO_TOLERANCE_DEG or ZERO_TOLERANCE_RELATIVE. No bound for the track's path, a CUBICSPLINE track
+    (resample it first) or a weights track: the track is returned unchanged.
+
+    >>> t = Track("n", "translation", [0.0, 1.0, 2.0, 3.0], [[0, 0, 0], [1, 0, 0], [2, 0, 0], [2, 1, 0]])
+    >>> reduce_track(t, max_error_translation=0).times
+    array([0., 2., 3.])
+    """
+    bound = _bound_for(track, max_error_deg, max_error_translation, max_error_scale)
+    if bound is None or track.interpolation == "CUBICSPLINE" or track.key_count < 2:
+        return track
+    return _reduce(track, bound)[0]
+
+
+def reduce_clip_with_stats(
+    clip: Clip,
+    *,
+    max_error_deg: float | None = None,
+    max_error_translation: float | None = None,
+    max_error_scale: float | None = None,
+) -> tuple[Clip, list[ReductionStats]]:
+    """reduce_track() every track, with keys in/out and max/RMS error over the check points per track.
+
+    Tracks left unchanged report their error as 0.
+
+    >>> c = Clip("c", [Track("n", "scale", [0.0, 1.0, 2.0], [[1, 1, 1], [2, 2, 2], [3, 3, 3]])])
+    >>> reduced, stats = reduce_clip_with_stats(c, max_error_scale=0.001)
+    >>> stats[0].keys_in, stats[0].keys_out, stats[0].max_error < 1e-12
+    (3, 2, True)
+    """
+    tracks: list[Track] = []
+    stats: list[ReductionStats] = []
+    for track in clip.tracks:
+        bound = _bound_for(track, max_error_deg, max_error_translation, max_error_scale)
+        if bound is None or track.interpolation == "CUBICSPLINE" or track.key_count < 2:
+            out, worst, rms = track, 0.0, 0.0
+        else:
+            out, points, ref = _reduce(track, bound)
+            err = _errors(track.path, sample(out, points), ref)
+            worst, rms = float(err.max()), float(np.sqrt(np.mean(err * err)))
+        tracks.append(out)
+        stats.append(ReductionStats(track.node, track.path, track.key_count, out.key_count, worst, rms))
+    return Clip(clip.name, tracks), stats
+
+
+def reduce_clip(
+    clip: Clip,
+    *,
+    max_error_deg: float | None = None,
+    max_error_translation: float | None = None,
+    max_error_scale: float | None = None,
+) -> Clip:
+    """reduce_track() every track of a clip.
+
+    >>> c = Clip("c", [Track("n", "scale", [0.0, 1.0, 2.0], [[1, 1, 1], [1, 1, 1], [1, 1, 1]])])
+    >>> reduce_clip(c, max_error_scale=0).key_count
+    1
+    """
+    return Clip(
+        clip.name,
+        [
+            reduce_track(
+                track,
+                max_error_deg=max_error_deg,
+                max_error_translation=max_error_translation,
+                max_error_scale=max_error_scale,
+            )
+            for track in clip.tracks
+        ],
+    )

@@ -1,0 +1,174 @@
+"""Keyframe reduction: key counts, the bound checked with scipy's Slerp as an independent oracle."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation, Slerp
+
+from quatconv.model import Clip, Track
+from quatconv.reduce import reduce_clip, reduce_clip_with_stats, reduce_track
+from quatconv.rotations import from_rotvec, make_continuous
+
+
+def rotation_track(rotvecs: np.ndarray, fps: float = 60.0) -> Track:
+    times = np.arange(len(rotvecs)) / fps
+    return Track("n", "rotation", times, make_continuous(from_rotvec(rotvecs)))
+
+
+def piecewise(rng: np.random.Generator, segments: int, keys_each: int) -> np.ndarray:
+    """Rotation vectors of constant angular velocity per segment (composed, so each piece is a slerp)."""
+    rot = Rotation.identity()
+    out = []
+    for _ in range(segments):
+        omega = rng.normal(size=3)
+        omega *= np.radians(rng.uniform(20, 60)) / np.linalg.norm(omega) / keys_each
+        steps = Rotation.from_rotvec(np.outer(np.arange(keys_each), omega)) * rot
+        out.append(steps.as_rotvec())
+        rot = Rotation.from_rotvec(omega * keys_each) * rot
+    out.append(rot.as_rotvec()[None])
+    return np.concatenate(out)
+
+
+def smooth(seconds: float = 10.0, fps: float = 60.0) -> np.ndarray:
+    t = np.arange(int(seconds * fps) + 1) / fps
+    # Gentle motion (angular acceleration up to about 30 deg/s^2), as a slow body sway at 60 fps.
+    return np.stack(
+        [
+            0.4 * np.sin(0.6 * t) + 0.1 * np.sin(1.1 * t),
+            0.3 * np.sin(0.5 * t + 1),
+            0.25 * np.sin(0.8 * t + 2),
+        ],
+        1,
+    )
+
+
+def oracle_error_deg(source: Track, reduced: Track) -> np.ndarray:
+    """Error at every source key and midpoint, both curves evaluated by scipy."""
+    t = source.times
+    points = np.sort(np.concatenate([t, 0.5 * (t[:-1] + t[1:])]))
+    ref = Slerp(t, Rotation.from_quat(source.values))(points)
+    if reduced.key_count == 1:
+        got = Rotation.from_quat(np.repeat(reduced.values, points.size, axis=0))
+    else:
+        got = Slerp(reduced.times, Rotation.from_quat(reduced.values))(points)
+    return np.degrees((ref.inv() * got).magnitude())
+
+
+def kept_angles_deg(track: Track) -> np.ndarray:
+    r = Rotation.from_quat(track.values)
+    return np.degrees((r[:-1].inv() * r[1:]).magnitude())
+
+
+def assert_reduction_ok(source: Track, reduced: Track, bound: float) -> None:
+    assert reduced.times[0] == source.times[0]
+    assert reduced.times[-1] == source.times[-1]
+    assert np.isin(reduced.times, source.times).all()
+    assert oracle_error_deg(source, reduced).max() <= bound + 1e-9
+    assert (kept_angles_deg(reduced) < 180.0).all()
+
+
+@pytest.mark.parametrize("segments", [3, 4, 5])
+def test_piecewise_constant_velocity_reduces_to_the_segment_count(segments):
+    rng = np.random.default_rng(segments)
+    source = rotation_track(piecewise(rng, segments, 200))
+    reduced = reduce_track(source, max_error_deg=0.01)
+    assert segments + 1 <= reduced.key_count <= segments + 2
+    assert_reduction_ok(source, reduced, 0.01)
+
+
+def test_smooth_curve_reduces_fivefold_within_the_bound():
+    source = rotation_track(smooth())
+    reduced = reduce_track(source, max_error_deg=0.05)
+    assert reduced.key_count * 5 <= source.key_count
+    assert_reduction_ok(source, reduced, 0.05)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_bound_holds_on_random_tracks(seed):
+    rng = np.random.default_rng(seed)
+    source = rotation_track(np.cumsum(rng.normal(0, 0.05, (500, 3)), axis=0))
+    bound = float(rng.uniform(0.01, 2.0))
+    assert_reduction_ok(source, reduce_track(source, max_error_deg=bound), bound)
+
+
+def test_fast_turns_keep_kept_pairs_under_180_degrees():
+    # 720 degrees about one axis at constant speed: a loose bound would like two keys, slerp forbids it.
+    source = rotation_track(np.outer(np.linspace(0, 4 * np.pi, 1000), [0, 1, 0]))
+    reduced = reduce_track(source, max_error_deg=0.01)
+    assert_reduction_ok(source, reduced, 0.01)
+    assert 5 <= reduced.key_count <= 7
+
+
+def test_max_error_zero_drops_only_exactly_reproduced_keys():
+    straight = rotation_track(np.outer(np.linspace(0, 2.0, 300), [1, 2, 3]) / np.sqrt(14))
+    assert reduce_track(straight, max_error_deg=0).key_count == 2
+    rng = np.random.default_rng(7)
+    noisy = rotation_track(np.outer(np.linspace(0, 2.0, 300), [1, 0, 0]) + rng.normal(0, 1e-3, (300, 3)))
+    assert reduce_track(noisy, max_error_deg=0).key_count == 300
+
+
+def test_step_tracks_keep_their_step_times_and_values():
+    times = np.arange(10.0)
+    values = np.repeat([[0.0, 0, 0], [1, 0, 0], [1.001, 0, 0], [3, 0, 0]], [3, 2, 3, 2], axis=0)
+    track = Track("n", "translation", times, values, "STEP")
+    exact = reduce_track(track, max_error_translation=0)
+    assert exact.interpolation == "STEP"
+    assert exact.times.tolist() == [0, 3, 5, 8, 9]
+    loose = reduce_track(track, max_error_translation=0.01)
+    assert loose.times.tolist() == [0, 3, 8, 9]
+    assert loose.values[:, 0].tolist() == [0, 1, 3, 3]
+
+
+def test_translation_and_scale_bounds_are_absolute_component_differences():
+    t = np.linspace(0, 1, 101)
+    bump = np.stack([t, 0.5 * np.sin(6 * t), np.zeros_like(t)], 1)
+    for path, key in (("translation", "max_error_translation"), ("scale", "max_error_scale")):
+        source = Track("n", path, t, bump + (1.0 if path == "scale" else 0.0))
+        reduced = reduce_track(source, **{key: 0.002})
+        assert 2 < reduced.key_count < 40
+        points = np.concatenate([t, 0.5 * (t[:-1] + t[1:])])
+        for axis in range(3):
+            want = np.interp(points, t, source.values[:, axis])
+            got = np.interp(points, reduced.times, reduced.values[:, axis])
+            assert np.abs(got - want).max() <= 0.002 + 1e-12
+
+
+def test_constant_channel_collapses_to_one_key_and_no_bound_means_no_change():
+    t = np.linspace(0, 1, 50)
+    track = Track("n", "scale", t, np.ones((50, 3)) + np.linspace(0, 1e-4, 50)[:, None])
+    assert reduce_track(track, max_error_scale=1e-3).key_count == 1
+    assert reduce_track(track, max_error_scale=0).key_count == 2
+    assert reduce_track(track, max_error_deg=1.0) is track
+
+
+def test_cubicspline_is_returned_unchanged():
+    values = np.zeros((3, 3, 3))
+    track = Track("n", "translation", [0.0, 1.0, 2.0], values, "CUBICSPLINE")
+    assert reduce_track(track, max_error_translation=1.0) is track
+
+
+def test_clip_stats_report_keys_and_errors():
+    source = rotation_track(smooth(2.0))
+    clip = Clip("c", [source, Track("n", "translation", [0.0, 1.0], [[0, 0, 0], [1, 0, 0]])])
+    reduced, stats = reduce_clip_with_stats(clip, max_error_deg=0.05)
+    assert [s.keys_in for s in stats] == [source.key_count, 2]
+    assert stats[0].keys_out == reduced.tracks[0].key_count < source.key_count
+    worst = oracle_error_deg(source, reduced.tracks[0]).max()
+    assert stats[0].max_error == pytest.approx(worst, abs=1e-9)
+    assert 0 < stats[0].rms_error <= stats[0].max_error <= 0.05
+    assert reduce_clip(clip, max_error_deg=0.05).key_count == reduced.key_count
+
+
+def test_million_key_noisy_track_keeps_almost_every_key():
+    rng = np.random.default_rng(11)
+    n = 1_000_000
+    source = rotation_track(rng.normal(0, 0.01, (n, 3)), fps=1000.0)
+    reduced = reduce_track(source, max_error_deg=0.05)
+    assert reduced.key_count > 0.8 * n
+
+
+def test_million_key_constant_velocity_track_keeps_its_ends():
+    n = 1_000_000
+    source = rotation_track(np.outer(np.linspace(0, np.radians(170), n), [0, 0, 1]), fps=1000.0)
+    assert reduce_track(source, max_error_deg=0.05).key_count == 2
