@@ -3,7 +3,6 @@ plus the behaviour a build pipeline depends on (stdout, exit codes, determinism,
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -408,10 +407,10 @@ def _previous_build_output() -> bytes:
 @pytest.mark.parametrize(
     ("csv_bytes", "args", "code", "fragment"), [c[1:] for c in ERROR_CASES], ids=[c[0] for c in ERROR_CASES]
 )
-def test_errors_exit_code_message_and_nothing_written(tmp_path, csv_bytes, args, code, fragment):
+def test_errors_exit_code_message_and_nothing_written(tmp_path, monkeypatch, csv_bytes, args, code, fragment):
     src = tmp_path / "in.csv"
     src.write_bytes(csv_bytes)
-    os.chdir(tmp_path)
+    monkeypatch.chdir(tmp_path)
     fresh = run("in.csv", "-o", "fresh.glb", *args)
     assert fresh.exit_code == code, fresh.output
     assert fragment in fresh.stderr, fresh.stderr
