@@ -131,9 +131,101 @@ def _image_bytes(source: GltfDocument, image: dict[str, Any], index: int) -> tup
     return data, mime
 
 
+def check_references(source: GltfDocument, animations: list[GltfAnimation]) -> None:
+    """Every reference the pass-through follows points at something, or a data error with its pointer.
+
+    The reader checks what animations use; meshes, skins, images and views are passed through, so
+    their references are checked here, before any of them is renumbered.
+    """
+    doc = source.json
+    counts = {key: len(doc.get(key, [])) if isinstance(doc.get(key, []), list) else -1 for key in
+              ("accessors", "bufferViews", "buffers", "meshes", "nodes", "skins", "images")}  # fmt: skip
+
+    def ref(value: Any, collection: str, pointer: str) -> None:
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < counts[collection]:
+            raise InputDataError(
+                f"{source.at(pointer)}: refers to {collection[:-1]} {value!r}, but the file has {max(counts[collection], 0)}"
+            )
+
+    def items(key: str) -> list[Any]:
+        value = doc.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            raise InputDataError(f"{source.at('/' + key)}: expected an array of objects")
+        return value
+
+    for m, mesh in enumerate(items("meshes")):
+        primitives = mesh.get("primitives")
+        if not isinstance(primitives, list) or not all(isinstance(p, dict) for p in primitives):
+            raise InputDataError(f"{source.at(f'/meshes/{m}/primitives')}: expected an array of objects")
+        for p, primitive in enumerate(primitives):
+            base = f"/meshes/{m}/primitives/{p}"
+            attributes = primitive.get("attributes", {})
+            if not isinstance(attributes, dict):
+                raise InputDataError(f"{source.at(base + '/attributes')}: expected an object")
+            for name, index in attributes.items():
+                ref(index, "accessors", f"{base}/attributes/{name}")
+            if "indices" in primitive:
+                ref(primitive["indices"], "accessors", f"{base}/indices")
+            for t, target in enumerate(primitive.get("targets", [])):
+                for name, index in target.items() if isinstance(target, dict) else []:
+                    ref(index, "accessors", f"{base}/targets/{t}/{name}")
+    for k, skin in enumerate(items("skins")):
+        if "inverseBindMatrices" in skin:
+            ref(skin["inverseBindMatrices"], "accessors", f"/skins/{k}/inverseBindMatrices")
+    for n, node in enumerate(items("nodes")):
+        extension = node.get("extensions", {})
+        instancing = extension.get("EXT_mesh_gpu_instancing", {}) if isinstance(extension, dict) else {}
+        for name, index in (instancing.get("attributes", {}) if isinstance(instancing, dict) else {}).items():
+            ref(index, "accessors", f"/nodes/{n}/extensions/EXT_mesh_gpu_instancing/attributes/{name}")
+    for i, image in enumerate(items("images")):
+        if "bufferView" in image:
+            ref(image["bufferView"], "bufferViews", f"/images/{i}/bufferView")
+    for a, accessor in enumerate(items("accessors")):
+        if "bufferView" in accessor:
+            ref(accessor["bufferView"], "bufferViews", f"/accessors/{a}/bufferView")
+        sparse = accessor.get("sparse")
+        if isinstance(sparse, dict):
+            for part in ("indices", "values"):
+                if isinstance(sparse.get(part), dict):
+                    ref(
+                        sparse[part].get("bufferView"),
+                        "bufferViews",
+                        f"/accessors/{a}/sparse/{part}/bufferView",
+                    )
+    for v, view in enumerate(items("bufferViews")):
+        ref(view.get("buffer"), "buffers", f"/bufferViews/{v}/buffer")
+        offset, length = view.get("byteOffset", 0), view.get("byteLength")
+        if not all(isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in (offset, length)):
+            raise InputDataError(
+                f"{source.at(f'/bufferViews/{v}')}: byteOffset and byteLength must be integers >= 0"
+            )
+        declared = doc["buffers"][view["buffer"]]["byteLength"]  # the reader checked the bytes hold it
+        if offset + length > declared:
+            raise InputDataError(
+                f"{source.at(f'/bufferViews/{v}')}: bytes {offset}..{offset + length} overflow buffer "
+                f"{view['buffer']} ({declared} bytes)"
+            )
+    for animation in animations:
+        samplers = doc["animations"][animation.index].get("samplers", [])
+        for c in animation.passthrough_channels:
+            pointer = f"/animations/{animation.index}/channels/{c}/sampler"
+            sampler = doc["animations"][animation.index]["channels"][c].get("sampler")
+            if isinstance(sampler, bool) or not isinstance(sampler, int) or not 0 <= sampler < len(samplers):
+                raise InputDataError(
+                    f"{source.at(pointer)}: refers to sampler {sampler!r}, the animation has {len(samplers)}"
+                )
+            for key in ("input", "output"):
+                ref(
+                    samplers[sampler].get(key),
+                    "accessors",
+                    f"/animations/{animation.index}/samplers/{sampler}/{key}",
+                )
+
+
 def edit_document(*args: Any, **kwargs: Any) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
     """The edited document (see _edit_document); malformed JSON outside the animations is a data error."""
     source: GltfDocument = args[0] if args else kwargs["source"]
+    check_references(source, args[1] if len(args) > 1 else kwargs["animations"])
     try:
         return _edit_document(*args, **kwargs)
     except (IndexError, KeyError, TypeError, AttributeError) as exc:

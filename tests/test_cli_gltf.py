@@ -413,5 +413,8 @@ def test_broken_reference_outside_the_animations_is_a_data_error(tmp_path):
     broken.write_text(json.dumps(doc))
     result = run(str(broken), "-o", str(tmp_path / "out.glb"), "--fps", "10")
     assert result.exit_code == 3 and "Traceback" not in result.output
-    assert result.stderr.splitlines()[-1].startswith(f"Error: {broken}:")
+    assert result.stderr.splitlines()[-1] == (
+        f"Error: {broken}: /meshes/0/primitives/0/attributes/POSITION: refers to accessor 99, but the file has "
+        f"{len(doc['accessors'])}"
+    )
     assert not (tmp_path / "out.glb").exists()
