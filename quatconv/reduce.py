@@ -9,9 +9,9 @@ absolute component difference, in the file's units.
 Method: a greedy forward walk that grows each segment by exponential then binary search of its end, every
 candidate checked vectorized against all source points inside it (O(N log N)). To keep Python overhead off
 tracks that keep almost every key, the walk runs in blocks of BLOCK_KEYS keys, all blocks advanced together
-in one numpy batch per step; the forced block boundaries are then removed wherever the merged segment still
-meets the bound, pairwise up a binary tree of blocks (one batch per level), so a straight million-key track
-still comes out as its two end keys.
+in one numpy batch per step; a second greedy walk over the kept keys then drops the forced block ends
+wherever the segment over them still meets the bound (exponential search over block ends, so a straight
+million-key track still comes out as its two end keys after O(N) checked points).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ MAX_KEY_ANGLE_DEG = 179.99
 """Consecutive kept rotations stay below this: at 180 degrees slerp's short arc is undefined, and near it
 float32 storage could flip which way a player turns."""
 
-BLOCK_KEYS = 8192
+BLOCK_KEYS = 1024
 """Keys per block of the batched greedy walk: few numpy calls per block step, yet many blocks per batch."""
 
 
@@ -129,7 +129,36 @@ class _Checker:
             seg
         ]
 
+    def _long(self, s: int, e: int) -> bool:
+        """One long rotation segment checked on slices of the source points (no index gathers)."""
+        q0, q1 = self.values[s], self.values[e]
+        if q0 @ q1 < 0:
+            q1 = -q1
+        if not abs(q0 @ q1) > self.min_dot:
+            return False
+        sl = slice(2 * s + 1, 2 * e)
+        t0 = self.times[s]
+        u = (self.points[sl] - t0) / (self.times[e] - t0)
+        ref = self.ref[sl]
+        phi = 2.0 * math.atan2(float(np.linalg.norm(q1 - q0)), float(np.linalg.norm(q1 + q0)))
+        if phi < NLERP_ANGLE:
+            got = slerp(np.broadcast_to(q0, (u.size, 4)), np.broadcast_to(q1, (u.size, 4)), u)
+        else:
+            inv = 1.0 / math.sin(phi)
+            a = np.sin((1.0 - u) * phi)
+            a *= inv
+            b = np.sin(u * phi)
+            b *= inv
+            got = np.multiply.outer(a, q0)
+            got += np.multiply.outer(b, q1)
+        sign = np.where(np.einsum("ij,ij->i", got, ref) < 0, -1.0, 1.0)
+        got *= sign[:, None]
+        got -= ref
+        return math.sqrt(float(np.einsum("ij,ij->i", got, got).max())) <= self.limit
+
     def __call__(self, s: np.ndarray, e: np.ndarray) -> np.ndarray:
+        if self.rotation and not self.step and s.size <= 64 and int((e - s).min()) >= 4096:
+            return np.array([self._long(int(a), int(b)) for a, b in zip(s, e, strict=True)], dtype=bool)
         counts = 2 * (e - s) - 1  # midpoints and keys strictly between keys s and e
         offsets = np.cumsum(counts) - counts
         idx = np.arange(int(counts.sum())) - np.repeat(offsets - (2 * s + 1), counts)
@@ -148,20 +177,22 @@ class _Checker:
         if self.rotation:
             sign = np.where(np.einsum("ij,ij->i", got, ref) < 0, -1.0, 1.0)
             diff = got - sign[:, None] * ref
-            err = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+            err2 = np.einsum("ij,ij->i", diff, diff)
+            ok = np.sqrt(np.maximum.reduceat(err2, offsets)) <= self.limit
         else:
             err = np.abs(got - ref).max(axis=1)
-        ok = np.maximum.reduceat(err, offsets) <= self.limit
+            ok = np.maximum.reduceat(err, offsets) <= self.limit
         if self.rotation and not self.step:
             ok &= np.abs(np.einsum("ij,ij->i", self.values[s], self.values[e])) > self.min_dot
         return ok
 
 
-def _greedy_blocks(n: int, check: _Checker, block: int) -> np.ndarray:
-    """Kept-key mask: greedy walk per block (block ends forced), all blocks advanced in one batch per step."""
-    keep = np.zeros(n, dtype=bool)
-    cur = np.arange(0, n - 1, block)
-    limit = np.minimum(cur + block, n - 1)
+def _walk(keep: np.ndarray, cur: np.ndarray, limit: np.ndarray, check) -> None:
+    """Greedy walk of each run [cur, limit] (indices into keep), all runs advanced in one batch per step.
+
+    check(s, e) tells which candidate segments between indices s and e meet the bound; kept indices are
+    set in keep (run ends always)."""
+    cur = cur.copy()
     keep[cur] = True
     keep[limit] = True
     lo = cur + 1  # [i, i + 1] reproduces the source exactly: always a valid segment
@@ -170,7 +201,7 @@ def _greedy_blocks(n: int, check: _Checker, block: int) -> np.ndarray:
     expo = np.ones(cur.size, dtype=bool)
     active = np.ones(cur.size, dtype=bool)
     while True:
-        # Finish segments whose end is decided; a chain can finish several in a row only at its block end.
+        # Finish segments whose end is decided; a chain can finish several in a row only at its run end.
         decided = active & ((lo == limit) | (hi - lo == 1))
         while decided.any():
             cur[decided] = lo[decided]
@@ -184,7 +215,7 @@ def _greedy_blocks(n: int, check: _Checker, block: int) -> np.ndarray:
             expo[restart] = True
             decided = active & (lo == limit)
         if not active.any():
-            return keep
+            return
         a = np.flatnonzero(active)
         cand = np.where(expo[a], np.minimum(cur[a] + step[a], limit[a]), (lo[a] + hi[a]) // 2)
         ok = check(cur[a], cand)
@@ -195,21 +226,25 @@ def _greedy_blocks(n: int, check: _Checker, block: int) -> np.ndarray:
         expo[a[~ok]] = False
 
 
-def _merge_block_ends(keep: np.ndarray, check: _Checker, block: int) -> None:
-    """Drop forced block ends where the segment over them meets the bound, one tree level per batch."""
-    n = keep.size
-    level = block
-    while level < n - 1:
-        # Odd multiples of `level`: between two of them lies an even multiple, still kept, so the
-        # segments tested in one batch do not share a removable key.
-        cand = np.arange(level, n - 1, 2 * level)
-        cand = cand[keep[cand]]
-        if cand.size:
-            kept = np.flatnonzero(keep)
-            pos = np.searchsorted(kept, cand)
-            ok = check(kept[pos - 1], kept[pos + 1])
-            keep[cand[ok]] = False
-        level *= 2
+def _greedy_blocks(n: int, check: _Checker, block: int) -> np.ndarray:
+    """Kept-key mask: greedy walk per block of keys, then a greedy walk over the forced block ends.
+
+    The second walk runs over the kept keys, where only block ends may be dropped: a kept key that is no
+    block end splits it into independent runs (batched as the blocks are), so a straight track is one run
+    searched exponentially (O(N) points), a noisy one many runs of one check each."""
+    keep = np.zeros(n, dtype=bool)
+    starts = np.arange(0, n - 1, block)
+    _walk(keep, starts, np.minimum(starts + block, n - 1), check)
+    kept = np.flatnonzero(keep)
+    seam = np.zeros(kept.size, dtype=bool)
+    seam[np.searchsorted(kept, starts[1:])] = True  # block ends are block starts, always kept
+    fixed = np.flatnonzero(~seam)
+    runs = np.flatnonzero(np.diff(fixed) > 1)
+    if runs.size:
+        sub = ~seam
+        _walk(sub, fixed[runs], fixed[runs + 1], lambda s, e: check(kept[s], kept[e]))
+        keep[kept[~sub]] = False
+    return keep
 
 
 def _reduce(track: Track, bound: float) -> tuple[Track, np.ndarray, np.ndarray]:
@@ -224,7 +259,6 @@ def _reduce(track: Track, bound: float) -> tuple[Track, np.ndarray, np.ndarray]:
     else:
         check = _Checker(track, points, ref, bound)
         keep = _greedy_blocks(n, check, BLOCK_KEYS)
-        _merge_block_ends(keep, check, BLOCK_KEYS)
     out = Track.trusted(
         track.node, track.path, track.times[keep], track.values[keep], track.interpolation, track.target
     )
