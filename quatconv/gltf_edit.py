@@ -222,15 +222,36 @@ def check_references(source: GltfDocument, animations: list[GltfAnimation]) -> N
                 )
 
 
-def edit_document(*args: Any, **kwargs: Any) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
-    """The edited document (see _edit_document); malformed JSON outside the animations is a data error."""
-    source: GltfDocument = args[0] if args else kwargs["source"]
-    check_references(source, args[1] if len(args) > 1 else kwargs["animations"])
+def edit_document(
+    source: GltfDocument,
+    animations: list[GltfAnimation],
+    replacements: dict[int, Clip],
+    additions: list[Clip],
+    output_path: str,
+    *,
+    node_of: Callable[[Track], int] = lambda track: track.target,  # type: ignore[return-value]
+    rotation_storage: str = "float",
+) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
+    """The edited document for output_path: (JSON dict, buffer, extra files to write, quantization degrees).
+
+    replacements: source animation index -> the clip that takes its place (its node-less channels, such
+    as KHR_animation_pointer ones, are kept); additions: clips appended as new animations. Malformed JSON
+    outside the animations is a data error (check_references names the pointer where it can).
+    """
+    check_references(source, animations)
     try:
-        return _edit_document(*args, **kwargs)
+        return _edit_document(
+            source,
+            animations,
+            replacements,
+            additions,
+            output_path,
+            node_of=node_of,
+            rotation_storage=rotation_storage,
+        )
     except (IndexError, KeyError, TypeError, AttributeError) as exc:
-        # The reader checks everything animations use; the rest of a file is passed through, and a
-        # reference there that points nowhere (a mesh attribute to accessor 99, say) surfaces here.
+        # Everything check_references follows is checked; what is left (references inside extensions
+        # quatconv does not know) surfaces here, and is still one line, not a traceback.
         raise InputDataError(
             f"{source.name}: a reference outside the animations points nowhere or has the wrong type "
             f"({type(exc).__name__}: {exc}); the file does not pass the glTF validator"
@@ -247,11 +268,7 @@ def _edit_document(
     node_of: Callable[[Track], int] = lambda track: track.target,  # type: ignore[return-value]
     rotation_storage: str = "float",
 ) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
-    """The edited document for output_path: (JSON dict, buffer, extra files to write, quantization degrees).
-
-    replacements: source animation index -> the clip that takes its place (its node-less channels, such
-    as KHR_animation_pointer ones, are kept); additions: clips appended as new animations.
-    """
+    """edit_document's work, on a source whose references were checked."""
     fmt = output_format(output_path)
     src = source.json
     doc = copy.deepcopy(src)
