@@ -17,13 +17,22 @@ million-key track still comes out as its two end keys after O(N) checked points)
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import UsageError
 from .interpolate import NLERP_ANGLE, sample, slerp
 from .model import Clip, Track
-from .rotations import angle_between
+from .rotations import angle_between, make_continuous
+
+Store = Callable[[str, np.ndarray], np.ndarray]
+"""store(path, values) -> the values as the output file will decode them (float32 rounding, or normalized
+integers for rotations). The kept keys are judged by those values, so the bound holds in the file."""
+
+MAX_SPLINE_SUBDIVISIONS = 64
+"""A CUBICSPLINE segment becomes at most this many LINEAR segments before reduction picks keys from them."""
 
 ZERO_TOLERANCE_DEG = 1e-5
 """Rotation bound used for max_error 0: well above float64 round-off, far below float32 storage error."""
@@ -75,17 +84,21 @@ def _bound_for(
     return max(bound, ZERO_TOLERANCE_RELATIVE * scale)
 
 
-def _check_points(track: Track) -> tuple[np.ndarray, np.ndarray]:
-    """Source key times and segment midpoints interleaved (key k at 2k, midpoint k at 2k+1), with values."""
+def _check_points(track: Track, source: Track | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Key times and segment midpoints of track interleaved (key k at 2k, midpoint k at 2k+1), with the
+    values of source there (source defaults to track itself, whose key values are then taken as stored)."""
     times = track.times
     n = times.size
     mids = 0.5 * (times[:-1] + times[1:])
     points = np.empty(2 * n - 1)
     points[0::2] = times
     points[1::2] = mids
-    ref = np.empty((2 * n - 1, track.values.shape[1]))
-    ref[0::2] = track.values
-    ref[1::2] = sample(track, mids)
+    if source is None:
+        ref = np.empty((2 * n - 1, track.values.shape[1]))
+        ref[0::2] = track.values
+        ref[1::2] = sample(track, mids)
+    else:
+        ref = sample(source, points)
     return points, ref
 
 
@@ -99,7 +112,9 @@ def _errors(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
 class _Checker:
     """Batched test of candidate segments [s, e] of one track against the source points strictly inside."""
 
-    def __init__(self, track: Track, points: np.ndarray, ref: np.ndarray, bound: float) -> None:
+    def __init__(
+        self, track: Track, points: np.ndarray, ref: np.ndarray, bound: float, max_step_deg: float
+    ) -> None:
         self.times = track.times
         self.values = track.values
         self.rotation = track.path == "rotation"
@@ -110,7 +125,7 @@ class _Checker:
             # For sign-aligned unit quaternions the chord |a - b| is 2 sin(angle / 4): exact for tiny angles,
             # where comparing 1 - |dot| against cos(bound / 2) would drown in round-off.
             self.limit = 2.0 * math.sin(math.radians(bound) / 4.0)
-            self.min_dot = math.cos(math.radians(MAX_KEY_ANGLE_DEG) / 2.0)
+            self.min_dot = math.cos(math.radians(min(max_step_deg, MAX_KEY_ANGLE_DEG)) / 2.0)
         else:
             self.limit = bound
 
@@ -247,22 +262,81 @@ def _greedy_blocks(n: int, check: _Checker, block: int) -> np.ndarray:
     return keep
 
 
-def _reduce(track: Track, bound: float) -> tuple[Track, np.ndarray, np.ndarray]:
-    points, ref = _check_points(track)
-    n = track.key_count
-    first = track.values[:1]
-    spread = _errors(track.path, np.broadcast_to(first, ref.shape), ref)
+def _stored(track: Track, store: Store | None) -> Track:
+    if store is None:
+        return track
+    return Track.trusted(
+        track.node,
+        track.path,
+        track.times,
+        store(track.path, track.values),
+        track.interpolation,
+        track.target,
+    )
+
+
+def _spline_as_linear(track: Track, bound: float, store: Store | None) -> Track:
+    """A LINEAR track on a subdivision of the CUBICSPLINE's segments that follows the spline within bound.
+
+    Each segment is split in m equal parts (m = 2, 4, ... up to MAX_SPLINE_SUBDIVISIONS) until every new
+    segment meets the bound at its ends and midpoint; source key times and midpoints stay on the grid."""
+    times = track.times
+    m = 2
+    while True:
+        u = np.arange(m) / m
+        grid = np.append((times[:-1, None] + np.diff(times)[:, None] * u).ravel(), times[-1])
+        values = sample(track, grid)
+        if track.path == "rotation":
+            values = make_continuous(values)
+        dense = Track.trusted(track.node, track.path, grid, values, "LINEAR", track.target)
+        points, ref = _check_points(dense, track)
+        worst = float(_errors(track.path, sample(_stored(dense, store), points), ref).max())
+        if worst <= bound:
+            return dense
+        if m >= MAX_SPLINE_SUBDIVISIONS:
+            raise UsageError(
+                f"track {track.node!r} {track.path}: even {m} LINEAR segments per CUBICSPLINE segment are "
+                f"{worst:.3g} off the spline, over the bound {bound:.3g}; give a larger bound"
+            )
+        m *= 2
+
+
+def _reduce(
+    track: Track, bound: float, exact: bool, max_step_deg: float, store: Store | None
+) -> tuple[Track, np.ndarray]:
+    """(the reduced track, with the source's values; its error at every check point as the file stores it)."""
+    candidates = _spline_as_linear(track, bound, store) if track.interpolation == "CUBICSPLINE" else track
+    stored = _stored(candidates, store)
+    points, ref = _check_points(candidates, track if candidates is not track else None)
+    # For a bound of 0 the stored curve is the reference: "exact" means exact as the file can store it.
+    target = _check_points(stored)[1] if exact else ref
+    n = candidates.key_count
+    key_error = _errors(track.path, stored.values, target[0::2])
+    if key_error.max() > bound:
+        k = int(np.argmax(key_error))
+        raise UsageError(
+            f"track {track.node!r} {track.path}: the file's value storage alone is {key_error[k]:.3g} off at "
+            f"the key at t={candidates.times[k]:.9g}, over the bound {bound:.3g}; give a larger bound or a "
+            "finer storage"
+        )
+    spread = _errors(track.path, np.broadcast_to(stored.values[:1], target.shape), target)
     if spread.max() <= bound:
         # Constant within the bound: glTF allows a one-key sampler, and the writer handles it.
         keep = np.zeros(n, dtype=bool)
         keep[0] = True
     else:
-        check = _Checker(track, points, ref, bound)
+        check = _Checker(stored, points, target, bound, max_step_deg)
         keep = _greedy_blocks(n, check, BLOCK_KEYS)
+    interpolation = "LINEAR" if track.interpolation == "CUBICSPLINE" else track.interpolation
     out = Track.trusted(
-        track.node, track.path, track.times[keep], track.values[keep], track.interpolation, track.target
+        track.node, track.path, candidates.times[keep], candidates.values[keep], interpolation, track.target
     )
-    return out, points, ref
+    stored_out = Track.trusted(out.node, out.path, out.times, stored.values[keep], interpolation, out.target)
+    return out, _errors(track.path, sample(stored_out, points), ref)
+
+
+def _reducible(track: Track, bound: float | None) -> bool:
+    return bound is not None and track.key_count >= 2 and track.path != "weights"
 
 
 def reduce_track(
@@ -271,24 +345,30 @@ def reduce_track(
     max_error_deg: float | None = None,
     max_error_translation: float | None = None,
     max_error_scale: float | None = None,
+    max_step_deg: float = MAX_KEY_ANGLE_DEG,
+    store: Store | None = None,
 ) -> Track:
     """The fewest keys (greedy) that reproduce the track within the bound for its path.
 
-    Checked at every source key time and segment midpoint, interpolated as the track declares. First and
-    last keys are kept; a channel constant within the bound becomes one key. Consecutive kept rotations
-    are less than MAX_KEY_ANGLE_DEG apart. Bounds: degrees (relative rotation angle) for rotation, absolute
-    component difference in the file's units for translation and scale; 0 means exact within
-    ZERO_TOLERANCE_DEG or ZERO_TOLERANCE_RELATIVE. No bound for the track's path, a CUBICSPLINE track
-    (resample it first) or a weights track: the track is returned unchanged.
+    Checked at every source key time and segment midpoint, interpolated as the output declares (a
+    CUBICSPLINE track comes out LINEAR, its keys picked from a subdivision of the spline). First and last
+    keys are kept; a channel constant within the bound becomes one key. Consecutive kept rotations are less
+    than max_step_deg (at most MAX_KEY_ANGLE_DEG) apart. Bounds: degrees (relative rotation angle) for
+    rotation, absolute component difference in the file's units for translation and scale; 0 means exact
+    within ZERO_TOLERANCE_DEG or ZERO_TOLERANCE_RELATIVE (of the stored values, with store). No bound for
+    the track's path, or a weights track: the track is returned unchanged.
 
     >>> t = Track("n", "translation", [0.0, 1.0, 2.0, 3.0], [[0, 0, 0], [1, 0, 0], [2, 0, 0], [2, 1, 0]])
     >>> reduce_track(t, max_error_translation=0).times
     array([0., 2., 3.])
     """
     bound = _bound_for(track, max_error_deg, max_error_translation, max_error_scale)
-    if bound is None or track.interpolation == "CUBICSPLINE" or track.key_count < 2:
+    if not _reducible(track, bound):
         return track
-    return _reduce(track, bound)[0]
+    exact = {"rotation": max_error_deg, "translation": max_error_translation, "scale": max_error_scale}[
+        track.path
+    ] == 0
+    return _reduce(track, bound, exact, max_step_deg, store)[0]  # type: ignore[arg-type]
 
 
 def reduce_clip_with_stats(
@@ -297,29 +377,55 @@ def reduce_clip_with_stats(
     max_error_deg: float | None = None,
     max_error_translation: float | None = None,
     max_error_scale: float | None = None,
+    max_step_deg: float = MAX_KEY_ANGLE_DEG,
+    store: Store | None = None,
 ) -> tuple[Clip, list[ReductionStats]]:
     """reduce_track() every track, with keys in/out and max/RMS error over the check points per track.
 
-    Tracks left unchanged report their error as 0.
+    The errors are those of the values as stored (with store), against the source. Tracks left unchanged
+    report their error as 0.
 
     >>> c = Clip("c", [Track("n", "scale", [0.0, 1.0, 2.0], [[1, 1, 1], [2, 2, 2], [3, 3, 3]])])
     >>> reduced, stats = reduce_clip_with_stats(c, max_error_scale=0.001)
     >>> stats[0].keys_in, stats[0].keys_out, stats[0].max_error < 1e-12
     (3, 2, True)
     """
+    bounds = {"rotation": max_error_deg, "translation": max_error_translation, "scale": max_error_scale}
     tracks: list[Track] = []
     stats: list[ReductionStats] = []
     for track in clip.tracks:
         bound = _bound_for(track, max_error_deg, max_error_translation, max_error_scale)
-        if bound is None or track.interpolation == "CUBICSPLINE" or track.key_count < 2:
+        if not _reducible(track, bound):
             out, worst, rms = track, 0.0, 0.0
         else:
-            out, points, ref = _reduce(track, bound)
-            err = _errors(track.path, sample(out, points), ref)
+            exact = bounds[track.path] == 0
+            out, err = _reduce(track, bound, exact, max_step_deg, store)  # type: ignore[arg-type]
             worst, rms = float(err.max()), float(np.sqrt(np.mean(err * err)))
         tracks.append(out)
         stats.append(ReductionStats(track.node, track.path, track.key_count, out.key_count, worst, rms))
+    _keep_clip_span(clip, tracks, stats)
     return Clip(clip.name, tracks), stats
+
+
+def _keep_clip_span(clip: Clip, tracks: list[Track], stats: list[ReductionStats]) -> None:
+    """A clip's length is its tracks' key range: when one-key channels shortened it, the longest source
+    track that spans the clip keeps its last key too (a held pose stays as long as it was)."""
+    if not tracks or (min(t.times[0] for t in tracks), max(t.times[-1] for t in tracks)) == (
+        clip.start,
+        clip.end,
+    ):
+        return
+    spanning = [i for i, t in enumerate(clip.tracks) if t.times[-1] == clip.end and tracks[i].key_count == 1]
+    if not spanning:
+        return
+    i = max(spanning, key=lambda j: clip.tracks[j].duration)
+    one = tracks[i]
+    tracks[i] = Track.trusted(
+        one.node, one.path, np.append(one.times, clip.end), np.repeat(one.values, 2, axis=0),
+        one.interpolation, one.target,
+    )  # fmt: skip
+    s = stats[i]
+    stats[i] = ReductionStats(s.node, s.path, s.keys_in, 2, s.max_error, s.rms_error)
 
 
 def reduce_clip(
@@ -328,22 +434,20 @@ def reduce_clip(
     max_error_deg: float | None = None,
     max_error_translation: float | None = None,
     max_error_scale: float | None = None,
+    max_step_deg: float = MAX_KEY_ANGLE_DEG,
+    store: Store | None = None,
 ) -> Clip:
-    """reduce_track() every track of a clip.
+    """reduce_clip_with_stats() without the statistics.
 
     >>> c = Clip("c", [Track("n", "scale", [0.0, 1.0, 2.0], [[1, 1, 1], [1, 1, 1], [1, 1, 1]])])
-    >>> reduce_clip(c, max_error_scale=0).key_count
-    1
+    >>> reduce_clip(c, max_error_scale=0).tracks[0].times  # constant; the clip keeps its length
+    array([0., 2.])
     """
-    return Clip(
-        clip.name,
-        [
-            reduce_track(
-                track,
-                max_error_deg=max_error_deg,
-                max_error_translation=max_error_translation,
-                max_error_scale=max_error_scale,
-            )
-            for track in clip.tracks
-        ],
-    )
+    return reduce_clip_with_stats(
+        clip,
+        max_error_deg=max_error_deg,
+        max_error_translation=max_error_translation,
+        max_error_scale=max_error_scale,
+        max_step_deg=max_step_deg,
+        store=store,
+    )[0]

@@ -21,6 +21,7 @@ import pytest
         "quatconv.clip_ops",
         "quatconv.defaults",
         "quatconv.reduce",
+        "quatconv.constant",
     ],
 )
 def test_docstring_examples(name):

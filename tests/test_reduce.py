@@ -4,11 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 from scipy.spatial.transform import Rotation, Slerp
 
+from quatconv.errors import UsageError
 from quatconv.model import Clip, Track
 from quatconv.reduce import reduce_clip, reduce_clip_with_stats, reduce_track
 from quatconv.rotations import from_rotvec, make_continuous
+
+from . import spec_eval
 
 
 def rotation_track(rotvecs: np.ndarray, fps: float = 60.0) -> Track:
@@ -62,7 +68,8 @@ def kept_angles_deg(track: Track) -> np.ndarray:
 
 def assert_reduction_ok(source: Track, reduced: Track, bound: float) -> None:
     assert reduced.times[0] == source.times[0]
-    assert reduced.times[-1] == source.times[-1]
+    # A channel constant within the bound is one key (the clip keeps its length: see the clip tests).
+    assert reduced.times[-1] == source.times[-1] or reduced.key_count == 1
     assert np.isin(reduced.times, source.times).all()
     assert oracle_error_deg(source, reduced).max() <= bound + 1e-9
     assert (kept_angles_deg(reduced) < 180.0).all()
@@ -142,10 +149,80 @@ def test_constant_channel_collapses_to_one_key_and_no_bound_means_no_change():
     assert reduce_track(track, max_error_deg=1.0) is track
 
 
-def test_cubicspline_is_returned_unchanged():
-    values = np.zeros((3, 3, 3))
-    track = Track("n", "translation", [0.0, 1.0, 2.0], values, "CUBICSPLINE")
-    assert reduce_track(track, max_error_translation=1.0) is track
+def test_cubicspline_input_comes_out_linear_within_the_bound():
+    # A CUBICSPLINE rotation (tangents from a smooth motion): judged by glTF's Appendix C (spec_eval).
+    t = np.linspace(0.0, 4.0, 9)
+    rotvecs = np.stack([0.8 * np.sin(t), 0.5 * np.cos(0.7 * t), 0.3 * t], 1)
+    q = make_continuous(from_rotvec(rotvecs))
+    tangents = np.gradient(q, t, axis=0)
+    values = np.stack([tangents, q, tangents], axis=1)
+    source = Track("n", "rotation", t, values, "CUBICSPLINE")
+    reduced = reduce_track(source, max_error_deg=0.05)
+    assert reduced.interpolation == "LINEAR"
+    assert reduced.times[0] == t[0] and reduced.times[-1] == t[-1]
+    points = np.sort(np.concatenate([t, 0.5 * (t[:-1] + t[1:]), np.linspace(0, 4, 401)]))
+    want = spec_eval.evaluate_many(t, values.reshape(-1, 4), "CUBICSPLINE", "rotation", points)
+    got = spec_eval.evaluate_many(reduced.times, reduced.values, "LINEAR", "rotation", points)
+    # Checked at the source keys and midpoints; the dense grid shows the bound is not met by luck there.
+    error = np.degrees(2 * np.arccos(np.clip(np.abs(np.einsum("ij,ij->i", want, got)), 0, 1)))
+    assert error[np.isin(points, np.concatenate([t, 0.5 * (t[:-1] + t[1:])]))].max() <= 0.05 + 1e-9
+    assert error.max() < 0.1
+    assert 9 < reduced.key_count < 200
+
+
+def test_a_179_degree_turn_between_far_apart_keys_keeps_no_pair_at_180():
+    # Two keys 179 degrees apart, then a long hold: slerp may not be asked to cross 180 degrees.
+    angles = np.concatenate(
+        [[0.0], np.full(50, np.radians(179.0)), np.radians(179.0) + np.linspace(0, 3, 50)]
+    )
+    source = rotation_track(np.outer(angles, [0, 0, 1]))
+    for bound in (0.01, 1.0, 30.0):
+        reduced = reduce_track(source, max_error_deg=bound)
+        assert_reduction_ok(source, reduced, bound)
+        assert kept_angles_deg(reduced).max() < 180.0
+
+
+def test_max_step_limits_kept_pairs():
+    source = rotation_track(np.outer(np.linspace(0, np.radians(170), 200), [0, 1, 0]))
+    assert reduce_track(source, max_error_deg=0.01).key_count == 2
+    stepped = reduce_track(source, max_error_deg=0.01, max_step_deg=45.0)
+    assert kept_angles_deg(stepped).max() <= 45.0 + 1e-9
+    assert 4 <= stepped.key_count <= 6
+
+
+def short_storage(path: str, values: np.ndarray) -> np.ndarray:
+    """16-bit normalized rotations, decoded as a reader does (an independent copy of the writer's rounding)."""
+    if path != "rotation":
+        return values.astype(np.float32).astype(np.float64)
+    codes = np.clip(np.rint(values * 32767), -32767, 32767)
+    return codes / np.linalg.norm(codes, axis=1, keepdims=True)
+
+
+def test_the_bound_holds_for_the_stored_values():
+    rng = np.random.default_rng(3)
+    source = rotation_track(np.cumsum(rng.normal(0, 0.02, (400, 3)), axis=0))
+    bound = 0.01
+    _, stats = reduce_clip_with_stats(Clip("c", [source]), max_error_deg=bound, store=short_storage)
+    reduced = reduce_track(source, max_error_deg=bound, store=short_storage)
+    stored = Track("n", "rotation", reduced.times, short_storage("rotation", reduced.values))
+    assert oracle_error_deg(source, stored).max() <= bound + 1e-9
+    assert stats[0].max_error == pytest.approx(oracle_error_deg(source, stored).max(), abs=1e-9)
+    with pytest.raises(UsageError, match="storage alone"):
+        reduce_track(source, max_error_deg=1e-4, store=short_storage)
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(
+    steps=hnp.arrays(np.float64, st.tuples(st.integers(2, 120), st.just(3)), elements=st.floats(-0.3, 0.3)),
+    gaps=st.lists(st.floats(0.001, 2.0), min_size=119, max_size=119),
+    bound=st.floats(0.0, 5.0),
+)
+def test_bound_holds_for_hypothesis_tracks(steps, gaps, bound):
+    rotvecs = np.cumsum(steps, axis=0)
+    times = np.concatenate([[0.0], np.cumsum(gaps[: len(rotvecs) - 1])])
+    source = Track("n", "rotation", times, make_continuous(from_rotvec(rotvecs)))
+    reduced = reduce_track(source, max_error_deg=bound)
+    assert_reduction_ok(source, reduced, max(bound, 1e-5))
 
 
 def test_clip_stats_report_keys_and_errors():
@@ -158,6 +235,21 @@ def test_clip_stats_report_keys_and_errors():
     assert stats[0].max_error == pytest.approx(worst, abs=1e-9)
     assert 0 < stats[0].rms_error <= stats[0].max_error <= 0.05
     assert reduce_clip(clip, max_error_deg=0.05).key_count == reduced.key_count
+
+
+def test_a_clip_of_constant_channels_keeps_its_duration():
+    t = np.linspace(0, 2, 30)
+    clip = Clip(
+        "pose",
+        [
+            Track("a", "scale", t, np.ones((30, 3))),
+            Track("a", "translation", t[:10], np.zeros((10, 3))),
+            Track("b", "rotation", t[5:], np.tile([0.0, 0, 0, 1], (25, 1))),
+        ],
+    )
+    reduced = reduce_clip(clip, max_error_deg=0.1, max_error_translation=0.01, max_error_scale=0.01)
+    assert [tr.key_count for tr in reduced.tracks] == [2, 1, 1]
+    assert (reduced.start, reduced.end) == (0.0, 2.0)
 
 
 def test_million_key_noisy_track_keeps_almost_every_key():
