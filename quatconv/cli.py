@@ -337,6 +337,41 @@ def cli() -> None:
 )
 @click.option("--loop", is_flag=True, help="End the clip on its first pose, one step after its last key.")
 @click.option(
+    "--max-error",
+    metavar="DEG",
+    type=click.FloatRange(min=0),
+    help="Keyframe reduction: drop keys while every rotation stays within DEG degrees of the source "
+    "(checked at every source key and segment midpoint, as stored). 0 drops only exactly reproduced keys.",
+)
+@click.option(
+    "--max-error-translation",
+    metavar="UNITS",
+    type=click.FloatRange(min=0),
+    help="The same for translations: largest component difference, in the file's units (meters in glTF).",
+)
+@click.option(
+    "--max-error-scale",
+    metavar="FACTOR",
+    type=click.FloatRange(min=0),
+    help="The same for scales: largest component difference.",
+)
+@click.option(
+    "--drop-constant",
+    is_flag=True,
+    help="Remove channels that hold one value (within the bound) and set the node's static value instead.",
+)
+@click.option(
+    "--verify",
+    is_flag=True,
+    help="Read the written file back and check it against the source at every source key; exit 1 if off "
+    "by more than the bound (1e-4 deg plus quantization when no bound is given).",
+)
+@click.option(
+    "--report",
+    metavar="json|FILE",
+    help="Write a JSON report (keys, errors, warnings) to stdout (json) or to FILE.",
+)
+@click.option(
     "--dry-run", is_flag=True, help="Print how the input reads and each node's first key; write nothing."
 )
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
@@ -381,10 +416,39 @@ def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: 
     settings["time_unit"] = settings["time_unit"].lower()
     settings["duplicates"] = settings["duplicates"].lower()
     settings["on_invalid"] = settings["on_invalid"].lower()
+    report_to = settings.pop("report")
+    if report_to is not None and report_to.lower() == "json" and output == "-":
+        raise click.BadParameter(
+            "stdout carries the GLB with -o -; write the report to a file", param_hint="'--report'"
+        )
     options = ConvertOptions(mesh=mesh, **settings)
-    report = run_conversion(input, output or "-", options, on_warning, on_read)
+    try:
+        report = run_conversion(input, output or "-", options, on_warning, on_read)
+    except QuatconvError as exc:
+        if report_to is not None:
+            _write_report(
+                report_to, {"input": input, "output": output, "error": str(exc), "exit_code": exc.exit_code}
+            )
+        raise
+    if not quiet and report.reduction:
+        click.echo(report.reduction_table(), err=True)
     if not quiet or settings["dry_run"]:
         click.echo(report.summary(), err=True)
+    if report_to is not None:
+        _write_report(report_to, report.to_json())
+
+
+def _write_report(where: str, record: dict[str, Any]) -> None:
+    """One JSON object, one line: to stdout for "json", else atomically to the file."""
+    import json
+
+    text = json.dumps(record, sort_keys=False, allow_nan=False) + "\n"
+    if where.lower() == "json":
+        click.echo(text, nl=False)
+        return
+    from .output import write_files_atomically
+
+    write_files_atomically([(where, [text.encode()])])
 
 
 def main() -> None:

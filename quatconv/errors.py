@@ -39,6 +39,12 @@ class OutputError(QuatconvError, OSError):
     exit_code = 5
 
 
+class VerifyError(QuatconvError):
+    """--verify: the written file does not reproduce the source within the bound (exit code 1)."""
+
+    exit_code = 1
+
+
 class RotationValueError(InputDataError):
     """Some elements of an array are not valid rotations.
 

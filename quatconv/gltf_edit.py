@@ -231,8 +231,12 @@ def edit_document(
     *,
     node_of: Callable[[Track], int] = lambda track: track.target,  # type: ignore[return-value]
     rotation_storage: str = "float",
+    node_values: dict[int, dict[str, list[float]]] | None = None,
 ) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
     """The edited document for output_path: (JSON dict, buffer, extra files to write, quantization degrees).
+
+    node_values: static properties to set by node index ({3: {"scale": [1, 1, 1]}}), for channels dropped
+    as constant (a node matrix is decomposed into TRS first).
 
     replacements: source animation index -> the clip that takes its place (its node-less channels, such
     as KHR_animation_pointer ones, are kept); additions: clips appended as new animations. Malformed JSON
@@ -248,6 +252,7 @@ def edit_document(
             output_path,
             node_of=node_of,
             rotation_storage=rotation_storage,
+            node_values=node_values or {},
         )
     except (IndexError, KeyError, TypeError, AttributeError) as exc:
         # Everything check_references follows is checked; what is left (references inside extensions
@@ -267,6 +272,7 @@ def _edit_document(
     *,
     node_of: Callable[[Track], int] = lambda track: track.target,  # type: ignore[return-value]
     rotation_storage: str = "float",
+    node_values: dict[int, dict[str, list[float]]],
 ) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
     """edit_document's work, on a source whose references were checked."""
     fmt = output_format(output_path)
@@ -358,12 +364,13 @@ def _edit_document(
         doc["animations"] = new_animations
     else:
         doc.pop("animations", None)
-    for index in sorted(animated_nodes):
+    for index in sorted(animated_nodes | set(node_values)):
         node = doc["nodes"][index]
         if "matrix" in node:
             trs = decompose_matrix(node.pop("matrix"), source.at(f"/nodes/{index}"))
             for key, value in trs.items():
                 node.setdefault(key, value)
+        node.update(node_values.get(index, {}))
     doc.pop("buffers", None)
     for key in ("accessors", "bufferViews"):
         if not doc.get(key):

@@ -143,6 +143,19 @@ def quantize_rotations(q: np.ndarray, storage: str) -> tuple[np.ndarray, float]:
     return codes.astype(dtype), error
 
 
+def stored_values(path: str, values: np.ndarray, rotation_storage: str = "float") -> np.ndarray:
+    """Key values (LINEAR or STEP) as a reader decodes them from this writer's output: float32, or for
+    rotations with integer storage the normalized codes, renormalized.
+
+    >>> stored_values("rotation", np.array([[0, 0, 0.6, 0.8]]), "byte").round(4).tolist()
+    [[0.0, 0.0, 0.5975, 0.8019]]
+    """
+    if path == "rotation" and rotation_storage != "float":
+        codes, _ = quantize_rotations(values, rotation_storage)
+        return normalize(codes / _QUANTIZED[rotation_storage][0])
+    return values.astype(np.float32).astype(np.float64)
+
+
 class DocumentBuilder:
     """A glTF document (JSON-ready dicts) and its one binary buffer, assembled piece by piece."""
 
@@ -309,11 +322,17 @@ def unique_name(name: str, used: set[str]) -> str:
 
 
 def build_document(
-    clips: Clip | list[Clip], *, mesh: MeshData | str | None = "triad", rotation_storage: str = "float"
+    clips: Clip | list[Clip],
+    *,
+    mesh: MeshData | str | None = "triad",
+    rotation_storage: str = "float",
+    node_values: dict[str, dict[str, list[float]]] | None = None,
 ) -> tuple[dict[str, Any], bytes, float]:
     """A new document for clips sharing one set of nodes: (JSON dict, buffer, worst quantization degrees).
 
-    mesh: "triad" (an axis triad on every animated node), None (nodes only) or a MeshData.
+    mesh: "triad" (an axis triad on every animated node), None (nodes only) or a MeshData. node_values:
+    static properties by node name ({"hips": {"scale": [1, 1, 1]}}), for channels dropped as constant;
+    such a node may have no channel left.
     """
     clips = [clips] if isinstance(clips, Clip) else list(clips)
     if not clips or not any(clip.tracks for clip in clips):
@@ -323,11 +342,12 @@ def build_document(
         raise ValueError(f"mesh must be 'triad', None or a MeshData, got {mesh!r}")
     b = DocumentBuilder()
     mesh_index = b.mesh(mesh_data) if mesh_data is not None else None
-    node_names = list(dict.fromkeys(n for clip in clips for n in clip.nodes))
+    node_values = node_values or {}
+    node_names = list(dict.fromkeys([*(n for clip in clips for n in clip.nodes), *node_values]))
     node_index = {name: i for i, name in enumerate(node_names)}
     nodes = []
     for name in node_names:
-        node: dict[str, Any] = {"name": name}
+        node: dict[str, Any] = {"name": name, **node_values.get(name, {})}
         if mesh_index is not None:
             node["mesh"] = mesh_index
         nodes.append(node)

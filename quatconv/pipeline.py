@@ -6,9 +6,12 @@ convert() the same way.
 
 from __future__ import annotations
 
+import dataclasses
 import io
+import math
 import os
 import sys
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, BinaryIO
@@ -57,6 +60,12 @@ class ConvertOptions:
     # intended motion
     max_step: float = 90.0
     unwrap: str = "auto"
+    # keyframe reduction: bounds in degrees (rotation) and file units (translation, scale)
+    max_error: float | None = None
+    max_error_translation: float | None = None
+    max_error_scale: float | None = None
+    drop_constant: bool = False
+    verify: bool = False
     # run
     dry_run: bool = False
     # glTF input and --model
@@ -64,6 +73,21 @@ class ConvertOptions:
     model: str | None = None
     node_map: dict[str, str] = field(default_factory=dict)
     append: bool = False
+
+
+@dataclass(frozen=True)
+class ChannelReduction:
+    """One channel's keyframe reduction: keys in and out, the error reached (degrees, or file units)."""
+
+    animation: str
+    node: str
+    path: str
+    interpolation: str
+    keys_in: int
+    keys_out: int
+    max_error: float
+    rms_error: float
+    dropped: bool = False  # --drop-constant removed it (its value is the node's)
 
 
 @dataclass
@@ -84,6 +108,11 @@ class ConvertReport:
     warnings: list[tuple[str, str]] = field(default_factory=list)
     # dry runs: each node's first rotation key
     first_frames: list[tuple[str, tuple[float, ...]]] = field(default_factory=list)
+    duration: float = 0.0
+    rotation_storage: str = "float"
+    bounds: dict[str, float] = field(default_factory=dict)  # the reduction bounds given, by path
+    reduction: list[ChannelReduction] = field(default_factory=list)
+    verified: list[Any] | None = None  # verify.VerifiedChannel per channel, when --verify ran
 
     def summary(self) -> str:
         """What was written, in one line (or, for a dry run, each node's first key)."""
@@ -104,6 +133,86 @@ class ConvertReport:
             f"quatconv: {self.input}: {self.keys_in} keys in -> {self.keys_out} keys out{rate}"
             f"{quantized}; wrote {written} ({self.format.upper()}, {size})"
         )
+
+    def reduction_table(self, max_rows: int = 20) -> str:
+        """Keyframe reduction per channel, as a table; one summary line when there are more than max_rows."""
+        rows = self.reduction
+        unit = {"rotation": "deg", "translation": "units", "scale": "", "weights": ""}
+        bounds = ", ".join(f"{self.bounds[p]:g} {unit[p]} {p}".replace("  ", " ") for p in self.bounds)
+        head = f"quatconv: {self.input}: reduction ({bounds or 'no bound: exact constants only'})"
+        if len(rows) > max_rows:
+            keys_in = sum(r.keys_in for r in rows)
+            keys_out = sum(r.keys_out for r in rows)
+            worst = []
+            for path in ("rotation", "translation", "scale"):
+                of_path = [r for r in rows if r.path == path]
+                if of_path:
+                    w = max(of_path, key=lambda r: r.max_error)
+                    worst.append(f"{path} {w.max_error:.3g} {unit[path]} ({w.node})".replace("  ", " "))
+            dropped = sum(r.dropped for r in rows)
+            return (
+                f"{head}: {len(rows)} channels, {keys_in:,} -> {keys_out:,} keys "
+                f"({100 * keys_out / max(keys_in, 1):.1f}%){f', {dropped} dropped as constant' if dropped else ''}; "
+                f"worst {', '.join(worst)}; --report json lists every channel"
+            )
+        table = [("animation", "node", "path", "keys in", "keys out", "max error", "rms error")]
+        for r in rows:
+            u = f" {unit[r.path]}" if unit[r.path] else ""
+            table.append(
+                (
+                    r.animation, r.node, r.path, f"{r.keys_in:,}",
+                    "dropped" if r.dropped else f"{r.keys_out:,}",
+                    f"{r.max_error:.3g}{u}", f"{r.rms_error:.3g}{u}",
+                )
+            )  # fmt: skip
+        widths = [max(len(row[i]) for row in table) for i in range(len(table[0]))]
+        right = {3, 4}
+        lines = [head + ":"]
+        for row in table:
+            cells = [
+                c.rjust(w) if i in right else c.ljust(w)
+                for i, (c, w) in enumerate(zip(row, widths, strict=True))
+            ]
+            lines.append("  " + "  ".join(cells).rstrip())
+        return "\n".join(lines)
+
+    def to_json(self) -> dict[str, Any]:
+        """The report as JSON-ready data (README "Reports" documents the fields)."""
+        record: dict[str, Any] = {
+            "input": self.input,
+            "output": self.output if self.files else None,
+            "read_as": self.read_as,
+            "format": self.format or None,
+            "files": [{"path": path, "bytes": size} for path, size in self.files],
+            "animations": self.animations,
+            "channels": self.channels,
+            "keys_in": self.keys_in,
+            "keys_out": self.keys_out,
+            "duration_s": self.duration,
+            "fps": self.fps,
+            "rotation_storage": self.rotation_storage,
+            "quantization_error_deg": self.rotation_error_deg,
+            "reduction": None,
+            "verify": None,
+            "warnings": [{"code": code, "message": message} for code, message in self.warnings],
+            "exit_code": 0,
+        }
+        if self.reduction:
+            record["reduction"] = {
+                "bounds": {
+                    {"rotation": "max_error_deg"}.get(p, f"max_error_{p}"): b for p, b in self.bounds.items()
+                },
+                "max_error_deg": max(
+                    (r.max_error for r in self.reduction if r.path == "rotation"), default=None
+                ),
+                "channels": [dataclasses.asdict(r) for r in self.reduction],
+            }
+        if self.verified is not None:
+            record["verify"] = {
+                "passed": True,
+                "channels": [dataclasses.asdict(v) for v in self.verified],
+            }
+        return record
 
     def conventions(self) -> str:
         """How the input was read, in one line (printed before anything is written)."""
@@ -173,7 +282,7 @@ def convert(
                 "--" + opt.replace("_", "-") for opt in [*given, *(["model"] if options.model else [])]
             )
             raise UsageError(f"{name}: {listed} apply to CSV input; this input is glTF")
-        return _convert_gltf(name, source, output, options, on_read)
+        return _convert_gltf(name, source, output, options, on_warning, on_read)
     if options.animations:
         raise UsageError(f"{name}: --animation applies to glTF input; this input is CSV")
     return _convert_csv(name, source, output, options, on_warning, on_read)
@@ -226,6 +335,7 @@ def _convert_csv(
         options.fps, 0.0, list(info.warnings),
     )  # fmt: skip
     clip = _clip_options(clip, options, report)
+    reduction = _Reduction(options, report, on_warning, output)
     if on_read:
         on_read(report.conventions())
     if options.dry_run:
@@ -235,18 +345,30 @@ def _convert_csv(
         return report
     if options.fps is not None:
         clip = resample_clip(clip, options.fps)
+    report.duration = clip.end - clip.start
+    clip, source = reduction.reduce(clip, options.max_step)
     if options.model:
-        doc, blob, extra, error = _attach(clip, output, options)
+        doc, blob, extra, error, clip = _attach(clip, source, output, options, reduction)
     else:
+        from .verify import REST_VALUES
+
         mesh: Any = {"triad": "triad", "none": None}.get(options.mesh.lower())
         if options.mesh.lower() not in ("triad", "none"):
             from .meshes import load_mesh
 
             mesh = load_mesh(options.mesh)
-        doc, blob, error = build_document(clip, mesh=mesh, rotation_storage=options.rotation_storage)
+        clip = reduction.drop_constant(clip, source, lambda t: REST_VALUES.get(t.path), lambda t: True)
+        for node in source.nodes:
+            if node not in clip.nodes:
+                reduction.node_values.setdefault(node, {})  # every channel dropped: the node stays
+        reduction.expected = [(0, source)]
+        doc, blob, error = build_document(
+            clip, mesh=mesh, rotation_storage=options.rotation_storage, node_values=reduction.node_values
+        )
         extra = []
     report.format, report.files = write_document(doc, blob, output, embed=options.embed, extra_files=extra)
     report.keys_out, report.rotation_error_deg = clip.key_count, error
+    reduction.verify(output)
     return report
 
 
@@ -277,9 +399,12 @@ def _clip_options(clip: Any, options: ConvertOptions, report: ConvertReport) -> 
 
 
 def _attach(
-    clip: Any, output: str, options: ConvertOptions
-) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
-    """Put a CSV clip into the --model document, on the nodes its names (or --node-map) name."""
+    clip: Any, source: Any, output: str, options: ConvertOptions, reduction: _Reduction
+) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float, Any]:
+    """Put a CSV clip into the --model document, on the nodes its names (or --node-map) name.
+
+    source: the clip before reduction (same tracks), for --drop-constant and --verify. Returns the
+    document, buffer, extra files, quantization error and the clip as attached."""
     from .gltf_edit import edit_document
     from .gltf_read import read_gltf
     from .model import Clip, Track
@@ -296,8 +421,8 @@ def _attach(
         raise UsageError(
             f"--node-map names {', '.join(unknown_maps)}, which the CSV does not have ({', '.join(clip.nodes)})"
         )
-    tracks = []
-    for track in clip.tracks:
+    tracks, source_tracks = [], []
+    for track, source_track in zip(clip.tracks, source.tracks, strict=True):
         wanted = options.node_map.get(track.node, track.node)
         matches = by_name.get(wanted, [])
         if not matches:
@@ -309,26 +434,44 @@ def _attach(
                 f"{options.model}: {len(matches)} nodes are named {wanted!r} (/nodes/{', /nodes/'.join(map(str, matches))}); "
                 "rename one, or map the CSV node to a unique name with --node-map"
             )
-        tracks.append(
-            Track(wanted, track.path, track.times, track.values, track.interpolation, target=matches[0])
-        )
+        for out, t in ((tracks, track), (source_tracks, source_track)):
+            out.append(Track.trusted(wanted, t.path, t.times, t.values, t.interpolation, target=matches[0]))
     attached = Clip(clip.name, tracks)
+    attached_source = Clip(clip.name, source_tracks)
     same_name = [
         a.index
         for a in animations
         if a.clip.name == clip.name and doc.json["animations"][a.index].get("name") == clip.name
     ]
+    index = same_name[0] if same_name and not options.append else len(doc.items("animations"))
+    animated = _animated_by(animations)
+    attached = reduction.drop_constant(
+        attached,
+        attached_source,
+        _rest_of_node(doc),
+        lambda t: all((t.target, t.path) in tracks for a, tracks in animated.items() if a != index),
+    )
+    reduction.expected = [(index, attached_source)]
     if same_name and not options.append:
-        replacements, additions = {same_name[0]: attached}, []
+        replacements, additions = {index: attached}, []
     else:
         replacements, additions = {}, [attached]
-    return edit_document(
-        doc, animations, replacements, additions, output, rotation_storage=options.rotation_storage
-    )
+    return (
+        *edit_document(
+            doc, animations, replacements, additions, output, rotation_storage=options.rotation_storage,
+            node_values=reduction.node_values,
+        ),
+        attached,
+    )  # fmt: skip
 
 
 def _convert_gltf(
-    name: str, source: Any, output: str, options: ConvertOptions, on_read: Callable[[str], None] | None
+    name: str,
+    source: Any,
+    output: str,
+    options: ConvertOptions,
+    on_warning: WarningHandler | None,
+    on_read: Callable[[str], None] | None,
 ) -> ConvertReport:
     from .gltf_edit import edit_document
     from .gltf_read import read_gltf
@@ -357,6 +500,7 @@ def _convert_gltf(
     report = ConvertReport(
         name, output, read_as, len(selected), channels, keys_in, keys_in, "", [], options.fps
     )
+    reduction = _Reduction(options, report, on_warning, output)
     if on_read:
         on_read(report.conventions())
     if options.dry_run:
@@ -367,17 +511,197 @@ def _convert_gltf(
             if t.path == "rotation"
         ]
         return report
-    replacements = {}
+    from .constant import is_constant
+    from .reduce import MAX_KEY_ANGLE_DEG
+
+    reduced: dict[int, tuple[Any, Any]] = {}
     for animation in selected:
         clip = resample_clip(animation.clip, options.fps) if options.fps is not None else animation.clip
-        replacements[animation.index] = clip
-    edited, blob, extra, error = edit_document(
-        doc, animations, replacements, [], output, rotation_storage=options.rotation_storage
+        reduced[animation.index] = reduction.reduce(clip, MAX_KEY_ANGLE_DEG)
+    spans = [(clip.start, clip.end) for clip, _ in reduced.values() if clip.tracks]
+    report.duration = max(e for _, e in spans) - min(s for s, _ in spans) if spans else 0.0
+    # A node property may take a dropped channel's value only if every other animation animates it (so
+    # none of them sees the change) and no other animation wants to drop it too.
+    animated = _animated_by(animations)
+    constant = Counter(
+        (t.target, t.path)
+        for clip, _ in reduced.values()
+        for t in clip.tracks
+        if is_constant(t, reduction.bounds.get(t.path))
     )
+    rest_of = _rest_of_node(doc)
+    replacements = {}
+    for index, (clip, source) in reduced.items():
+
+        def may_set_static(t: Any, index: int = index) -> bool:
+            key = (t.target, t.path)
+            return constant[key] == 1 and all(key in tracks for a, tracks in animated.items() if a != index)
+
+        replacements[index] = reduction.drop_constant(clip, source, rest_of, may_set_static)
+        reduction.expected.append((index, source))
+    edited, blob, extra, error = edit_document(
+        doc, animations, replacements, [], output, rotation_storage=options.rotation_storage,
+        node_values=reduction.node_values,
+    )  # fmt: skip
     report.format, report.files = write_document(edited, blob, output, embed=options.embed, extra_files=extra)
     report.keys_out = sum(c.key_count for c in replacements.values())
     report.rotation_error_deg = error
+    reduction.verify(output)
     return report
+
+
+BOUND_OPTIONS = {"rotation": "max_error", "translation": "max_error_translation", "scale": "max_error_scale"}
+VERIFY_ROTATION_DEG = 1e-4
+"""--verify without a rotation bound: degrees allowed beyond the quantization of --rotation-storage."""
+VERIFY_RELATIVE = 1e-6
+"""--verify without a translation/scale bound: times the largest |component| (at least 1), for float32."""
+VERIFY_SLACK = 1e-7
+"""Added to a stated bound: the reduction and the reader's sampler differ in the last bits of float64."""
+
+
+def _bounds(options: ConvertOptions) -> dict[str, float]:
+    bounds = {path: getattr(options, name) for path, name in BOUND_OPTIONS.items()}
+    for path, value in bounds.items():
+        if value is not None and not (math.isfinite(value) and value >= 0):
+            option = "--" + BOUND_OPTIONS[path].replace("_", "-")
+            raise UsageError(f"{option}: expected a number >= 0, got {value!r}")
+    return {path: value for path, value in bounds.items() if value is not None}
+
+
+def _float32_times(clip: Any) -> Any:
+    """Key times as glTF stores them, so the reduction and --verify judge the timing the file has
+    (a player evaluates at float32 times). Times that float32 would merge stay, for the writer to report."""
+    import numpy as np
+
+    from .model import Clip, Track
+
+    tracks = []
+    for t in clip.tracks:
+        times = t.times.astype(np.float32).astype(np.float64)
+        if not (np.diff(times) > 0).all():
+            times = t.times
+        tracks.append(Track.trusted(t.node, t.path, times, t.values, t.interpolation, t.target))
+    return Clip(clip.name, tracks)
+
+
+class _Reduction:
+    """--max-error*, --drop-constant and --verify for one conversion: reduces clips, keeps what --verify
+    compares against, and fills the report."""
+
+    def __init__(
+        self, options: ConvertOptions, report: ConvertReport, on_warning: WarningHandler | None, output: str
+    ):
+        self.options = options
+        self.report = report
+        self.on_warning = on_warning
+        self.bounds = _bounds(options)
+        report.bounds = dict(self.bounds)
+        report.rotation_storage = options.rotation_storage
+        self.active = bool(self.bounds) or options.drop_constant
+        self.expected: list[tuple[int, Any]] = []
+        self.node_values: dict[Any, dict[str, list[float]]] = {}
+        if options.verify and options.dry_run:
+            raise UsageError("--verify checks the written file; --dry-run writes none")
+        if options.verify and output == "-":
+            raise UsageError("--verify reads the written file back; it needs -o FILE, not stdout")
+
+    def reduce(self, clip: Any, max_step_deg: float) -> tuple[Any, Any]:
+        """(the reduced clip, the source clip as stored) -- both with float32 key times."""
+        from .gltf_write import stored_values
+        from .reduce import reduce_clip_with_stats
+
+        if self.options.verify or self.active:
+            clip = _float32_times(clip)
+        if not self.active:
+            return clip, clip
+
+        def store(path: str, values: Any) -> Any:
+            return stored_values(path, values, self.options.rotation_storage)
+
+        reduced, stats = reduce_clip_with_stats(
+            clip,
+            max_error_deg=self.bounds.get("rotation"),
+            max_error_translation=self.bounds.get("translation"),
+            max_error_scale=self.bounds.get("scale"),
+            max_step_deg=max_step_deg,
+            store=store,
+        )
+        for out, stat in zip(reduced.tracks, stats, strict=True):
+            self.report.reduction.append(
+                ChannelReduction(
+                    clip.name, stat.node, stat.path, out.interpolation, stat.keys_in, stat.keys_out,
+                    stat.max_error, stat.rms_error,
+                )
+            )  # fmt: skip
+        return reduced, clip
+
+    def drop_constant(
+        self, reduced: Any, source: Any, rest_of: Callable[[Any], Any], may_set_static: Callable[[Any], bool]
+    ) -> Any:
+        """--drop-constant on one reduced clip; node values to set are collected by node key."""
+        from .constant import drop_constant_tracks
+
+        if not self.options.drop_constant:
+            return reduced
+        drops = drop_constant_tracks(reduced, self.bounds.get, rest_of, may_set_static, source.tracks)
+        for track, value in drops.static_values:
+            key = track.target if track.target is not None else track.node
+            self.node_values.setdefault(key, {})[track.path] = value
+        dropped = {(t.node, t.path) for t in drops.dropped}
+        entries = self.report.reduction
+        for i, entry in enumerate(entries):
+            if entry.animation == reduced.name and (entry.node, entry.path) in dropped:
+                entries[i] = dataclasses.replace(entry, keys_out=0, dropped=True)
+        for track in drops.kept:
+            note = (
+                f"{reduced.name}: node {track.node!r} {track.path} is constant but not its rest value, "
+                "and another animation in the file leaves it unanimated (or drops it too); kept as one key"
+            )
+            self.report.warnings.append(("I-CONSTANT-KEPT", note))
+            if self.on_warning:
+                self.on_warning("I-CONSTANT-KEPT", note)
+        return drops.clip
+
+    def verify(self, path: str) -> None:
+        from .verify import verify_file
+
+        if not self.options.verify:
+            return
+        bounds = {}
+        for track_path in ("rotation", "translation", "scale", "weights"):
+            given = self.bounds.get(track_path)
+            if given:
+                bounds[track_path] = given + VERIFY_SLACK
+            elif track_path == "rotation":
+                bounds[track_path] = VERIFY_ROTATION_DEG + self.report.rotation_error_deg
+            else:
+                scale = max(
+                    [1.0] + [float(abs(t.values).max()) for _, c in self.expected for t in c.tracks
+                             if t.path == track_path]
+                )  # fmt: skip
+                bounds[track_path] = VERIFY_RELATIVE * scale
+        self.report.verified = verify_file(path, self.expected, bounds)
+
+
+def _rest_of_node(doc: Any) -> Callable[[Any], Any]:
+    """A track's node's static value in a source document (None when it cannot be told)."""
+    from .gltf_edit import decompose_matrix
+    from .verify import REST_VALUES
+
+    def rest_of(track: Any) -> Any:
+        node = doc.items("nodes")[track.target]
+        if "matrix" in node:
+            try:
+                return decompose_matrix(node["matrix"], doc.at(f"/nodes/{track.target}"))[track.path]
+            except InputDataError:
+                return None
+        return node.get(track.path, REST_VALUES.get(track.path))
+
+    return rest_of
+
+
+def _animated_by(animations: Any) -> dict[int, set[tuple[int, str]]]:
+    return {a.index: {(t.target, t.path) for t in a.clip.tracks} for a in animations}
 
 
 def _describe_rotation(info: Any) -> str:

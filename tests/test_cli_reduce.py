@@ -1,0 +1,339 @@
+"""`quatconv convert --max-error ...`: keyframe reduction from the CLI, read back from the file on disk and
+judged by independent evaluators (scipy's Slerp, glTF's Appendix C in spec_eval), plus the report,
+--drop-constant and --verify (whose failure is provoked by corrupting the written file in a real process)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from scipy.spatial.transform import Rotation, Slerp
+
+from quatconv.cli import cli
+from tests import gltf_readback, spec_eval
+
+ROOT = Path(__file__).resolve().parent.parent
+REAL = ROOT / "tests" / "data" / "real-gltf"
+
+
+def run(*args: str):
+    return CliRunner().invoke(cli, ["convert", *args], catch_exceptions=False)
+
+
+def piecewise_quats(segments: int, keys_each: int, seed: int) -> np.ndarray:
+    """Constant angular velocity per segment: each piece is exactly one slerp."""
+    rng = np.random.default_rng(seed)
+    rot, out = Rotation.identity(), []
+    for _ in range(segments):
+        omega = rng.normal(size=3)
+        omega *= np.radians(40) / np.linalg.norm(omega) / keys_each
+        out.append((Rotation.from_rotvec(np.outer(np.arange(keys_each), omega)) * rot).as_quat())
+        rot = Rotation.from_rotvec(omega * keys_each) * rot
+    out.append(rot.as_quat()[None])
+    return np.concatenate(out)
+
+
+def smooth_quats(n: int, fps: float) -> np.ndarray:
+    t = np.arange(n) / fps
+    rotvec = np.stack([0.4 * np.sin(0.6 * t), 0.3 * np.sin(0.5 * t + 1), 0.25 * np.sin(0.8 * t + 2)], 1)
+    return Rotation.from_rotvec(rotvec).as_quat()
+
+
+def write_quat_csv(path: Path, tracks: dict[str, np.ndarray], fps: float = 60.0, extra=None) -> Path:
+    """One CSV with a node column; extra: {node: {column: values}} for translation/scale columns."""
+    extra = extra or {}
+    columns = sorted({c for cols in extra.values() for c in cols})
+    lines = [",".join(["time", "node", "qx", "qy", "qz", "qw", *columns])]
+    for node, quats in tracks.items():
+        for i, q in enumerate(quats):
+            cells = [repr(i / fps), node, *(repr(float(c)) for c in q)]
+            cells += [repr(float(extra[node][c][i])) for c in columns]
+            lines.append(",".join(cells))
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def slerp_error_deg(src_t, src_q, out_t, out_q) -> np.ndarray:
+    """Error of the output curve against the source at every source key and midpoint (scipy)."""
+    points = np.sort(np.concatenate([src_t, 0.5 * (src_t[:-1] + src_t[1:])]))
+    ref = Slerp(src_t, Rotation.from_quat(src_q))(points)
+    if len(out_t) == 1:
+        got = Rotation.from_quat(np.repeat(out_q, len(points), axis=0))
+    else:
+        got = Slerp(out_t, Rotation.from_quat(out_q))(np.clip(points, out_t[0], out_t[-1]))
+    return np.degrees((ref.inv() * got).magnitude())
+
+
+def test_csv_reduction_meets_the_bound_in_the_written_file(tmp_path):
+    tracks = {"spin": piecewise_quats(4, 150, seed=1), "sway": smooth_quats(601, 60.0)}
+    src = write_quat_csv(tmp_path / "in.csv", tracks)
+    out = tmp_path / "out.glb"
+    result = run(str(src), "-o", str(out), "--max-error", "0.05")
+    assert result.exit_code == 0, result.output
+    channels = gltf_readback.animations(out)["in"]
+    for node, quats in tracks.items():
+        times, values, interpolation = channels[(node, "rotation")]
+        assert interpolation == "LINEAR"
+        src_t = (np.arange(len(quats)) / 60.0).astype(np.float32).astype(np.float64)
+        assert times[0] == src_t[0] and times[-1] == src_t[-1]
+        assert slerp_error_deg(src_t, quats, times, values).max() <= 0.05 + 1e-7
+    spin_keys = len(channels[("spin", "rotation")][0])
+    sway_keys = len(channels[("sway", "rotation")][0])
+    assert 5 <= spin_keys <= 6  # four constant-velocity segments
+    assert sway_keys * 5 <= 601
+    # The table on stderr: one row per channel, keys in and out, errors with their unit.
+    assert "reduction (0.05 deg rotation):" in result.output
+    row = next(line for line in result.output.splitlines() if " spin " in line)
+    assert row.split()[3:5] == ["601", str(spin_keys)]
+    assert row.rstrip().endswith("deg")
+
+
+@pytest.mark.parametrize("fps", [None, "30"])
+def test_gltf_input_reduction_with_and_without_fps(tmp_path, fps):
+    src_csv = write_quat_csv(tmp_path / "baked.csv", {"arm": smooth_quats(1201, 120.0)}, fps=120.0)
+    baked = tmp_path / "baked.glb"
+    assert run(str(src_csv), "-o", str(baked)).exit_code == 0
+    out = tmp_path / "out.glb"
+    extra = ["--fps", fps] if fps else []
+    result = run(str(baked), "-o", str(out), "--max-error", "0.02", "--verify", *extra)
+    assert result.exit_code == 0, result.output
+    t0, q0, _ = gltf_readback.animations(baked)["baked"][("arm", "rotation")]
+    t1, q1, _ = gltf_readback.animations(out)["baked"][("arm", "rotation")]
+    assert len(t1) * 4 < len(t0)
+    if fps is None:
+        # Against the source file's own curve at its keys and midpoints.
+        assert slerp_error_deg(t0, q0, t1, q1).max() <= 0.02 + 1e-7
+        assert np.isin(t1, t0).all()
+    else:
+        # With --fps the kept keys lie on the 30 fps grid (the resampled curve is what is reduced).
+        frames = np.round(t1 * 30.0)
+        assert np.abs(t1 - (frames / 30.0).astype(np.float32)).max() < 1e-6
+
+
+def test_max_error_zero_is_lossless(tmp_path):
+    straight = piecewise_quats(1, 300, seed=4)
+    rng = np.random.default_rng(5)
+    noisy = Rotation.from_rotvec(rng.normal(0, 0.2, (300, 3))).as_quat()
+    src = write_quat_csv(tmp_path / "in.csv", {"straight": straight, "noisy": noisy})
+    out = tmp_path / "out.glb"
+    result = run(str(src), "-o", str(out), "--max-error", "0", "--verify")
+    assert result.exit_code == 0, result.output
+    channels = gltf_readback.animations(out)["in"]
+    assert len(channels[("straight", "rotation")][0]) == 2
+    t, q, _ = channels[("noisy", "rotation")]
+    assert len(t) == 300
+    src_t = (np.arange(300) / 60.0).astype(np.float32).astype(np.float64)
+    assert slerp_error_deg(src_t, noisy, t, q).max() < 1e-4  # float32 storage only
+
+
+def test_step_tracks_keep_their_switch_times(tmp_path):
+    quats = np.repeat(piecewise_quats(3, 1, seed=2), [5, 7, 3, 6], axis=0)
+    src = write_quat_csv(tmp_path / "in.csv", {"lamp": quats}, fps=10.0)
+    out = tmp_path / "out.glb"
+    result = run(str(src), "-o", str(out), "--interpolation", "step", "--max-error", "0.01", "--verify")
+    assert result.exit_code == 0, result.output
+    times, values, interpolation = gltf_readback.animations(out)["in"][("lamp", "rotation")]
+    assert interpolation == "STEP"
+    want = np.array([0, 5, 12, 15, 20]) / 10.0  # each switch, and the last key (the clip's end)
+    assert np.array_equal(times, want.astype(np.float32).astype(np.float64))
+    held = piecewise_quats(3, 1, seed=2)[[0, 1, 2, 3, 3]]
+    assert np.allclose(np.abs(np.einsum("ij,ij->i", values, held)), 1, atol=1e-6)
+
+
+def test_cubicspline_input_becomes_linear_within_the_bound(tmp_path, allow_issues_of):
+    source = REAL / "blender_io" / "01_cs_translate" / "01_cs_translate.gltf"
+    allow_issues_of(source)
+    out = tmp_path / "out.glb"
+    result = run(str(source), "-o", str(out), "--max-error-translation", "0.001", "--verify")
+    assert result.exit_code == 0, result.output
+    ((t0, v0, interp0),) = gltf_readback.animations_by_index(source)[0].values()
+    ((t1, v1, interp1),) = gltf_readback.animations_by_index(out)[0].values()
+    assert (interp0, interp1) == ("CUBICSPLINE", "LINEAR")
+    points = np.concatenate([t0, 0.5 * (t0[:-1] + t0[1:])])
+    want = spec_eval.evaluate_many(t0, v0, "CUBICSPLINE", "translation", points)
+    got = spec_eval.evaluate_many(t1, v1, "LINEAR", "translation", points)
+    assert np.abs(want - got).max() <= 0.001 + 1e-7
+
+
+def test_integer_rotation_storage_is_part_of_the_bound(tmp_path):
+    src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(601, 60.0)})
+    out = tmp_path / "out.glb"
+    result = run(str(src), "-o", str(out), "--max-error", "0.05", "--rotation-storage", "short", "--verify")
+    assert result.exit_code == 0, result.output
+    t, q, _ = gltf_readback.animations(out)["in"][("arm", "rotation")]
+    src_t = (np.arange(601) / 60.0).astype(np.float32).astype(np.float64)
+    assert slerp_error_deg(src_t, smooth_quats(601, 60.0), t, q).max() <= 0.05 + 1e-7
+    # 8-bit storage is about a degree off on its own: a bound below that cannot be met, and says why.
+    result = run(str(src), "-o", str(tmp_path / "b.glb"), "--max-error", "0.05", "--rotation-storage", "byte")
+    assert result.exit_code == 2
+    assert "storage alone" in result.output and "'arm' rotation" in result.output
+    assert not (tmp_path / "b.glb").exists()
+
+
+def test_drop_constant_moves_the_value_onto_the_node(tmp_path):
+    n = 120
+    extra = {
+        "arm": {
+            "tx": np.full(n, 0.5), "ty": np.full(n, 1.25), "tz": np.zeros(n),
+            "sx": np.ones(n), "sy": np.ones(n), "sz": np.ones(n),
+        }
+    }  # fmt: skip
+    src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(n, 60.0)}, extra=extra)
+    kept = tmp_path / "kept.glb"
+    assert (
+        run(str(src), "-o", str(kept), "--max-error", "0.05", "--max-error-translation", "1e-4").exit_code
+        == 0
+    )
+    channels = gltf_readback.animations(kept)["in"]
+    assert len(channels[("arm", "translation")][0]) == 1  # constant within the bound: one key
+    assert len(channels[("arm", "scale")][0]) == n  # no scale bound: not reduced
+    out = tmp_path / "out.glb"
+    result = run(
+        str(src), "-o", str(out), "--max-error", "0.05", "--max-error-translation", "1e-4", "--drop-constant",
+        "--verify", "--report", str(tmp_path / "r.json"),
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    channels = gltf_readback.animations(out)["in"]
+    assert set(channels) == {("arm", "rotation")}
+    node = gltf_readback.load(out).nodes[0]
+    assert node.translation == [0.5, 1.25, 0.0]
+    assert node.scale is None or node.scale == [1, 1, 1]
+    report = json.loads((tmp_path / "r.json").read_text())
+    dropped = {(c["path"], c["dropped"]) for c in report["reduction"]["channels"]}
+    assert dropped == {("rotation", False), ("translation", True), ("scale", True)}
+    assert report["verify"]["passed"] is True
+
+
+def test_drop_constant_keeps_a_channel_another_animation_would_lose(tmp_path):
+    # Two clips on one model: "idle" holds the arm raised, "wave" does not animate its translation.
+    # Moving idle's constant translation onto the node would change wave: it stays, with a note.
+    n = 60
+    raised = {"arm": {"tx": np.zeros(n), "ty": np.full(n, 2.0), "tz": np.zeros(n)}}
+    idle = write_quat_csv(tmp_path / "idle.csv", {"arm": piecewise_quats(1, n - 1, 3)}, extra=raised)
+    wave = write_quat_csv(tmp_path / "wave.csv", {"arm": smooth_quats(n, 60.0)})
+    model = tmp_path / "model.glb"
+    assert run(str(wave), "-o", str(model)).exit_code == 0
+    both = tmp_path / "both.glb"
+    assert run(str(idle), "--model", str(model), "-o", str(both)).exit_code == 0
+    out = tmp_path / "out.glb"
+    result = run(
+        str(both), "-o", str(out), "--max-error", "0.01", "--max-error-translation", "1e-4", "--drop-constant",
+        "--verify",
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    assert "[I-CONSTANT-KEPT]" in result.output and "'arm' translation" in result.output
+    anims = gltf_readback.animations(out)
+    assert len(anims["idle"][("arm", "translation")][0]) == 1
+    assert gltf_readback.load(out).nodes[0].translation in (None, [0, 0, 0])
+
+
+def test_report_json_to_stdout_and_on_failure(tmp_path):
+    src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(301, 60.0)})
+    result = subprocess.run(
+        [sys.executable, "-m", "quatconv", "convert", str(src), "-o", str(tmp_path / "o.glb"), "-q",
+         "--max-error", "0.05", "--report", "json"],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert result.returncode == 0 and result.stderr == ""
+    report = json.loads(result.stdout)
+    assert report["keys_in"] == 301 and report["keys_out"] == report["reduction"]["channels"][0]["keys_out"]
+    assert report["reduction"]["bounds"] == {"max_error_deg": 0.05}
+    assert 0 < report["reduction"]["max_error_deg"] <= 0.05
+    assert report["exit_code"] == 0 and report["warnings"] == []
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time,qx,qy,qz,qw\n0,0,0,0,1\n0.1,0,0,zero,1\n")
+    result = subprocess.run(
+        [sys.executable, "-m", "quatconv", "convert", str(bad), "-o", str(tmp_path / "b.glb"), "--report", "json"],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert result.returncode == 3
+    failure = json.loads(result.stdout)
+    assert failure["exit_code"] == 3 and failure["error"].endswith(
+        "bad.csv:3: column 'qz': 'zero' is not a number"
+    )
+    result = run(str(src), "-o", "-", "--report", "json")
+    assert result.exit_code == 2 and "write the report to a file" in result.output
+
+
+def test_many_channels_give_one_summary_line(tmp_path):
+    tracks = {f"bone{i:02d}": smooth_quats(121, 60.0) for i in range(25)}
+    src = write_quat_csv(tmp_path / "in.csv", tracks)
+    result = run(str(src), "-o", str(tmp_path / "o.glb"), "--max-error", "0.05")
+    assert result.exit_code == 0, result.output
+    line = next(x for x in result.output.splitlines() if "reduction" in x)
+    assert "25 channels, 3,025 ->" in line and "worst rotation" in line and "--report json" in line
+    assert not any(" bone03 " in x for x in result.output.splitlines())
+
+
+CORRUPT_AFTER_WRITE = """
+import sys
+import numpy as np
+import quatconv.gltf_write as gw
+
+original = gw.write_document
+
+def write_then_corrupt(doc, blob, output, **kw):
+    result = original(doc, blob, output, **kw)
+    # Turn one stored rotation key by about 10 degrees, in the file on disk.
+    accessor = doc["accessors"][doc["animations"][0]["samplers"][0]["output"]]
+    view = doc["bufferViews"][accessor["bufferView"]]
+    data = bytearray(open(output, "rb").read())
+    start = len(data) - len(blob) + view.get("byteOffset", 0) + accessor.get("byteOffset", 0) + 16 * 3
+    q = np.frombuffer(bytes(data[start:start + 16]), "<f4").astype(np.float64)
+    turned = np.array([np.sin(0.0873), 0, 0, np.cos(0.0873)])
+    x1, y1, z1, w1 = turned; x2, y2, z2, w2 = q
+    p = np.array([w1*x2 + x1*w2 + y1*z2 - z1*y2, w1*y2 - x1*z2 + y1*w2 + z1*x2,
+                  w1*z2 + x1*y2 - y1*x2 + z1*w2, w1*w2 - x1*x2 - y1*y2 - z1*z2])
+    data[start:start + 16] = p.astype("<f4").tobytes()
+    open(output, "wb").write(bytes(data))
+    return result
+
+gw.write_document = write_then_corrupt
+import quatconv.pipeline
+quatconv.pipeline.write_document = write_then_corrupt
+from quatconv.cli import main
+sys.argv = ["quatconv", *sys.argv[1:]]
+main()
+"""
+
+
+@pytest.mark.no_validate  # the corrupted file is valid glTF, but this test made it, not quatconv
+def test_verify_fails_on_a_corrupted_file(tmp_path):
+    src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(301, 60.0)})
+    out = tmp_path / "out.glb"
+    args = [str(src), "-o", str(out), "--max-error", "0.05"]
+    clean = subprocess.run(
+        [sys.executable, "-m", "quatconv", "convert", *args, "--verify"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert clean.returncode == 0, clean.stderr
+    result = subprocess.run(
+        [sys.executable, "-c", CORRUPT_AFTER_WRITE, "convert", *args, "--verify"],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert result.returncode == 1, result.stderr
+    assert "Traceback" not in result.stderr
+    message = result.stderr.strip().splitlines()[-1]
+    assert message.startswith(f"Error: verify: {out}: animation 'in' node 'arm' rotation: ")
+    assert "deg off at t=" in message and "(bound 0.05" in message
+    # Without --verify the same corruption goes unnoticed: the check is what catches it.
+    result = subprocess.run(
+        [sys.executable, "-c", CORRUPT_AFTER_WRITE, "convert", *args],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 0
+
+
+def test_verify_needs_a_file(tmp_path):
+    src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(31, 60.0)})
+    result = run(str(src), "-o", "-", "--verify")
+    assert result.exit_code == 2 and "needs -o FILE" in result.output
