@@ -1,7 +1,7 @@
 """The quatconv command line: thin wrappers over the library, with exact exit codes.
 
 Exit codes: 0 success, 1 unexpected failure (a bug), 2 usage error, 3 bad input data, 4 unsupported
-input, 5 the output cannot be written. Messages go to stderr; stdout carries only GLB data for `-o -`.
+input, 5 the output cannot be written. Messages go to stderr; stdout carries only data (GLB or CSV) for `-o -`.
 numpy, pygltflib and the readers are imported inside the commands so `quatconv --help` starts fast.
 """
 
@@ -16,7 +16,7 @@ from typing import Any, NoReturn
 import click
 
 from . import __version__
-from .defaults import COLUMN_NAMES, MATRIX_TOLERANCE
+from .defaults import COLUMN_NAMES, CSV_ROTATIONS, MATRIX_TOLERANCE
 from .errors import QuatconvError, UsageError
 
 DELIMITER_NAMES = {"comma": ",", ",": ",", "semicolon": ";", ";": ";", "tab": "\t", "\\t": "\t", "\t": "\t"}
@@ -137,9 +137,9 @@ def _check_output(ctx: click.Context, param: click.Parameter, value: str | None)
     if value is None:
         return None
     lower = value.lower()
-    if value != "-" and not (lower.endswith(".glb") or lower.endswith(".gltf")):
+    if value != "-" and not lower.endswith((".glb", ".gltf", ".csv")):
         raise click.BadParameter(
-            f"{value!r}: the output must end in .glb or .gltf, or be - for GLB on stdout"
+            f"{value!r}: the output must end in .glb, .gltf or .csv, or be - for stdout (GLB, or CSV with --to csv)"
         )
     return value
 
@@ -166,20 +166,27 @@ def cli() -> None:
     "--output",
     metavar="PATH",
     callback=_check_output,
-    help="OUT.glb, OUT.gltf, or - (GLB to stdout).",
+    help="OUT.glb, OUT.gltf, OUT.csv, or - (stdout: GLB, or CSV with --to csv).",
+)
+@click.option(
+    "--to",
+    type=click.Choice(["glb", "gltf", "csv"], case_sensitive=False),
+    help="Output format; for a file it must match the extension, for -o - it picks GLB (default) or CSV.",
 )
 @click.option(
     "--euler",
     metavar="SEQ",
     callback=_check_euler,
     help="Euler sequence of rx ry rz columns: XYZ = intrinsic (rotating axes), xyz = extrinsic (fixed axes), "
-    "or a preset: blender:XYZ (any Blender mode), maya:xyz, ros-rpy, aerospace-ypr. Required for Euler input.",
+    "or a preset: blender:XYZ (any Blender mode), maya:xyz, ros-rpy, aerospace-ypr. Required for Euler input. "
+    "glTF input to CSV: the output's sequence.",
 )
 @click.option(
     "--degrees/--radians",
     "degrees",
     default=None,
-    help="Unit of Euler and axis-angle angles (required for them); rotation vectors default to radians.",
+    help="Unit of Euler and axis-angle angles (required for them); rotation vectors default to radians. "
+    "glTF input to CSV: the output's unit.",
 )
 @click.option(
     "--matrix-tolerance",
@@ -339,9 +346,28 @@ def cli() -> None:
 @click.option(
     "--dry-run", is_flag=True, help="Print how the input reads and each node's first key; write nothing."
 )
+@click.option(
+    "--rotation",
+    type=click.Choice(CSV_ROTATIONS, case_sensitive=False),
+    default="quat",
+    show_default=True,
+    help="CSV output: write rotations as quaternions, Euler angles, axis-angle, rotation vectors or matrices.",
+)
+@click.option(
+    "--out-euler",
+    metavar="SEQ",
+    callback=_check_euler,
+    help="CSV output: Euler sequence of the written angles [default: --euler].",
+)
+@click.option(
+    "--out-degrees/--out-radians",
+    "out_degrees",
+    default=None,
+    help="CSV output: unit of the written angles [default: --degrees/--radians; rotvec radians].",
+)
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
 def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: Any) -> None:
-    """Convert rotation keyframes in a CSV or glTF/GLB file (- for stdin) into a glTF animation.
+    """Convert rotation keyframes in a CSV or glTF/GLB file (- for stdin) into a glTF animation or a CSV.
 
     \b
     Examples:
@@ -350,6 +376,7 @@ def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: 
       cat walk.csv | quatconv convert - -o - --euler zyx --radians > walk.glb
       quatconv convert baked.glb -o walk30.glb --fps 30 --rotation-storage short
       quatconv convert walk.csv --model character.glb -o character_walk.glb --euler XYZ --degrees
+      quatconv convert walk.glb -o walk.csv --rotation euler --euler ZYX --degrees
     """
     if output is None and not settings["dry_run"]:
         raise click.UsageError("Missing option '-o' / '--output' (only --dry-run goes without it).")
@@ -381,6 +408,8 @@ def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: 
     settings["time_unit"] = settings["time_unit"].lower()
     settings["duplicates"] = settings["duplicates"].lower()
     settings["on_invalid"] = settings["on_invalid"].lower()
+    settings["rotation"] = settings["rotation"].lower()
+    settings["to"] = settings["to"].lower() if settings["to"] else None
     options = ConvertOptions(mesh=mesh, **settings)
     report = run_conversion(input, output or "-", options, on_warning, on_read)
     if not quiet or settings["dry_run"]:

@@ -18,6 +18,8 @@ REPRESENTATIONS: dict[str, tuple[str, ...]] = {
     "matrix": tuple(f"m{r}{c}" for r in range(3) for c in range(3)),
     "quat": ("qx", "qy", "qz", "qw"),
 }
+CSV_ROTATIONS = ("quat", "euler", "axis-angle", "rotvec", "matrix")
+"""Rotation representations CSV output can hold (convert --rotation)."""
 VECTOR_COLUMNS = {"translation": ("tx", "ty", "tz"), "scale": ("sx", "sy", "sz")}
 COLUMN_NAMES = (
     ("time", "node")

@@ -64,6 +64,17 @@ class ConvertOptions:
     model: str | None = None
     node_map: dict[str, str] = field(default_factory=dict)
     append: bool = False
+    # CSV output (an output path ending in .csv, or "-" with to="csv")
+    to: str | None = None  # the output format for "-": glb (default) or csv
+    rotation: str = "quat"  # quat, euler, axis-angle, rotvec or matrix
+    out_euler: str | None = None  # default: --euler (glTF input has no angles of its own; CSV input's)
+    out_degrees: bool | None = None  # default: --degrees/--radians, as out_euler
+
+
+GLTF_OUTPUT_OPTIONS = ("embed", "mesh", "rotation_storage", "model", "node_map", "append")
+"""Options that shape a glTF output: an error with CSV output, not ignored."""
+CSV_OUTPUT_OPTIONS = ("rotation", "out_euler", "out_degrees")
+"""Options that shape a CSV output: an error with glTF output."""
 
 
 @dataclass
@@ -84,6 +95,7 @@ class ConvertReport:
     warnings: list[tuple[str, str]] = field(default_factory=list)
     # dry runs: each node's first rotation key
     first_frames: list[tuple[str, tuple[float, ...]]] = field(default_factory=list)
+    read_back: str = ""  # CSV output: the options that read it back as written
 
     def summary(self) -> str:
         """What was written, in one line (or, for a dry run, each node's first key)."""
@@ -100,9 +112,11 @@ class ConvertReport:
         quantized = ""
         if self.rotation_error_deg:
             quantized = f"; rotations quantized, worst error {self.rotation_error_deg:.3g} deg"
+        out = "rows" if self.format == "csv" else "keys"
+        read_back = f"; read it back with {self.read_back}" if self.read_back else ""
         return (
-            f"quatconv: {self.input}: {self.keys_in} keys in -> {self.keys_out} keys out{rate}"
-            f"{quantized}; wrote {written} ({self.format.upper()}, {size})"
+            f"quatconv: {self.input}: {self.keys_in} keys in -> {self.keys_out} {out} out{rate}"
+            f"{quantized}; wrote {written} ({self.format.upper()}, {size}){read_back}"
         )
 
     def conventions(self) -> str:
@@ -127,6 +141,39 @@ def input_kind(name: str, head: bytes) -> str:
         return "csv"
     stripped = head.lstrip(b"\xef\xbb\xbf \t\r\n")
     return "gltf" if head[:4] == b"glTF" or stripped[:1] == b"{" else "csv"
+
+
+def output_kind(output: str, to: str | None = None) -> str:
+    """'csv', 'glb' or 'gltf': from the output's extension, or for "-" (stdout) from to (GLB by default).
+
+    >>> output_kind("walk.CSV"), output_kind("-"), output_kind("-", "csv")
+    ('csv', 'glb', 'csv')
+    """
+    from .gltf_write import output_format
+
+    to = to.lower() if to else None
+    if output == "-":
+        if to == "gltf":
+            raise UsageError(
+                "-o -: a .gltf needs a .bin file beside it; write GLB or CSV to stdout (--to glb|csv)"
+            )
+        return to or "glb"
+    kind = "csv" if output.lower().endswith(".csv") else output_format(output)
+    if to is not None and to != kind:
+        raise UsageError(f"{output}: --to {to} does not match the output's extension (.{kind})")
+    return kind
+
+
+def _check_output_options(options: ConvertOptions, csv_output: bool) -> None:
+    defaults = ConvertOptions()
+    wrong = GLTF_OUTPUT_OPTIONS if csv_output else CSV_OUTPUT_OPTIONS
+    given = [opt for opt in wrong if getattr(options, opt) != getattr(defaults, opt)]
+    if given:
+        listed = ", ".join("--" + opt.replace("_", "-") for opt in given)
+        raise UsageError(
+            f"{listed} appl{'y' if len(given) > 1 else 'ies'} to {'glTF' if csv_output else 'CSV'} output; "
+            f"this output is {'CSV' if csv_output else 'glTF'}"
+        )
 
 
 def _open_input(path: str) -> tuple[str, bytes | None]:
@@ -155,11 +202,14 @@ def convert(
     input was read, as soon as it is known (before anything is written). With options.dry_run nothing
     is written and the report holds each node's first rotation key.
     """
-    from .gltf_write import ROTATION_STORAGES, output_format
+    from .gltf_write import ROTATION_STORAGES
 
     options = options or ConvertOptions()
-    if not options.dry_run:
-        output_format(output)
+    if options.dry_run:
+        csv_output = (options.to or "").lower() == "csv" or output.lower().endswith(".csv")
+    else:
+        csv_output = output_kind(output, options.to) == "csv"
+    _check_output_options(options, csv_output)
     if options.rotation_storage not in ROTATION_STORAGES:
         raise ValueError(f"rotation_storage must be one of {', '.join(ROTATION_STORAGES)}")
     name, data = _open_input(input)
@@ -167,16 +217,22 @@ def convert(
     source: Any = _stream(name, data) if data is not None else input
     if input_kind(name, head) == "gltf":
         defaults = ConvertOptions()
-        given = [opt for opt in CSV_ONLY_OPTIONS if getattr(options, opt) != getattr(defaults, opt)]
+        # For CSV output --euler and --degrees describe the output's angles (glTF input has none).
+        allowed = ("euler", "degrees") if csv_output else ()
+        given = [
+            opt
+            for opt in CSV_ONLY_OPTIONS
+            if getattr(options, opt) != getattr(defaults, opt) and opt not in allowed
+        ]
         if given or options.model:
             listed = ", ".join(
                 "--" + opt.replace("_", "-") for opt in [*given, *(["model"] if options.model else [])]
             )
             raise UsageError(f"{name}: {listed} apply to CSV input; this input is glTF")
-        return _convert_gltf(name, source, output, options, on_read)
+        return _convert_gltf(name, source, output, options, on_warning, on_read, csv_output)
     if options.animations:
         raise UsageError(f"{name}: --animation applies to glTF input; this input is CSV")
-    return _convert_csv(name, source, output, options, on_warning, on_read)
+    return _convert_csv(name, source, output, options, on_warning, on_read, csv_output)
 
 
 def _head(path: str) -> bytes:
@@ -194,7 +250,9 @@ def _convert_csv(
     options: ConvertOptions,
     on_warning: WarningHandler | None,
     on_read: Callable[[str], None] | None,
+    csv_output: bool = False,
 ) -> ConvertReport:
+    from .csv_export import csv_angles, export_csv
     from .csv_io import read_csv
     from .gltf_write import build_document, write_document
     from .interpolate import resample_clip
@@ -228,6 +286,8 @@ def _convert_csv(
     clip = _clip_options(clip, options, report)
     if on_read:
         on_read(report.conventions())
+    # CSV output takes the input's angle convention unless told another one.
+    angles = csv_angles(options, info.euler, info.degrees) if csv_output else None
     if options.dry_run:
         report.first_frames = [
             (t.node, tuple(float(c) for c in t.values[0])) for t in clip.tracks if t.path == "rotation"
@@ -235,6 +295,8 @@ def _convert_csv(
         return report
     if options.fps is not None:
         clip = resample_clip(clip, options.fps)
+    if angles is not None:
+        return export_csv(clip, output, options, angles, report, on_warning)
     if options.model:
         doc, blob, extra, error = _attach(clip, output, options)
     else:
@@ -328,8 +390,15 @@ def _attach(
 
 
 def _convert_gltf(
-    name: str, source: Any, output: str, options: ConvertOptions, on_read: Callable[[str], None] | None
+    name: str,
+    source: Any,
+    output: str,
+    options: ConvertOptions,
+    on_warning: WarningHandler | None,
+    on_read: Callable[[str], None] | None,
+    csv_output: bool = False,
 ) -> ConvertReport:
+    from .csv_export import csv_angles, export_csv, rest_values
     from .gltf_edit import edit_document
     from .gltf_read import read_gltf
     from .gltf_write import write_document
@@ -347,6 +416,11 @@ def _convert_gltf(
                 f"{name}: no animation named {', '.join(map(repr, missing))}; the file has {', '.join(names)}"
             )
         selected = [a for a in animations if a.clip.name in options.animations]
+    if csv_output and len(selected) > 1:
+        raise UsageError(
+            f"{name}: a CSV holds one animation and {len(selected)} are selected "
+            f"({', '.join(a.clip.name for a in selected)}); pick one with --animation NAME"
+        )
     channels = sum(len(a.clip.tracks) for a in selected)
     keys_in = sum(a.clip.key_count for a in selected)
     nodes = len({t.target for a in selected for t in a.clip.tracks})
@@ -359,6 +433,7 @@ def _convert_gltf(
     )
     if on_read:
         on_read(report.conventions())
+    angles = csv_angles(options, options.euler, options.degrees) if csv_output else None
     if options.dry_run:
         report.first_frames = [
             (t.node, tuple(float(c) for c in t.key_values[0]))
@@ -367,6 +442,10 @@ def _convert_gltf(
             if t.path == "rotation"
         ]
         return report
+    if angles is not None:
+        clip = selected[0].clip
+        clip = resample_clip(clip, options.fps) if options.fps is not None else clip
+        return export_csv(clip, output, options, angles, report, on_warning, rest_values(doc, clip))
     replacements = {}
     for animation in selected:
         clip = resample_clip(animation.clip, options.fps) if options.fps is not None else animation.clip

@@ -265,8 +265,14 @@ def as_euler(seq: str, q: ArrayLike, *, degrees: bool = False) -> np.ndarray:
     >>> as_euler("xyz", [0, 0, 0.7071068, 0.7071068], degrees=True).round(3)
     array([ 0.,  0., 90.])
     """
+    angles, _ = _as_euler(seq, normalize(q), GIMBAL_EPSILON)
+    return np.degrees(angles) if degrees else angles
+
+
+def _as_euler(seq: str, q: np.ndarray, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
+    """as_euler in radians for unit q, with gimbal lock where the middle angle is within epsilon of
+    singular; also returns that lock mask."""
     axes, intrinsic = parse_euler_seq(seq)
-    q = normalize(q)
     # The method is written for extrinsic sequences; an intrinsic one is the reversed extrinsic one.
     i, j, k = axes[::-1] if intrinsic else axes
     proper = i == k
@@ -286,8 +292,8 @@ def as_euler(seq: str, q: ArrayLike, *, degrees: bool = False) -> np.ndarray:
     half_diff = np.arctan2(d, c)
     first = half_sum - half_diff
     third = half_sum + half_diff
-    at_zero = np.abs(middle) <= GIMBAL_EPSILON
-    at_pi = np.abs(middle - np.pi) <= GIMBAL_EPSILON
+    at_zero = np.abs(middle) <= epsilon
+    at_pi = np.abs(middle - np.pi) <= epsilon
     locked = at_zero | at_pi
     # Gimbal lock: put the whole turn on the angle that stays, zero on the one that is dropped.
     # In the extrinsic frame used here that is the third angle for extrinsic sequences, the first
@@ -309,7 +315,83 @@ def as_euler(seq: str, q: ArrayLike, *, degrees: bool = False) -> np.ndarray:
     angles = (angles + np.pi) % (2.0 * np.pi) - np.pi
     # An exact half turn reads as +pi, not -pi.
     angles = np.where(np.isclose(angles, -np.pi, rtol=0, atol=1e-15), np.pi, angles)
+    return angles, locked
+
+
+EXACT_LOCK_EPSILON = 1e-12
+"""Middle angle (radians) this close to singular counts as locked in as_euler_continuous: only there is the
+split between first and last angle free; splitting it anew moves the rotation by at most about this much."""
+
+
+def _other_euler_branch(seq: str, angles: np.ndarray) -> np.ndarray:
+    """The second triple of every rotation: (a + pi, pi - b, c + pi) for Tait-Bryan, (a + pi, -b, c + pi)
+    for proper Euler sequences."""
+    other = angles + np.pi
+    proper = seq[0].lower() == seq[2].lower()
+    other[..., 1] = -angles[..., 1] if proper else np.pi - angles[..., 1]
+    return other
+
+
+def _wrapped_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Sum over the three angles of |a - b|, each difference taken modulo a whole turn."""
+    return np.abs((a - b + np.pi) % (2.0 * np.pi) - np.pi).sum(axis=-1)
+
+
+def as_euler_continuous(seq: str, q: ArrayLike, *, degrees: bool = False) -> np.ndarray:
+    """Euler angles (N, 3) along a track of N quaternions, continuous from key to key.
+
+    as_euler gives each rotation's canonical angles, which jump: by a whole turn where an angle passes
+    +-180 degrees, and to the other branch ((a + 180, 180 - b, c + 180) for Tait-Bryan) where the
+    middle angle leaves its range. Here each key takes, of its equivalent triples (two branches, whole
+    turns), the one nearest the previous key's; at exact gimbal lock, where only the sum (or difference)
+    of the first and last angle is defined, the last angle keeps the previous key's value. The first
+    key is as_euler's. Every triple converts back to its own quaternion (from_euler), to rounding.
+
+    >>> as_euler_continuous("xyz", from_euler("xyz", [[0, 0, 170], [0, 0, 190], [0, 0, 350]], degrees=True),
+    ...                     degrees=True).round(6).tolist()
+    [[0.0, 0.0, 170.0], [0.0, 0.0, 190.0], [0.0, 0.0, 350.0]]
+    """
+    q = normalize(q)
+    if q.ndim != 2:
+        raise ValueError(f"a track of quaternions must have shape (N, 4), got {q.shape}")
+    raw, locked = _as_euler(seq, q, EXACT_LOCK_EPSILON)
+    other = _other_euler_branch(seq, raw)
+    chosen = raw.copy()
+    previous: np.ndarray | None = None
+    start = 0
+    for stop in [*np.flatnonzero(locked).tolist(), q.shape[0]]:
+        if stop > start:
+            # Unlocked keys: swapping both keys' branches keeps their distance, so whether a key takes
+            # the other branch than its predecessor is decided pairwise; the branch is the running parity.
+            a, b = raw[start:stop], other[start:stop]
+            switch = np.empty(stop - start, dtype=bool)
+            switch[0] = previous is not None and _wrapped_distance(b[0], previous) < _wrapped_distance(
+                a[0], previous
+            )
+            switch[1:] = _wrapped_distance(a[1:], b[:-1]) < _wrapped_distance(a[1:], a[:-1])
+            use_other = np.cumsum(switch) % 2 == 1
+            chosen[start:stop] = np.where(use_other[:, None], b, a)
+            previous = chosen[stop - 1]
+        if stop < q.shape[0]:
+            if previous is not None:
+                chosen[stop] = _resplit_locked(seq, raw[stop], previous, q[stop])
+            previous = chosen[stop]
+        start = stop + 1
+    angles = np.unwrap(chosen, axis=0)
     return np.degrees(angles) if degrees else angles
+
+
+def _resplit_locked(seq: str, angles: np.ndarray, previous: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """A locked key's triple with the previous key's last angle: the first takes the difference, with
+    the sign (sum or difference locked) that reproduces q."""
+    last = previous[2]
+    shift = angles[2] - last
+    candidates = np.array([[angles[0] + shift, angles[1], last], [angles[0] - shift, angles[1], last]])
+    errors = angle_between(from_euler(seq, candidates), q)
+    best = candidates[int(np.argmin(errors))]
+    # The middle angle is the same on both branches at lock; keep it in the previous key's turn.
+    best[1] = previous[1] + ((best[1] - previous[1] + np.pi) % (2.0 * np.pi) - np.pi)
+    return best
 
 
 def as_matrix(q: ArrayLike) -> np.ndarray:
