@@ -345,7 +345,8 @@ def as_euler_continuous(seq: str, q: ArrayLike, *, degrees: bool = False) -> np.
     middle angle leaves its range. Here each key takes, of its equivalent triples (two branches, whole
     turns), the one nearest the previous key's; at exact gimbal lock, where only the sum (or difference)
     of the first and last angle is defined, the last angle keeps the previous key's value. The first
-    key is as_euler's. Every triple converts back to its own quaternion (from_euler), to rounding.
+    unlocked key is as_euler's (locked keys before it take its last angle). Every triple converts back
+    to its own quaternion (from_euler), to rounding.
 
     >>> as_euler_continuous("xyz", from_euler("xyz", [[0, 0, 170], [0, 0, 190], [0, 0, 350]], degrees=True),
     ...                     degrees=True).round(6).tolist()
@@ -358,8 +359,12 @@ def as_euler_continuous(seq: str, q: ArrayLike, *, degrees: bool = False) -> np.
     other = _other_euler_branch(seq, raw)
     chosen = raw.copy()
     previous: np.ndarray | None = None
-    start = 0
-    for stop in [*np.flatnonzero(locked).tolist(), q.shape[0]]:
+    n = q.shape[0]
+    # A track that starts at lock (the identity, for proper sequences) takes its split from the first
+    # unlocked key, looking back; a track locked throughout keeps as_euler's split on its first key.
+    lead = int(np.argmin(locked)) if not locked.all() else 0
+    start = lead
+    for stop in [*(np.flatnonzero(locked[lead:]) + lead).tolist(), n]:
         if stop > start:
             # Unlocked keys: swapping both keys' branches keeps their distance, so whether a key takes
             # the other branch than its predecessor is decided pairwise; the branch is the running parity.
@@ -372,11 +377,13 @@ def as_euler_continuous(seq: str, q: ArrayLike, *, degrees: bool = False) -> np.
             use_other = np.cumsum(switch) % 2 == 1
             chosen[start:stop] = np.where(use_other[:, None], b, a)
             previous = chosen[stop - 1]
-        if stop < q.shape[0]:
+        if stop < n:
             if previous is not None:
                 chosen[stop] = _resplit_locked(seq, raw[stop], previous, q[stop])
             previous = chosen[stop]
         start = stop + 1
+    for k in range(lead - 1, -1, -1):
+        chosen[k] = _resplit_locked(seq, raw[k], chosen[k + 1], q[k])
     angles = np.unwrap(chosen, axis=0)
     return np.degrees(angles) if degrees else angles
 
