@@ -143,9 +143,7 @@ def test_stdout_gets_the_same_bytes_as_a_file(tmp_path):
     )
     assert piped.returncode == 0, piped.stderr
     assert piped.stdout == (tmp_path / "box.csv").read_bytes()
-    assert piped.stdout.startswith(b"time,node,rx,ry,rz,tx,ty,tz\n") or piped.stdout.startswith(
-        b"time,node,rx,ry,rz"
-    )
+    assert piped.stdout.startswith(b"time,node,rx,ry,rz\n1.25,node2,")
     assert b"\r" not in piped.stdout
     again = subprocess.run(
         [sys.executable, "-m", "quatconv", "convert", str(source), "-o", "-", "--to", "csv", *args],
