@@ -392,3 +392,7 @@ def main() -> None:
     # SIGTERM (make -k, CI cancelling a job) unwinds like an exception, so temporary files are removed.
     signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
     cli.main(prog_name="quatconv")
+
+
+# Last: these modules add their commands to `cli` and reuse convert's options.
+from . import cli_inspect  # noqa: E402, F401

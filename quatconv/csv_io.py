@@ -74,6 +74,8 @@ class CsvInfo:
     frame_rate: float | None = None
     time_shift: float = 0.0  # seconds subtracted from every time
     invalid_rows: dict[str, int] = field(default_factory=dict)  # {"dropped"|"held"|"filled": rows}
+    # keep_stored, quaternion input: per node, qx qy qz qw as written (length and signs untouched)
+    stored_quaternions: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 def _warn_default(code: str, message: str) -> None:
@@ -330,6 +332,7 @@ def read_csv(
     on_invalid: str = "error",
     on_warning: WarningHandler | None = None,
     return_info: bool = False,
+    keep_stored: bool = False,
 ) -> Clip | tuple[Clip, CsvInfo]:
     """Read rotation keyframes from a CSV file ("-" for stdin) into a Clip of unit, sign-continuous tracks.
 
@@ -349,6 +352,8 @@ def read_csv(
     (naming the line and column), "drop" them, "hold" the previous valid rotation, or "interpolate"
     between the valid neighbours (by time, per node).
     on_warning(code, message) receives warnings (default: warnings.warn with QuatconvWarning).
+    keep_stored: with return_info, quaternion input, CsvInfo.stored_quaternions holds each node's keys as
+    written, before they are normalized and made sign-continuous (what `quatconv inspect` checks).
 
     >>> import io
     >>> clip = read_csv(io.BytesIO(b"time,qx,qy,qz,qw\\n0,0,0,0,1\\n1,0,0,0.6,0.8\\n"), node="door")
@@ -629,10 +634,13 @@ def read_csv(
         groups = list(zip(group_names, np.split(order, bounds), strict=True))
 
     tracks: list[Track] = []
+    stored: dict[str, np.ndarray] = {}
     for node_name, rows in groups:
         node_times = times[rows]  # increasing: order_rows and resolve_duplicates saw to that
         _check_float32_times(src, node_times, rows, line_of, node_name if node_names is not None else None)
         key_times, node_quats = node_times, quats[rows]
+        if keep_stored and representation == "quat":
+            stored[node_name] = values[rows, 1:5]
         if motion is not None:
             key_times, node_quats = motion.apply(node_name, rows, node_times, node_quats)
         elif max_step > 0:
@@ -682,6 +690,7 @@ def read_csv(
         frame_rate=frame_rate,
         time_shift=time_shift,
         invalid_rows=invalid_counts,
+        stored_quaternions=stored,
     )
     return clip, info
 
