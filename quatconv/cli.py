@@ -395,4 +395,4 @@ def main() -> None:
 
 
 # Last: these modules add their commands to `cli` and reuse convert's options.
-from . import cli_inspect  # noqa: E402, F401
+from . import cli_inspect, cli_plot  # noqa: E402, F401
