@@ -42,6 +42,12 @@ demo: $(VENV)/.installed
 test: $(VENV)/.installed-test $(VALIDATOR)
 	$(BIN)/python -m pytest
 
+# README's picture: the arm fixture against its conversion resampled at 3 fps (`make docs/plot.png`).
+docs/plot.png: fixtures/arm_quat.csv quatconv/plotting.py quatconv/curves.py | $(VENV)/.installed-test
+	@mkdir -p build docs
+	$(BIN)/quatconv convert fixtures/arm_quat.csv -o build/arm3.glb --fps 3 -q
+	$(BIN)/quatconv plot fixtures/arm_quat.csv --compare build/arm3.glb --only elbow -o $@
+
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check quatconv tests bench fixtures
 	$(BIN)/ruff format --check quatconv tests bench fixtures
