@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -366,3 +367,12 @@ def test_help_has_examples_and_the_reading_options():
     for option in ("--euler SEQ", "--degrees / --radians", "--columns", "--node NAME", "--delimiter",
                    "--time-unit", "--frame-rate", "--json", "--strict"):  # fmt: skip
         assert option in result.output
+
+
+def test_readme_shows_real_inspect_output():
+    root = Path(__file__).resolve().parent.parent
+    block = re.search(r"```\n\$ quatconv (inspect [^\n]*)\n(.*?)```", (root / "README.md").read_text(), re.S)
+    assert block, "README lacks the inspect example"
+    result = run(*block.group(1).split()[1:], cwd=root)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.decode() == block.group(2)
