@@ -73,9 +73,9 @@ def plot_command(
     from .inspection import read_keyframes
     from .motion import MAX_STEP_DEGREES
     from .output import write_files_atomically
-    from .plotting import _matplotlib, plot_rotations, rotation_tracks
+    from .plotting import plot_rotations, require_matplotlib, rotation_tracks
 
-    _matplotlib()  # before reading anything: say at once what is missing
+    require_matplotlib()  # before reading anything: say at once what is missing
     options = csv_options(settings)
     clip, name = _pick(read_keyframes(input, options, max_step=MAX_STEP_DEGREES), animation)
     tracks = rotation_tracks(clip, only)

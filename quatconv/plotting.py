@@ -34,7 +34,8 @@ class PlotResult:
     worst_error: tuple[str, float, float] | None  # (node, time s, degrees) with a second clip
 
 
-def _matplotlib() -> tuple[Any, Any]:
+def require_matplotlib() -> tuple[Any, Any]:
+    """(the matplotlib module, its Figure class), or an UnsupportedError saying how to install it."""
     try:
         import matplotlib
         from matplotlib.figure import Figure
@@ -74,7 +75,7 @@ def plot_rotations(
     to these by node name, drawn dashed, with the angle between the two in a third column."""
     if image_format not in IMAGE_FORMATS:
         raise ValueError(f"image_format must be one of {', '.join(IMAGE_FORMATS)}, got {image_format!r}")
-    matplotlib, figure_class = _matplotlib()
+    matplotlib, figure_class = require_matplotlib()
     by_node = {t.node: t for t in others}
     compare = bool(others)
     columns = 3 if compare else 2
