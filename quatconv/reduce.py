@@ -44,6 +44,12 @@ MAX_KEY_ANGLE_DEG = 179.99
 """Consecutive kept rotations stay below this: at 180 degrees slerp's short arc is undefined, and near it
 float32 storage could flip which way a player turns."""
 
+PRESCREEN_STRIDE = 8
+"""Long candidate segments are first checked at every 8th point inside them (see _Checker.__call__)."""
+
+PRESCREEN_MIN_KEYS = 16
+"""Average candidate length (keys) from which the prescreen pays for itself."""
+
 BLOCK_KEYS = 1024
 """Keys per block of the batched greedy walk: few numpy calls per block step, yet many blocks per batch."""
 
@@ -95,8 +101,16 @@ def _check_points(track: Track, source: Track | None = None) -> tuple[np.ndarray
     points[1::2] = mids
     if source is None:
         ref = np.empty((2 * n - 1, track.values.shape[1]))
-        ref[0::2] = track.values
-        ref[1::2] = sample(track, mids)
+        values = track.values
+        ref[0::2] = values
+        if track.interpolation == "STEP":
+            ref[1::2] = values[:-1]
+        elif track.interpolation == "LINEAR" and track.path == "rotation":
+            ref[1::2] = slerp(values[:-1], values[1:], 0.5)
+        elif track.interpolation == "LINEAR":
+            ref[1::2] = 0.5 * (values[:-1] + values[1:])
+        else:
+            ref[1::2] = sample(track, mids)
     else:
         ref = sample(source, points)
     return points, ref
@@ -113,8 +127,11 @@ class _Checker:
     """Batched test of candidate segments [s, e] of one track against the source points strictly inside."""
 
     def __init__(
-        self, track: Track, points: np.ndarray, ref: np.ndarray, bound: float, max_step_deg: float
+        self, track: Track, points: np.ndarray, ref: np.ndarray, bound: np.ndarray, max_step_deg: float
     ) -> None:
+        """track: the candidate keys (several tracks' keys may be concatenated: segments never cross one's
+        end); points/ref: key k at 2k, the midpoint after it at 2k + 1; bound: per key, for segments
+        starting there."""
         self.times = track.times
         self.values = track.values
         self.rotation = track.path == "rotation"
@@ -124,25 +141,39 @@ class _Checker:
         if self.rotation:
             # For sign-aligned unit quaternions the chord |a - b| is 2 sin(angle / 4): exact for tiny angles,
             # where comparing 1 - |dot| against cos(bound / 2) would drown in round-off.
-            self.limit = 2.0 * math.sin(math.radians(bound) / 4.0)
+            self.limit = 2.0 * np.sin(np.radians(bound) / 4.0)
             self.min_dot = math.cos(math.radians(min(max_step_deg, MAX_KEY_ANGLE_DEG)) / 2.0)
         else:
-            self.limit = bound
+            self.limit = np.asarray(bound, dtype=np.float64)
 
     def _slerp(self, s: np.ndarray, e: np.ndarray, seg: np.ndarray, u: np.ndarray) -> np.ndarray:
         # interpolate.slerp's arithmetic, but the angle and weights' denominators once per segment rather
         # than once per point: the check runs over every point several times, so this is most of the cost.
+        # Segments too short to divide by sin(phi) take normalized lerp, as interpolate.slerp does, without
+        # sending the whole batch down the slower general path.
         q0, q1 = self.values[s], self.values[e]
         q1 = q1 * np.where(np.einsum("ij,ij->i", q0, q1) < 0, -1.0, 1.0)[:, None]
         phi = 2.0 * np.arctan2(np.linalg.norm(q1 - q0, axis=1), np.linalg.norm(q1 + q0, axis=1))
         small = phi < NLERP_ANGLE
-        if small.any():
-            return slerp(q0[seg], q1[seg], u)
+        any_small = bool(small.any())
+        if any_small:
+            phi = np.where(small, 0.0, phi)
+            inv = np.where(small, 1.0, 1.0 / np.sin(np.where(small, 1.0, phi)))
+        else:
+            inv = 1.0 / np.sin(phi)
         phi_p = phi[seg]
-        inv = (1.0 / np.sin(phi))[seg]
-        return (np.sin((1.0 - u) * phi_p) * inv)[:, None] * q0[seg] + (np.sin(u * phi_p) * inv)[:, None] * q1[
-            seg
-        ]
+        inv_p = inv[seg]
+        a = np.sin((1.0 - u) * phi_p) * inv_p
+        b = np.sin(u * phi_p) * inv_p
+        if any_small:
+            lerp = small[seg]
+            a = np.where(lerp, 1.0 - u, a)
+            b = np.where(lerp, u, b)
+        got = a[:, None] * q0[seg] + b[:, None] * q1[seg]
+        if any_small:
+            rows = np.flatnonzero(lerp)
+            got[rows] /= np.linalg.norm(got[rows], axis=1, keepdims=True)
+        return got
 
     def _long(self, s: int, e: int) -> bool:
         """One long rotation segment checked on slices of the source points (no index gathers)."""
@@ -169,16 +200,75 @@ class _Checker:
         sign = np.where(np.einsum("ij,ij->i", got, ref) < 0, -1.0, 1.0)
         got *= sign[:, None]
         got -= ref
-        return math.sqrt(float(np.einsum("ij,ij->i", got, got).max())) <= self.limit
+        return math.sqrt(float(np.einsum("ij,ij->i", got, got).max())) <= self.limit[s]
 
     def __call__(self, s: np.ndarray, e: np.ndarray) -> np.ndarray:
         if self.rotation and not self.step and s.size <= 64 and int((e - s).min()) >= 4096:
             return np.array([self._long(int(a), int(b)) for a, b in zip(s, e, strict=True)], dtype=bool)
-        counts = 2 * (e - s) - 1  # midpoints and keys strictly between keys s and e
+        if int((e - s).sum()) < PRESCREEN_MIN_KEYS * s.size:
+            return self._within(s, e, 1)
+        # Long candidates fail far more often than they pass (the binary search probes past the answer):
+        # every PRESCREEN_STRIDE-th point rejects most of them at a fraction of the cost, and only the
+        # survivors are checked at every point.
+        ok = self._within(s, e, PRESCREEN_STRIDE)
+        survivors = np.flatnonzero(ok)
+        if survivors.size:
+            ok[survivors] = self._within(s[survivors], e[survivors], 1)
+        return ok
+
+    def skip_one(self, j: np.ndarray) -> np.ndarray:
+        """Which [j, j + 2] meet the bound: _within for that case, laid out (segments, 3 points) so no
+        point needs gathering (this runs once over every key)."""
+        v0, v2 = self.values[j], self.values[j + 2]
+        ref = np.stack([self.ref[2 * j + 1], self.ref[2 * j + 2], self.ref[2 * j + 3]], axis=1)
+        if self.step:
+            got = np.broadcast_to(v0[:, None, :], ref.shape)
+        else:
+            t0, t2 = self.times[j], self.times[j + 2]
+            pts = np.stack([self.points[2 * j + 1], self.points[2 * j + 2], self.points[2 * j + 3]], axis=1)
+            u = (pts - t0[:, None]) / (t2 - t0)[:, None]
+            if self.rotation:
+                v2 = v2 * np.where(np.einsum("ij,ij->i", v0, v2) < 0, -1.0, 1.0)[:, None]
+                phi = 2.0 * np.arctan2(np.linalg.norm(v2 - v0, axis=1), np.linalg.norm(v2 + v0, axis=1))
+                small = phi < NLERP_ANGLE
+                safe = np.where(small, 1.0, phi)
+                inv = (1.0 / np.sin(safe))[:, None]
+                a = np.where(small[:, None], 1.0 - u, np.sin((1.0 - u) * safe[:, None]) * inv)
+                b = np.where(small[:, None], u, np.sin(u * safe[:, None]) * inv)
+                got = a[..., None] * v0[:, None, :] + b[..., None] * v2[:, None, :]
+                if small.any():
+                    got[small] /= np.linalg.norm(got[small], axis=-1, keepdims=True)
+            else:
+                got = v0[:, None, :] + u[..., None] * (v2 - v0)[:, None, :]
+        if self.rotation:
+            sign = np.where(np.einsum("ijk,ijk->ij", got, ref) < 0, -1.0, 1.0)
+            diff = got - sign[..., None] * ref
+            ok = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff).max(axis=1)) <= self.limit[j]
+            if not self.step:
+                ok &= np.abs(np.einsum("ij,ij->i", self.values[j], self.values[j + 2])) > self.min_dot
+            return ok
+        return np.abs(got - ref).max(axis=(1, 2)) <= self.limit[j]
+
+    def _within(self, s: np.ndarray, e: np.ndarray, stride: int) -> np.ndarray:
+        """Which segments meet the bound at every stride-th point strictly inside them."""
+        err, offsets = self._inside(s, e, stride, self.ref)
+        ok = np.maximum.reduceat(err, offsets) <= self.limit[s]
+        if self.rotation and not self.step:
+            ok &= np.abs(np.einsum("ij,ij->i", self.values[s], self.values[e])) > self.min_dot
+        return ok
+
+    def _inside(
+        self, s: np.ndarray, e: np.ndarray, stride: int, ref_all: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Error (chord for rotations, largest |component difference| otherwise) at every stride-th point
+        strictly inside each segment, segment after segment, and where each segment's points start."""
+        counts = (2 * (e - s) - 2) // stride + 1  # of the 2(e - s) - 1 midpoints and keys inside
         offsets = np.cumsum(counts) - counts
-        idx = np.arange(int(counts.sum())) - np.repeat(offsets - (2 * s + 1), counts)
+        idx = (np.arange(int(counts.sum())) - np.repeat(offsets, counts)) * stride + np.repeat(
+            2 * s + 1, counts
+        )
         seg = np.repeat(np.arange(s.size), counts)
-        ref = self.ref[idx]
+        ref = ref_all[idx]
         if self.step:
             got = self.values[s][seg]
         else:
@@ -192,29 +282,63 @@ class _Checker:
         if self.rotation:
             sign = np.where(np.einsum("ij,ij->i", got, ref) < 0, -1.0, 1.0)
             diff = got - sign[:, None] * ref
-            err2 = np.einsum("ij,ij->i", diff, diff)
-            ok = np.sqrt(np.maximum.reduceat(err2, offsets)) <= self.limit
-        else:
-            err = np.abs(got - ref).max(axis=1)
-            ok = np.maximum.reduceat(err, offsets) <= self.limit
-        if self.rotation and not self.step:
-            ok &= np.abs(np.einsum("ij,ij->i", self.values[s], self.values[e])) > self.min_dot
-        return ok
+            return np.sqrt(np.einsum("ij,ij->i", diff, diff)), offsets
+        return np.abs(got - ref).max(axis=1), offsets
+
+    def errors(self, keep: np.ndarray, starts: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        """Error at every point (key 2k, midpoint 2k + 1) of the kept keys interpolated, in degrees or
+        units; starts: each laid-end-to-end track's first key, where no segment crosses."""
+        kept = np.flatnonzero(keep)
+        s, e = kept[:-1], kept[1:]
+        inside = ~np.isin(e, starts)
+        s, e = s[inside], e[inside]
+        err = np.zeros(self.points.size)
+        if s.size:
+            chord, _ = self._inside(s, e, 1, ref)
+            counts = 2 * (e - s) - 1
+            idx = (
+                np.arange(int(counts.sum()))
+                - np.repeat(np.cumsum(counts) - counts, counts)
+                + np.repeat(2 * s + 1, counts)
+            )
+            err[idx] = chord
+        key_ref = ref[2 * kept]
+        if self.rotation:
+            sign = np.where(np.einsum("ij,ij->i", self.values[kept], key_ref) < 0, -1.0, 1.0)
+            diff = self.values[kept] - sign[:, None] * key_ref
+            err[2 * kept] = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+            # chord c between unit quaternions <-> rotation angle 4 asin(c / 2)
+            return np.degrees(4.0 * np.arcsin(np.minimum(err / 2.0, 1.0)))
+        err[2 * kept] = np.abs(self.values[kept] - key_ref).max(axis=1)
+        return err
 
 
-def _walk(keep: np.ndarray, cur: np.ndarray, limit: np.ndarray, check) -> None:
+def _mark_ranges(keep: np.ndarray, first: np.ndarray, last: np.ndarray) -> None:
+    lengths = last - first + 1
+    if lengths.size:
+        keep[np.arange(int(lengths.sum())) - np.repeat(np.cumsum(lengths) - lengths - first, lengths)] = True
+
+
+def _walk(
+    keep: np.ndarray, cur: np.ndarray, limit: np.ndarray, check, next_free: np.ndarray | None = None
+) -> None:
     """Greedy walk of each run [cur, limit] (indices into keep), all runs advanced in one batch per step.
 
     check(s, e) tells which candidate segments between indices s and e meet the bound; kept indices are
-    set in keep (run ends always)."""
+    set in keep (run ends always). next_free[i]: the first j >= i whose [j, j + 2] meets the bound; the
+    walk would keep every key from i to there one check at a time, so it jumps (the same keys kept)."""
     cur = cur.copy()
+    if next_free is not None:
+        jump = np.minimum(next_free[cur], limit)
+        _mark_ranges(keep, cur, jump)
+        cur = jump
     keep[cur] = True
     keep[limit] = True
     lo = cur + 1  # [i, i + 1] reproduces the source exactly: always a valid segment
     hi = limit + 1  # smallest end known to fail; limit + 1 while none is known
     step = np.full(cur.size, 2)
     expo = np.ones(cur.size, dtype=bool)
-    active = np.ones(cur.size, dtype=bool)
+    active = cur < limit
     while True:
         # Finish segments whose end is decided; a chain can finish several in a row only at its run end.
         decided = active & ((lo == limit) | (hi - lo == 1))
@@ -224,6 +348,16 @@ def _walk(keep: np.ndarray, cur: np.ndarray, limit: np.ndarray, check) -> None:
             ended = decided & (cur == limit)
             active &= ~ended
             restart = decided & ~ended
+            if next_free is not None:
+                r = np.flatnonzero(restart)
+                jump = np.minimum(next_free[cur[r]], limit[r])
+                moved = jump > cur[r]
+                if moved.any():
+                    _mark_ranges(keep, cur[r[moved]], jump[moved])
+                    cur[r] = jump
+                    done = r[cur[r] == limit[r]]
+                    active[done] = False
+                    restart[done] = False
             lo[restart] = cur[restart] + 1
             hi[restart] = limit[restart] + 1
             step[restart] = 2
@@ -241,18 +375,42 @@ def _walk(keep: np.ndarray, cur: np.ndarray, limit: np.ndarray, check) -> None:
         expo[a[~ok]] = False
 
 
-def _greedy_blocks(n: int, check: _Checker, block: int) -> np.ndarray:
-    """Kept-key mask: greedy walk per block of keys, then a greedy walk over the forced block ends.
+def _next_free(offsets: np.ndarray, check: _Checker, chunk: int = 65536) -> np.ndarray:
+    """next_free for _walk: for each key the first key at or after it whose [j, j + 2] meets the bound
+    (a track's last two keys count as meeting it: the walk decides there without a check). One batched
+    check of every [j, j + 2], in chunks to bound memory."""
+    n = int(offsets[-1])
+    free = np.ones(n + 1, dtype=bool)  # free[n]: a sentinel
+    j = np.arange(max(n - 2, 0))
+    inside = ~np.isin(j + 1, offsets[1:] - 1) & ~np.isin(j, offsets[1:] - 1)
+    j = j[inside]
+    for a in range(0, j.size, chunk):
+        part = j[a : a + chunk]
+        free[part] = check.skip_one(part)
+    # The first free index at or after each i: a running minimum from the end.
+    index = np.where(free, np.arange(n + 1), n)
+    return np.minimum.accumulate(index[::-1])[::-1][:n]
+
+
+def _greedy_blocks(sizes: list[int], check: _Checker, block: int) -> np.ndarray:
+    """Kept-key mask over tracks of these key counts laid end to end: a greedy walk per block of keys
+    (every block of every track advanced in one batch per step), then a greedy walk over the forced block
+    ends.
 
     The second walk runs over the kept keys, where only block ends may be dropped: a kept key that is no
-    block end splits it into independent runs (batched as the blocks are), so a straight track is one run
-    searched exponentially (O(N) points), a noisy one many runs of one check each."""
-    keep = np.zeros(n, dtype=bool)
-    starts = np.arange(0, n - 1, block)
-    _walk(keep, starts, np.minimum(starts + block, n - 1), check)
+    block end (a track's ends among them) splits it into independent runs (batched as the blocks are), so a
+    straight track is one run searched exponentially (O(N) points), a noisy one many runs of one check each."""
+    offsets = np.concatenate([[0], np.cumsum(sizes)])
+    keep = np.zeros(int(offsets[-1]), dtype=bool)
+    starts = np.concatenate(
+        [o + np.arange(0, n - 1, block) for o, n in zip(offsets[:-1], sizes, strict=True)]
+    )
+    ends = np.repeat(offsets[1:] - 1, [len(range(0, n - 1, block)) for n in sizes])
+    _walk(keep, starts, np.minimum(starts + block, ends), check, _next_free(offsets, check))
     kept = np.flatnonzero(keep)
+    seams = np.setdiff1d(starts, offsets[:-1])  # block starts inside a track: always kept, maybe needless
     seam = np.zeros(kept.size, dtype=bool)
-    seam[np.searchsorted(kept, starts[1:])] = True  # block ends are block starts, always kept
+    seam[np.searchsorted(kept, seams)] = True
     fixed = np.flatnonzero(~seam)
     runs = np.flatnonzero(np.diff(fixed) > 1)
     if runs.size:
@@ -301,16 +459,26 @@ def _spline_as_linear(track: Track, bound: float, store: Store | None) -> Track:
         m *= 2
 
 
-def _reduce(
-    track: Track, bound: float, exact: bool, max_step_deg: float, store: Store | None
-) -> tuple[Track, np.ndarray]:
-    """(the reduced track, with the source's values; its error at every check point as the file stores it)."""
+@dataclass
+class _Prepared:
+    """One track made ready for the walk: the keys to choose from and what they must reproduce."""
+
+    track: Track  # the source
+    candidates: Track  # the source, or a LINEAR subdivision of a CUBICSPLINE source
+    stored: Track  # the candidates as the file will store them
+    points: np.ndarray  # candidate key times and midpoints interleaved
+    ref: np.ndarray  # the source there
+    target: np.ndarray  # what the walk holds the kept keys to: ref, or the stored curve for a bound of 0
+    bound: float
+    constant: bool
+
+
+def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _Prepared:
     candidates = _spline_as_linear(track, bound, store) if track.interpolation == "CUBICSPLINE" else track
     stored = _stored(candidates, store)
     points, ref = _check_points(candidates, track if candidates is not track else None)
     # For a bound of 0 the stored curve is the reference: "exact" means exact as the file can store it.
     target = _check_points(stored)[1] if exact else ref
-    n = candidates.key_count
     key_error = _errors(track.path, stored.values, target[0::2])
     if key_error.max() > bound:
         k = int(np.argmax(key_error))
@@ -319,20 +487,73 @@ def _reduce(
             f"the key at t={candidates.times[k]:.9g}, over the bound {bound:.3g}; give a larger bound or a "
             "finer storage"
         )
-    spread = _errors(track.path, np.broadcast_to(stored.values[:1], target.shape), target)
-    if spread.max() <= bound:
-        # Constant within the bound: glTF allows a one-key sampler, and the writer handles it.
-        keep = np.zeros(n, dtype=bool)
-        keep[0] = True
-    else:
-        check = _Checker(stored, points, target, bound, max_step_deg)
-        keep = _greedy_blocks(n, check, BLOCK_KEYS)
+    # Constant within the bound? Most tracks are not, and a sparse look says so without a full pass.
+    first = stored.values[:1]
+    constant = bool(
+        _errors(track.path, np.broadcast_to(first, target[::64].shape), target[::64]).max() <= bound
+    )
+    if constant:
+        constant = bool(_errors(track.path, np.broadcast_to(first, target.shape), target).max() <= bound)
+    return _Prepared(track, candidates, stored, points, ref, target, bound, constant)
+
+
+def _select(prepared: list[_Prepared], max_step_deg: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(kept-key mask, error at every check point as stored) per prepared track. Tracks of one kind (path
+    and interpolation) are walked together, their keys laid end to end, so a clip of many short tracks
+    costs as few numpy steps as one long track."""
+    out: list[tuple[np.ndarray, np.ndarray]] = [(np.zeros(0, dtype=bool), np.zeros(0))] * len(prepared)
+    groups: dict[tuple[str, str], list[int]] = {}
+    for i, p in enumerate(prepared):
+        if p.constant:
+            # Constant within the bound: glTF allows a one-key sampler, and the writer handles it.
+            keep = np.zeros(p.candidates.key_count, dtype=bool)
+            keep[0] = True
+            first = np.broadcast_to(p.stored.values[:1], p.ref.shape)
+            out[i] = keep, _errors(p.track.path, first, p.ref)
+        else:
+            groups.setdefault((p.track.path, p.stored.interpolation), []).append(i)
+    for (path, interpolation), members in groups.items():
+        parts = [prepared[i] for i in members]
+        sizes = [p.candidates.key_count for p in parts]
+        # Between two tracks' keys sits one unused point (never inside a segment), so key k stays at 2k.
+        filler = np.zeros((1, parts[0].target.shape[1]))
+        points = np.concatenate([x for p in parts for x in (p.points, np.zeros(1))][:-1])
+        target = np.concatenate([x for p in parts for x in (p.target, filler)][:-1])
+        laid = Track.trusted(
+            "", path, np.concatenate([p.candidates.times for p in parts]),
+            np.concatenate([p.stored.values for p in parts]), interpolation,
+        )  # fmt: skip
+        bound = np.repeat([p.bound for p in parts], sizes)
+        check = _Checker(laid, points, target, bound, max_step_deg)
+        keep = _greedy_blocks(sizes, check, BLOCK_KEYS)
+        ref = (
+            target
+            if all(p.target is p.ref for p in parts)
+            else np.concatenate([x for p in parts for x in (p.ref, filler)][:-1])
+        )
+        offsets = np.concatenate([[0], np.cumsum(sizes)])
+        errors = check.errors(keep, offsets[1:-1], ref)
+        for k, i in enumerate(members):
+            a, b = offsets[k], offsets[k + 1]
+            out[i] = keep[a:b], errors[2 * a : 2 * b - 1]
+    return out
+
+
+def _finish(p: _Prepared, keep: np.ndarray) -> Track:
+    """The reduced track, with the source's values (the writer stores them as the walk judged them)."""
+    track, candidates = p.track, p.candidates
     interpolation = "LINEAR" if track.interpolation == "CUBICSPLINE" else track.interpolation
-    out = Track.trusted(
+    return Track.trusted(
         track.node, track.path, candidates.times[keep], candidates.values[keep], interpolation, track.target
     )
-    stored_out = Track.trusted(out.node, out.path, out.times, stored.values[keep], interpolation, out.target)
-    return out, _errors(track.path, sample(stored_out, points), ref)
+
+
+def _reduce(
+    track: Track, bound: float, exact: bool, max_step_deg: float, store: Store | None
+) -> tuple[Track, np.ndarray]:
+    prepared = _prepare(track, bound, exact, store)
+    keep, errors = _select([prepared], max_step_deg)[0]
+    return _finish(prepared, keep), errors
 
 
 def _reducible(track: Track, bound: float | None) -> bool:
@@ -391,16 +612,21 @@ def reduce_clip_with_stats(
     (3, 2, True)
     """
     bounds = {"rotation": max_error_deg, "translation": max_error_translation, "scale": max_error_scale}
+    prepared: dict[int, _Prepared] = {}
+    for i, track in enumerate(clip.tracks):
+        bound = _bound_for(track, max_error_deg, max_error_translation, max_error_scale)
+        if _reducible(track, bound):
+            prepared[i] = _prepare(track, bound, bounds[track.path] == 0, store)  # type: ignore[arg-type]
+    selected = dict(zip(prepared, _select(list(prepared.values()), max_step_deg), strict=True))
     tracks: list[Track] = []
     stats: list[ReductionStats] = []
-    for track in clip.tracks:
-        bound = _bound_for(track, max_error_deg, max_error_translation, max_error_scale)
-        if not _reducible(track, bound):
-            out, worst, rms = track, 0.0, 0.0
-        else:
-            exact = bounds[track.path] == 0
-            out, err = _reduce(track, bound, exact, max_step_deg, store)  # type: ignore[arg-type]
+    for i, track in enumerate(clip.tracks):
+        if i in prepared:
+            keep, err = selected[i]
+            out = _finish(prepared[i], keep)
             worst, rms = float(err.max()), float(np.sqrt(np.mean(err * err)))
+        else:
+            out, worst, rms = track, 0.0, 0.0
         tracks.append(out)
         stats.append(ReductionStats(track.node, track.path, track.key_count, out.key_count, worst, rms))
     _keep_clip_span(clip, tracks, stats)
