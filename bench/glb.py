@@ -6,6 +6,7 @@ pygltflib (whose loader is the reference in the read timing).
 
 from __future__ import annotations
 
+import itertools
 import json
 import struct
 from dataclasses import dataclass
@@ -51,6 +52,55 @@ def smooth_motion(nodes: int, keys: int, fps: float, seed: int) -> np.ndarray:
     return q32
 
 
+def gentle_motion(nodes: int, keys: int, fps: float, seed: int) -> np.ndarray:
+    """smooth_motion at a tenth to a quarter of its frequencies (0.02-0.2 Hz): a slow sway (a standing
+    character's spine, a camera rig, a ship), where most 60 fps keys are redundant."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(keys) / fps
+    shape = (nodes, 3, 4, 1)
+    amp = rng.uniform(0.1, 0.6, shape)
+    freq = rng.uniform(0.02, 0.2, shape)
+    phase = rng.uniform(0.0, 2 * np.pi, shape)
+    v = (amp * np.sin(2 * np.pi * freq * t + phase)).sum(axis=2).transpose(0, 2, 1)
+    angle = np.linalg.norm(v, axis=2, keepdims=True)
+    q = np.concatenate([v * (0.5 * np.sinc(angle / (2 * np.pi))), np.cos(angle / 2)], axis=2)
+    return q.astype("<f4")  # exp is continuous and every angle < 180 deg: no sign flips
+
+
+def piecewise_motion(nodes: int, keys: int, fps: float, seed: int, segments: int = 10) -> np.ndarray:
+    """(nodes, keys, 4) float32 quaternions turning at constant angular velocity per segment: `segments`
+    pieces of random length, each about a random axis at 20-200 deg/s (a mechanism, a robot joint, a
+    hand-keyed LINEAR animation after baking). Each piece is exactly one slerp of its end keys."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(keys) / fps
+    out = np.empty((nodes, keys, 4))
+    for n in range(nodes):
+        cuts = np.sort(rng.choice(np.arange(1, keys - 1), segments - 1, replace=False))
+        bounds = np.concatenate([[0], cuts, [keys - 1]])
+        q = np.array([0.0, 0.0, 0.0, 1.0])
+        for a, b in itertools.pairwise(bounds):
+            axis = rng.normal(size=3)
+            axis /= np.linalg.norm(axis)
+            speed = np.radians(rng.uniform(20.0, 200.0))
+            half = 0.5 * speed * (t[a : b + 1] - t[a])
+            step = np.concatenate([np.sin(half)[:, None] * axis, np.cos(half)[:, None]], axis=1)
+            x1, y1, z1, w1 = step.T
+            x2, y2, z2, w2 = q
+            out[n, a : b + 1] = np.stack(
+                [
+                    w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                    w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                    w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+                    w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+                ],
+                axis=1,
+            )
+            q = out[n, b].copy()
+    flips = np.einsum("nki,nki->nk", out[:, 1:], out[:, :-1]) < 0
+    out[:, 1:][np.cumsum(flips, axis=1) % 2 == 1] *= -1.0
+    return out.astype("<f4")
+
+
 def glb_bytes(document: dict, blob: bytes) -> bytes:
     """A GLB container: JSON chunk padded with spaces, BIN chunk padded with zeros, 4-byte aligned."""
     text = json.dumps(document, separators=(",", ":")).encode()
@@ -68,10 +118,19 @@ def glb_bytes(document: dict, blob: bytes) -> bytes:
     )
 
 
-def write_rotation_glb(path: Path, nodes: int, keys: int, fps: float, seed: int) -> int:
+def write_rotation_glb(
+    path: Path, nodes: int, keys: int, fps: float, seed: int, motion: str = "smooth"
+) -> int:
     """Write `nodes` plain nodes (joint000, ...) in one scene, one animation with a LINEAR rotation channel
-    per node: `keys` keys at k / fps, one float32 time accessor (with min/max) per node. Return the size."""
-    quats = smooth_motion(nodes, keys, fps, seed)
+    per node: `keys` keys at k / fps, one float32 time accessor (with min/max) per node. Return the size.
+
+    motion: "smooth" (smooth_motion on every node), "mixed" (the first half piecewise_motion, the rest
+    smooth_motion) or "mixed-gentle" (the first half piecewise_motion, the rest gentle_motion)."""
+    if motion not in ("smooth", "mixed", "mixed-gentle"):
+        raise ValueError(f"motion must be smooth, mixed or mixed-gentle, got {motion!r}")
+    quats = (gentle_motion if motion == "mixed-gentle" else smooth_motion)(nodes, keys, fps, seed)
+    if motion != "smooth":
+        quats[: nodes // 2] = piecewise_motion(nodes // 2, keys, fps, seed + 1)
     times = (np.arange(keys) / fps).astype("<f4")
     t_bytes = times.tobytes()
     parts: list[bytes] = []
@@ -188,6 +247,19 @@ def read_rotations(path: Path) -> dict[str, RotationTrack]:
                 out["componentType"],
             )
     return tracks
+
+
+def curve_error_deg(source: RotationTrack, output: RotationTrack) -> float:
+    """Worst angle between the output curve and the source curve at every source key and segment midpoint
+    (both evaluated as glTF LINEAR slerp): what a keyframe reducer promises to bound."""
+    t = source.times
+    points = np.concatenate([t, 0.5 * (t[:-1] + t[1:])])
+    want = slerp_at(t, source.quats, points)
+    if output.times.size == 1:
+        got = np.repeat(output.quats / np.linalg.norm(output.quats), points.size, axis=0)
+    else:
+        got = slerp_at(output.times, output.quats, points)
+    return float(angles_deg(want, got).max())
 
 
 # --- the exact input curve and the angle to it -------------------------------------------------------

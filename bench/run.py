@@ -23,6 +23,10 @@ What is measured, and how:
    uncompressed as it runs without -c) and every output key is compared, channel by node name, with the
    input's exact LINEAR curve (slerp) at that key's time: the worst angle in degrees. In process,
    quatconv.gltf_read.read_gltf and pygltflib's GLTF2().load alternate on the same file.
+5. Keyframe reduction: GLBs like part 4's, half the nodes piecewise constant-velocity and half smooth
+   (part 4's fast motion, then a slow sway). gltf-transform resample (npm @gltf-transform/cli, default
+   tolerance) runs first; its worst angular error E (glTF slerp at every source key and midpoint) becomes
+   quatconv's --max-error; then both alternate as in part 1. Keys out, worst error and wall time for both.
 
 Timings are never asserted (the machine may be shared and noisy): the script exits 0 unless a command
 fails. The Markdown summary is printed and written to bench/out/results.md.
@@ -68,7 +72,9 @@ GLB_RUNS = 7  # alternating pairs of the GLB convert
 GLB_READ_REPEATS = 7
 GLTFPACK = BENCH / "node_modules" / ".bin" / "gltfpack"  # npm ci in bench/ (make bench does it)
 VALIDATOR = BENCH.parent / "tools" / "validator" / "validate.js"  # npm ci in tools/validator
-PARTS = ("csv", "inproc", "startup", "gltf")
+GLTF_TRANSFORM = BENCH / "node_modules" / ".bin" / "gltf-transform"  # npm @gltf-transform/cli
+REDUCE_RUNS = 5  # alternating pairs of the keyframe reduction
+PARTS = ("csv", "inproc", "startup", "gltf", "reduce")
 
 
 # --- data --------------------------------------------------------------------------------------------
@@ -532,6 +538,100 @@ def gltf_in(work: Path, notes: list[str]) -> list[Row]:
     ]
 
 
+def reduction(work: Path, notes: list[str]) -> list[Row]:
+    """Part 5: keyframe reduction on part 4's kind of GLB, half piecewise constant-velocity tracks and
+    half smooth ones: once with part 4's fast smooth motion (the issue's benchmark), once with a slow one."""
+    if not GLTF_TRANSFORM.exists():
+        raise RuntimeError(f"{GLTF_TRANSFORM} is missing: run `make bench` (npm ci in bench/)")
+    rows = []
+    for motion, label in (("mixed", "fast smooth half"), ("mixed-gentle", "slow smooth half")):
+        rows += reduction_of(work, notes, motion, label)
+    notes.append(
+        f"reduce: gltf-transform {npm_version(BENCH, '@gltf-transform/cli')} `resample IN OUT` (default "
+        "--tolerance 1e-4 per component); quatconv `convert IN -o OUT --max-error E -q` with E = the worst "
+        "angular error of gltf-transform's output, rounded down to 3 digits; errors measured the same way for "
+        "both (bench/glb.py curve_error_deg: glTF slerp at every source key and segment midpoint)"
+    )
+    return rows
+
+
+def reduction_of(work: Path, notes: list[str], motion: str, label: str) -> list[Row]:
+    """quatconv --max-error E vs gltf-transform resample on one input, E = gltf-transform's worst error."""
+    src = work / f"{motion}.glb"
+    size = glb.write_rotation_glb(src, GLB_NODES, GLB_KEYS, GLB_RATE, SEED + 5, motion=motion)
+    issues = validate([src])[src]
+    if issues["numErrors"] or issues["numWarnings"]:
+        raise RuntimeError(f"{src}: the generated benchmark input is not valid glTF: {counts(issues)}")
+    source = glb.read_rotations(src)
+    keys_in = sum(t.times.size for t in source.values())
+    out_t, out_q = work / f"{motion}_t.glb", work / f"{motion}_q.glb"
+    cmd_t = [str(GLTF_TRANSFORM), "resample", str(src), str(out_t)]
+    warm_t = run_child(cmd_t)
+    got_t = glb.read_rotations(out_t)
+    bound = max(glb.curve_error_deg(source[n], got_t[n]) for n in source)
+    # The bound as printed, rounded down, so quatconv is held to no more than gltf-transform reached.
+    bound_text = f"{bound:.3g}"
+    if float(bound_text) > bound:
+        bound_text = f"{float(bound_text) - 10 ** (np.floor(np.log10(bound)) - 2):.3g}"
+    cmd_q = [QUATCONV, "convert", str(src), "-o", str(out_q), "--max-error", bound_text, "-q"]
+    warm_q = run_child(cmd_q)
+    print(
+        f"reduce ({label}): gltf-transform worst error {bound:.3g} deg -> --max-error {bound_text}; warm-up "
+        f"{warm_q.wall_s:.2f} s / {warm_t.wall_s:.2f} s; {REDUCE_RUNS} alternating runs each"
+    )
+    res_q, res_t = alternate([cmd_q, cmd_t], REDUCE_RUNS)
+    wall_q = statistics.median(c.wall_s for c in res_q)
+    wall_t = statistics.median(c.wall_s for c in res_t)
+    got_q = glb.read_rotations(out_q)
+    err_q = max(glb.curve_error_deg(source[n], got_q[n]) for n in source)
+    keys_q = sum(t.times.size for t in got_q.values())
+    keys_t = sum(t.times.size for t in got_t.values())
+    piecewise = sorted(source)[: GLB_NODES // 2]
+    split = []
+    for name, got in (("quatconv", got_q), ("gltf-transform", got_t)):
+        piece = sum(got[n].times.size for n in piecewise)
+        split.append(f"{name} {piece:,} + {sum(t.times.size for t in got.values()) - piece:,}")
+    notes.append(
+        f"reduce, {label}: {GLB_NODES} nodes x {GLB_KEYS:,} keys at {GLB_RATE:g} fps ({size / 1e6:.1f} MB), 50 "
+        f"piecewise constant-velocity (10 segments, 20-200 deg/s) + 50 "
+        f"{'part 4 smooth_motion' if motion == 'mixed' else 'gentle_motion (0.02-0.2 Hz)'}; keys out on "
+        f"piecewise + smooth nodes: {'; '.join(split)} (of {keys_in // 2:,} + {keys_in // 2:,}); wall spread "
+        f"quatconv {spread([c.wall_s for c in res_q], 's')}, gltf-transform {spread([c.wall_s for c in res_t], 's')}"
+    )
+    checked = validate([out_q, out_t])
+    notes.append(
+        f"validator ({label}): quatconv output {counts(checked[out_q])}; gltf-transform output "
+        f"{counts(checked[out_t])}"
+    )
+    key_ratio = keys_q / keys_t
+    return [
+        Row(
+            f"reduce, {label}: keys out at <= {bound_text} deg (vs gltf-transform)",
+            f"{keys_q:,}",
+            f"{keys_t:,}",
+            f"{key_ratio:.2f}x",
+            "<= 0.5x gltf-transform",
+            verdict(key_ratio <= 0.5),
+        ),
+        Row(
+            f"reduce, {label}: worst rotation error deg (vs gltf-transform)",
+            f"{err_q:.3g}",
+            f"{bound:.3g}",
+            "",
+            "<= gltf-transform's",
+            verdict(err_q <= bound),
+        ),
+        Row(
+            f"reduce, {label}: wall s (vs gltf-transform)",
+            f"{wall_q:.2f}",
+            f"{wall_t:.2f}",
+            fmt_ratio(wall_q / wall_t),
+            "<= gltf-transform",
+            verdict(wall_q <= wall_t),
+        ),
+    ]
+
+
 # --- report ------------------------------------------------------------------------------------------
 
 
@@ -632,6 +732,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             rows += startup(work, notes)
         if "gltf" in parts:
             rows += gltf_in(work, notes)
+        if "reduce" in parts:
+            rows += reduction(work, notes)
     total = time.perf_counter() - started
     notes.append(
         f"total benchmark time {total:.0f} s; load average at end: "

@@ -99,6 +99,7 @@ class ChannelReduction:
     max_error: float
     rms_error: float
     dropped: bool = False  # --drop-constant removed it (its value is the node's)
+    bound: float | None = None  # the bound its path was held to; None: not reduced
 
 
 @dataclass
@@ -172,11 +173,11 @@ class ConvertReport:
         table = [("animation", "node", "path", "keys in", "keys out", "max error", "rms error")]
         for r in rows:
             u = f" {unit[r.path]}" if unit[r.path] else ""
+            errors = (f"{r.max_error:.3g}{u}", f"{r.rms_error:.3g}{u}") if r.bound is not None else ("-", "-")
             table.append(
                 (
                     r.animation, r.node, r.path, f"{r.keys_in:,}",
-                    "dropped" if r.dropped else f"{r.keys_out:,}",
-                    f"{r.max_error:.3g}{u}", f"{r.rms_error:.3g}{u}",
+                    "dropped" if r.dropped else f"{r.keys_out:,}", *errors,
                 )
             )  # fmt: skip
         widths = [max(len(row[i]) for row in table) for i in range(len(table[0]))]
@@ -714,7 +715,7 @@ class _Reduction:
             self.report.reduction.append(
                 ChannelReduction(
                     clip.name, stat.node, stat.path, out.interpolation, stat.keys_in, stat.keys_out,
-                    stat.max_error, stat.rms_error,
+                    stat.max_error, stat.rms_error, bound=self.bounds.get(stat.path),
                 )
             )  # fmt: skip
         return reduced, clip

@@ -482,10 +482,11 @@ def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _P
     key_error = _errors(track.path, stored.values, target[0::2])
     if key_error.max() > bound:
         k = int(np.argmax(key_error))
+        unit = " deg" if track.path == "rotation" else ""
         raise UsageError(
-            f"track {track.node!r} {track.path}: the file's value storage alone is {key_error[k]:.3g} off at "
-            f"the key at t={candidates.times[k]:.9g}, over the bound {bound:.3g}; give a larger bound or a "
-            "finer storage"
+            f"track {track.node!r} {track.path}: the values as the file stores them are already "
+            f"{key_error[k]:.3g}{unit} off at the key at t={candidates.times[k]:.9g} s, over the bound "
+            f"{bound:.3g}{unit}; raise the bound or store finer values (--rotation-storage)"
         )
     # Constant within the bound? Most tracks are not, and a sparse look says so without a full pass.
     first = stored.values[:1]

@@ -171,7 +171,7 @@ def test_integer_rotation_storage_is_part_of_the_bound(tmp_path):
     # 8-bit storage is about a degree off on its own: a bound below that cannot be met, and says why.
     result = run(str(src), "-o", str(tmp_path / "b.glb"), "--max-error", "0.05", "--rotation-storage", "byte")
     assert result.exit_code == 2
-    assert "storage alone" in result.output and "'arm' rotation" in result.output
+    assert "as the file stores them are already" in result.output and "'arm' rotation" in result.output
     assert not (tmp_path / "b.glb").exists()
 
 

@@ -38,3 +38,17 @@ def test_readme_shows_what_make_demo_prints(tmp_path, monkeypatch):
     result = CliRunner().invoke(cli, command)
     assert result.exit_code == 0, result.output
     assert result.stderr.strip() == block.group(1)
+
+
+def test_readme_reduction_example_is_what_quatconv_prints(tmp_path, monkeypatch):
+    section = README[README.index("## Keyframe reduction") :]
+    block = re.search(r"```\n\$ quatconv (convert [^\n]*)\n(.*?)\n```", section, re.S)
+    assert block, "README's Keyframe reduction section lacks its example"
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "fixtures").mkdir()
+    (tmp_path / "build").mkdir()
+    fixture = Path(__file__).resolve().parent.parent / "fixtures" / "arm_quat.csv"
+    (tmp_path / "fixtures" / "arm_quat.csv").write_bytes(fixture.read_bytes())
+    result = CliRunner().invoke(cli, block.group(1).split())
+    assert result.exit_code == 0, result.output
+    assert result.stderr.strip() == block.group(2)

@@ -207,7 +207,7 @@ def test_the_bound_holds_for_the_stored_values():
     stored = Track("n", "rotation", reduced.times, short_storage("rotation", reduced.values))
     assert oracle_error_deg(source, stored).max() <= bound + 1e-9
     assert stats[0].max_error == pytest.approx(oracle_error_deg(source, stored).max(), abs=1e-9)
-    with pytest.raises(UsageError, match="storage alone"):
+    with pytest.raises(UsageError, match="as the file stores them are already"):
         reduce_track(source, max_error_deg=1e-4, store=short_storage)
 
 
