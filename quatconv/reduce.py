@@ -216,38 +216,24 @@ class _Checker:
             ok[survivors] = self._within(s[survivors], e[survivors], 1)
         return ok
 
-    def skip_one(self, j: np.ndarray) -> np.ndarray:
-        """Which [j, j + 2] meet the bound: _within for that case, laid out (segments, 3 points) so no
-        point needs gathering (this runs once over every key)."""
+    def middle_key_fits(self, j: np.ndarray) -> np.ndarray:
+        """Whether [j, j + 2] meets the bound at key j + 1 (the point it most often fails at): a superset of
+        the segments that meet it everywhere, for _next_free, in one gather-free pass."""
         v0, v2 = self.values[j], self.values[j + 2]
-        ref = np.stack([self.ref[2 * j + 1], self.ref[2 * j + 2], self.ref[2 * j + 3]], axis=1)
+        ref = self.ref[2 * j + 2]
+        t0 = self.times[j]
+        u = (self.times[j + 1] - t0) / (self.times[j + 2] - t0)
         if self.step:
-            got = np.broadcast_to(v0[:, None, :], ref.shape)
+            got = v0
+        elif self.rotation:
+            got = slerp(v0, v2, u)
         else:
-            t0, t2 = self.times[j], self.times[j + 2]
-            pts = np.stack([self.points[2 * j + 1], self.points[2 * j + 2], self.points[2 * j + 3]], axis=1)
-            u = (pts - t0[:, None]) / (t2 - t0)[:, None]
-            if self.rotation:
-                v2 = v2 * np.where(np.einsum("ij,ij->i", v0, v2) < 0, -1.0, 1.0)[:, None]
-                phi = 2.0 * np.arctan2(np.linalg.norm(v2 - v0, axis=1), np.linalg.norm(v2 + v0, axis=1))
-                small = phi < NLERP_ANGLE
-                safe = np.where(small, 1.0, phi)
-                inv = (1.0 / np.sin(safe))[:, None]
-                a = np.where(small[:, None], 1.0 - u, np.sin((1.0 - u) * safe[:, None]) * inv)
-                b = np.where(small[:, None], u, np.sin(u * safe[:, None]) * inv)
-                got = a[..., None] * v0[:, None, :] + b[..., None] * v2[:, None, :]
-                if small.any():
-                    got[small] /= np.linalg.norm(got[small], axis=-1, keepdims=True)
-            else:
-                got = v0[:, None, :] + u[..., None] * (v2 - v0)[:, None, :]
+            got = v0 + u[:, None] * (v2 - v0)
         if self.rotation:
-            sign = np.where(np.einsum("ijk,ijk->ij", got, ref) < 0, -1.0, 1.0)
-            diff = got - sign[..., None] * ref
-            ok = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff).max(axis=1)) <= self.limit[j]
-            if not self.step:
-                ok &= np.abs(np.einsum("ij,ij->i", self.values[j], self.values[j + 2])) > self.min_dot
-            return ok
-        return np.abs(got - ref).max(axis=(1, 2)) <= self.limit[j]
+            got = got * np.where(np.einsum("ij,ij->i", got, ref) < 0, -1.0, 1.0)[:, None]
+            diff = got - ref
+            return np.sqrt(np.einsum("ij,ij->i", diff, diff)) <= self.limit[j]
+        return np.abs(got - ref).max(axis=1) <= self.limit[j]
 
     def _within(self, s: np.ndarray, e: np.ndarray, stride: int) -> np.ndarray:
         """Which segments meet the bound at every stride-th point strictly inside them."""
@@ -375,10 +361,11 @@ def _walk(
         expo[a[~ok]] = False
 
 
-def _next_free(offsets: np.ndarray, check: _Checker, chunk: int = 65536) -> np.ndarray:
-    """next_free for _walk: for each key the first key at or after it whose [j, j + 2] meets the bound
-    (a track's last two keys count as meeting it: the walk decides there without a check). One batched
-    check of every [j, j + 2], in chunks to bound memory."""
+def _next_free(offsets: np.ndarray, check: _Checker, chunk: int = 262144) -> np.ndarray:
+    """next_free for _walk: for each key the first key j at or after it whose [j, j + 2] may meet the
+    bound (its middle key fits; the walk checks the rest, so a false "may" only shortens a jump, never
+    changes what is kept). A track's last two keys count as free: the walk decides there without a check.
+    One gather-free pass over every key, in chunks to bound memory."""
     n = int(offsets[-1])
     free = np.ones(n + 1, dtype=bool)  # free[n]: a sentinel
     j = np.arange(max(n - 2, 0))
@@ -386,7 +373,7 @@ def _next_free(offsets: np.ndarray, check: _Checker, chunk: int = 65536) -> np.n
     j = j[inside]
     for a in range(0, j.size, chunk):
         part = j[a : a + chunk]
-        free[part] = check.skip_one(part)
+        free[part] = check.middle_key_fits(part)
     # The first free index at or after each i: a running minimum from the end.
     index = np.where(free, np.arange(n + 1), n)
     return np.minimum.accumulate(index[::-1])[::-1][:n]
