@@ -144,6 +144,17 @@ def _check_output(ctx: click.Context, param: click.Parameter, value: str | None)
     return value
 
 
+def _parse_error_on(ctx: click.Context, param: click.Parameter, value: str | None) -> frozenset[str]:
+    from .batch import parse_error_on
+
+    try:
+        return parse_error_on(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
+INPUT_PATH = click.Path(exists=True, dir_okay=False, allow_dash=True)
+
 # A fixed help width, so --help reads the same in every terminal and README can quote it exactly.
 HELP_SETTINGS = {"help_option_names": ["-h", "--help"], "terminal_width": 100, "max_content_width": 100}
 
@@ -160,7 +171,7 @@ def cli() -> None:
 
 
 @cli.command()
-@click.argument("input", type=click.Path(exists=True, dir_okay=False, allow_dash=True))
+@click.argument("inputs", metavar="INPUT...", nargs=-1, required=True, type=INPUT_PATH)
 @click.option(
     "-o",
     "--output",
@@ -169,9 +180,46 @@ def cli() -> None:
     help="OUT.glb, OUT.gltf, OUT.csv, or - (stdout: GLB, or CSV with --to csv).",
 )
 @click.option(
+    "-d",
+    "--output-dir",
+    metavar="DIR",
+    type=click.Path(file_okay=False),
+    help="Write each input to DIR/<stem>.<--to> (needed for several inputs); DIR is created.",
+)
+@click.option(
     "--to",
     type=click.Choice(["glb", "gltf", "csv"], case_sensitive=False),
-    help="Output format; for a file it must match the extension, for -o - it picks GLB (default) or CSV.",
+    help="Output format; for a file it must match the extension, for -o - it picks GLB (default) or CSV; "
+    "with -d it names the extension [default: glb].",
+)
+@click.option(
+    "-j",
+    "--jobs",
+    metavar="N",
+    type=click.IntRange(min=0),
+    default=1,
+    show_default=True,
+    help="Convert N files at once in worker processes; 0 = one per CPU. Output order stays input order.",
+)
+@click.option(
+    "--fail-fast", is_flag=True, help="Stop at the first file that fails (default: convert the rest)."
+)
+@click.option(
+    "--check",
+    is_flag=True,
+    help="Write nothing: exit 0 if the output files hold exactly what quatconv would write, 1 if one is "
+    "missing or differs.",
+)
+@click.option(
+    "--depfile",
+    metavar="FILE",
+    help="Write a make rule 'OUTPUT: INPUT FILES-IT-READ' to FILE (all outputs of a batch in one file).",
+)
+@click.option(
+    "--error-on",
+    metavar="CODE,...",
+    callback=_parse_error_on,
+    help="Treat warnings with these codes (or all-warnings) as errors: exit 3, that output not written.",
 )
 @click.option(
     "--euler",
@@ -401,7 +449,13 @@ def cli() -> None:
     help="CSV output: unit of the written angles [default: --degrees/--radians; rotvec radians].",
 )
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
-def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: Any) -> None:
+@click.option(
+    "-v",
+    "--verbose",
+    is_flag=True,
+    help="Also print every reduced channel, the files read and the time taken.",
+)
+def convert(inputs: tuple[str, ...], output: str | None, quiet: bool, mesh: str, **settings: Any) -> None:
     """Convert rotation keyframes in a CSV or glTF/GLB file (- for stdin) into a glTF animation or a CSV.
 
     \b
@@ -413,9 +467,11 @@ def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: 
       quatconv convert walk.csv --model character.glb -o character_walk.glb --euler XYZ --degrees
       quatconv convert walk.glb -o walk.csv --rotation euler --euler ZYX --degrees
     """
-    if output is None and not settings["dry_run"]:
+    directory = settings.pop("output_dir")
+    if output is None and directory is None and not settings["dry_run"]:
         raise click.UsageError("Missing option '-o' / '--output' (only --dry-run goes without it).")
-    if settings["embed"] and not (output or "").lower().endswith(".gltf"):
+    gltf_dir = directory is not None and (settings["to"] or "").lower() == "gltf"
+    if settings["embed"] and not (gltf_dir or (output or "").lower().endswith(".gltf")):
         raise click.BadParameter("--embed applies to .gltf output only", param_hint="'--embed'")
     axes = settings.pop("axes")
     if axes and settings["source_frame"]:
@@ -426,16 +482,6 @@ def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: 
     if (settings["node_map"] or settings["append"]) and not settings["model"]:
         raise click.BadParameter("--node-map and --append go with --model", param_hint="'--model'")
     from .pipeline import ConvertOptions
-    from .pipeline import convert as run_conversion
-
-    def on_warning(code: str, message: str) -> None:
-        if not quiet:
-            # I- codes are notes: what quatconv did on purpose. W- codes are warnings: check the input.
-            click.echo(f"{'Note' if code.startswith('I-') else 'Warning'}: {message} [{code}]", err=True)
-
-    def on_read(line: str) -> None:
-        if not quiet:
-            click.echo(line, err=True)
 
     settings["interpolation"] = settings["interpolation"].upper()
     settings["rotation_storage"] = settings["rotation_storage"].lower()
@@ -450,34 +496,13 @@ def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: 
         raise click.BadParameter(
             "stdout carries the output with -o -; write the report to a file", param_hint="'--report'"
         )
+    run = {key: settings.pop(key) for key in ("jobs", "fail_fast", "check", "depfile", "error_on", "verbose")}
+    if quiet and run["verbose"]:
+        raise click.BadParameter("give -q or -v, not both", param_hint="'-v'")
     options = ConvertOptions(mesh=mesh, **settings)
-    try:
-        report = run_conversion(input, output or "-", options, on_warning, on_read)
-    except QuatconvError as exc:
-        if report_to is not None:
-            _write_report(
-                report_to, {"input": input, "output": output, "error": str(exc), "exit_code": exc.exit_code}
-            )
-        raise
-    if not quiet and report.reduction:
-        click.echo(report.reduction_table(), err=True)
-    if not quiet or settings["dry_run"]:
-        click.echo(report.summary(), err=True)
-    if report_to is not None:
-        _write_report(report_to, report.to_json())
+    from .cli_batch import run_convert
 
-
-def _write_report(where: str, record: dict[str, Any]) -> None:
-    """One JSON object, one line: to stdout for "json", else atomically to the file."""
-    import json
-
-    text = json.dumps(record, sort_keys=False, allow_nan=False) + "\n"
-    if where.lower() == "json":
-        click.echo(text, nl=False)
-        return
-    from .output import write_files_atomically
-
-    write_files_atomically([(where, [text.encode()])])
+    run_convert(inputs, output, directory, options, quiet, report_to, **run)
 
 
 def main() -> None:

@@ -66,3 +66,17 @@ class QuatconvWarning(UserWarning):
         self.code = code
         self.message = message
         super().__init__(f"{code}: {message}")
+
+
+class WarningAsError(QuatconvError):
+    """--error-on: a warning with a listed code, a data problem for this pipeline (exit code 3).
+
+    Not an InputDataError: readers catch ValueError around code that warns, and this must pass through."""
+
+    exit_code = 3
+
+
+class CheckError(QuatconvError):
+    """--check: the file at the output path is missing or differs from what quatconv writes (exit code 1)."""
+
+    exit_code = 1

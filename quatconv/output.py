@@ -9,9 +9,28 @@ from __future__ import annotations
 import os
 import sys
 import tempfile
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from contextvars import ContextVar
 
 from .errors import OutputError
+
+_captured: ContextVar[list[tuple[str, bytes]] | None] = ContextVar("captured", default=None)
+
+
+@contextmanager
+def capture_writes() -> Iterator[list[tuple[str, bytes]]]:
+    """Within the block write_files_atomically collects [(path, bytes)] instead of writing anything.
+
+    `convert --check` runs the whole conversion this way and compares the bytes with the files on disk,
+    so every writer (GLB, .gltf + .bin, CSV) is covered without each growing a "don't write" flag.
+    """
+    files: list[tuple[str, bytes]] = []
+    token = _captured.set(files)
+    try:
+        yield files
+    finally:
+        _captured.reset(token)
 
 
 def _reason(exc: OSError) -> str:
@@ -22,8 +41,13 @@ def write_files_atomically(files: Sequence[tuple[str, Iterable[bytes]]]) -> list
     """Write each (path, chunks) to a temporary file beside it, then rename them all into place.
 
     Returns [(path, bytes written)]. The renames run in the given order, so list a file that refers to
-    another (a .gltf naming its .bin) last.
+    another (a .gltf naming its .bin) last. Inside capture_writes() nothing is written.
     """
+    captured = _captured.get()
+    if captured is not None:
+        collected = [(path, b"".join(chunks)) for path, chunks in files]
+        captured.extend(collected)
+        return [(path, len(data)) for path, data in collected]
     temporaries: list[tuple[str, str]] = []
     sizes: list[tuple[str, int]] = []
     umask = os.umask(0)

@@ -125,6 +125,9 @@ class ConvertReport:
     reduction: list[ChannelReduction] = field(default_factory=list)
     verified: list[Any] | None = None  # verify.VerifiedChannel per channel, when --verify ran
     read_back: str = ""  # CSV output: the options that read it back as written
+    # Every file the conversion read: the input, its external buffers and images, --model and its
+    # resources, the --mesh file (for --depfile). stdin is not a file and is left out.
+    files_read: list[str] = field(default_factory=list)
 
     def summary(self) -> str:
         """What was written, in one line (or, for a dry run, each node's first key)."""
@@ -392,6 +395,7 @@ def _convert_csv(
         name, output, describe_csv(info), 1, len(clip.tracks), keys_in, clip.key_count, "", [],
         options.fps, 0.0, list(info.warnings),
     )  # fmt: skip
+    report.files_read = [] if name == "<stdin>" else [name]
     clip = _clip_options(clip, options, report)
     reduction = _Reduction(options, report, on_warning, output, csv_output)
     if on_read:
@@ -419,6 +423,7 @@ def _convert_csv(
             from .meshes import load_mesh
 
             mesh = load_mesh(options.mesh)
+            report.files_read.append(options.mesh)
         clip = reduction.drop_constant(clip, source, lambda t: REST_VALUES.get(t.path), lambda t: True)
         for node in source.nodes:
             if node not in clip.nodes:
@@ -518,13 +523,13 @@ def _attach(
         replacements, additions = {index: attached}, []
     else:
         replacements, additions = {}, [attached]
-    return (
-        *edit_document(
-            doc, animations, replacements, additions, output, rotation_storage=options.rotation_storage,
-            node_values=reduction.node_values,
-        ),
-        attached,
+    edited = edit_document(
+        doc, animations, replacements, additions, output, rotation_storage=options.rotation_storage,
+        node_values=reduction.node_values,
     )  # fmt: skip
+    # After the edit: it reads the images it embeds.
+    reduction.report.files_read += [options.model, *map(str, doc.resources)]
+    return (*edited, attached)
 
 
 def _convert_gltf(
@@ -569,6 +574,7 @@ def _convert_gltf(
     report = ConvertReport(
         name, output, read_as, len(selected), channels, keys_in, keys_in, "", [], options.fps
     )
+    report.files_read = [] if name == "<stdin>" else [name]
     reduction = _Reduction(options, report, on_warning, output, csv_output)
     if on_read:
         on_read(report.conventions())
@@ -588,6 +594,7 @@ def _convert_gltf(
         clip = selected[0].clip
         clip = resample_clip(clip, options.fps) if options.fps is not None else clip
         clip, _ = reduction.reduce(clip, MAX_KEY_ANGLE_DEG)
+        report.files_read += map(str, doc.resources)
         return export_csv(clip, output, options, angles, report, on_warning, rest_values(doc, clip))
     reduced: dict[int, tuple[Any, Any]] = {}
     for animation in selected:
@@ -618,6 +625,7 @@ def _convert_gltf(
         doc, animations, replacements, [], output, rotation_storage=options.rotation_storage,
         node_values=reduction.node_values,
     )  # fmt: skip
+    report.files_read += map(str, doc.resources)  # after the edit: it reads the images it embeds
     report.format, report.files = write_document(edited, blob, output, embed=options.embed, extra_files=extra)
     report.keys_out = sum(c.key_count for c in replacements.values())
     report.rotation_error_deg = error
