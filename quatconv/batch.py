@@ -252,12 +252,14 @@ def run_batch(
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    # fork on Linux: a worker starts in about a millisecond with the CLI already imported, instead of a
-    # new interpreter importing it again (spawn, forkserver). It is safe here because the parent has
-    # started no threads and imported nothing that does (numpy and its BLAS load in the workers only);
-    # tests/test_batch.py checks that. Other systems (macOS: fork is unsafe with its frameworks) spawn.
-    method = "fork" if sys.platform.startswith("linux") else "spawn"
-    context = multiprocessing.get_context(method)
+    # Not fork: the parent may already hold numpy and its BLAS threads (the --euler check imports them),
+    # and forking a process with threads can deadlock a child. forkserver forks each worker from a small
+    # single-threaded server that imports quatconv and numpy once, so a worker still starts in
+    # milliseconds; spawn (a new interpreter per worker) where forkserver does not exist (Windows).
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if "forkserver" in methods:
+        context.set_forkserver_preload(["quatconv.batch", "quatconv.pipeline", "numpy"])
     with ProcessPoolExecutor(workers, mp_context=context, initializer=_ignore_sigint) as pool:
         futures = [pool.submit(work, job, settings) for job in jobs]
         try:

@@ -468,7 +468,7 @@ def convert(inputs: tuple[str, ...], output: str | None, quiet: bool, mesh: str,
       quatconv convert walk.glb -o walk.csv --rotation euler --euler ZYX --degrees
     """
     directory = settings.pop("output_dir")
-    if output is None and directory is None and not settings["dry_run"]:
+    if output is None and directory is None and len(inputs) == 1 and not settings["dry_run"]:
         raise click.UsageError("Missing option '-o' / '--output' (only --dry-run goes without it).")
     gltf_dir = directory is not None and (settings["to"] or "").lower() == "gltf"
     if settings["embed"] and not (gltf_dir or (output or "").lower().endswith(".gltf")):

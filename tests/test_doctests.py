@@ -22,6 +22,8 @@ import pytest
         "quatconv.defaults",
         "quatconv.reduce",
         "quatconv.constant",
+        "quatconv.batch",
+        "quatconv.depfile",
     ],
 )
 def test_docstring_examples(name):
