@@ -90,7 +90,7 @@ def _depfile_text(results: Sequence[tuple[str, Sequence[str]]]) -> str:
     from .depfile import dependency_rules
 
     try:
-        return dependency_rules(results)
+        return dependency_rules(results, base=os.getcwd())
     except ValueError as exc:
         raise UsageError(f"--depfile: {exc}") from None
 

@@ -36,10 +36,12 @@ def escape_make_path(path: str) -> str:
     return "".join(out)
 
 
-def dependency_rules(rules: Sequence[tuple[str, Iterable[str]]]) -> str:
+def dependency_rules(rules: Sequence[tuple[str, Iterable[str]]], base: str | None = None) -> str:
     """The depfile text for [(target, dependencies)]: one rule each, then an empty rule per dependency.
 
-    Dependencies are normalized (./a -> a) and listed once, in the order first read.
+    Dependencies are normalized (./a -> a) and listed once, in the order first read. Absolute paths
+    below base (make's working folder) are written relative to it, as a Makefile names them: the
+    readers resolve a glTF's buffers to absolute paths.
 
     >>> print(dependency_rules([("out.glb", ["in.gltf", "./in.bin", "in.bin"])]), end="")
     out.glb: in.gltf in.bin
@@ -48,8 +50,15 @@ def dependency_rules(rules: Sequence[tuple[str, Iterable[str]]]) -> str:
     lines: list[str] = []
     extra: dict[str, None] = {}
     for target, deps in rules:
-        unique = list(dict.fromkeys(os.path.normpath(d) for d in deps))
+        unique = list(dict.fromkeys(_relative(os.path.normpath(d), base) for d in deps))
         lines.append(f"{escape_make_path(target)}: {' '.join(map(escape_make_path, unique))}".rstrip())
         extra.update(dict.fromkeys(unique[1:]))
     lines += [f"{escape_make_path(dep)}:" for dep in extra]
     return "".join(line + "\n" for line in lines)
+
+
+def _relative(path: str, base: str | None) -> str:
+    if base is None or not os.path.isabs(path):
+        return path
+    inside = os.path.relpath(path, base)
+    return path if inside.startswith(os.pardir) else inside
