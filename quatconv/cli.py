@@ -165,8 +165,8 @@ def cli() -> None:
     """Turn rotation keyframes into correct glTF 2.0 animations.
 
     \b
-    Example:
-      quatconv convert walk.csv -o walk.glb --euler XYZ --degrees --fps 30
+    Example (run from a checkout: the test suite runs every example in every --help):
+      quatconv convert fixtures/door_euler.csv -o door.glb --euler XYZ --degrees --fps 30
     """
 
 
@@ -460,12 +460,14 @@ def convert(inputs: tuple[str, ...], output: str | None, quiet: bool, mesh: str,
 
     \b
     Examples:
-      quatconv convert door.csv -o door.glb --euler XYZ --degrees
-      quatconv convert imu.csv -o imu.gltf --fps 60 --columns time=timestamp
-      cat walk.csv | quatconv convert - -o - --euler zyx --radians > walk.glb
-      quatconv convert baked.glb -o walk30.glb --fps 30 --rotation-storage short
-      quatconv convert walk.csv --model character.glb -o character_walk.glb --euler XYZ --degrees
-      quatconv convert walk.glb -o walk.csv --rotation euler --euler ZYX --degrees
+      quatconv convert fixtures/door_euler.csv -o door.glb --euler XYZ --degrees
+      quatconv convert fixtures/imu_rotvec.csv -o imu.gltf --fps 60 --columns time=timestamp
+      cat fixtures/door_euler.csv | quatconv convert - -o - --euler XYZ --degrees > door2.glb
+      quatconv convert door.glb -o door30.glb --fps 30 --rotation-storage short
+      quatconv convert fixtures/arm_quat.csv -o arm.glb --fps 60 --max-error 0.05 --verify
+      quatconv convert fixtures/arm_quat.csv --model arm.glb -o arm2.glb --append
+      quatconv convert fixtures/arm_quat.csv fixtures/tumble_matrix.csv -d anim -j 2
+      quatconv convert door.glb -o door.csv --rotation euler --euler ZYX --degrees
     """
     directory = settings.pop("output_dir")
     if output is None and directory is None and len(inputs) == 1 and not settings["dry_run"]:

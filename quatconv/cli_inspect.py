@@ -51,9 +51,9 @@ def inspect_command(files: tuple[str, ...], as_json: bool, strict: bool, **setti
 
     \b
     Examples:
-      quatconv inspect walk.glb
-      quatconv inspect door.csv --euler XYZ --degrees
-      quatconv inspect --json --strict build/*.glb > health.json
+      quatconv inspect door.glb
+      quatconv inspect fixtures/door_euler.csv --euler XYZ --degrees
+      quatconv inspect --json --strict anim/*.glb > health.json
     """
     from .inspection import format_health, health_as_json, inspect_file
 

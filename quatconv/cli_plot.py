@@ -65,9 +65,9 @@ def plot_command(
 
     \b
     Examples:
-      quatconv plot walk.glb -o walk.png
-      quatconv plot door.csv -o door.svg --euler XYZ --degrees
-      quatconv plot imu.csv --compare imu30.glb -o resampled.png --only imu
+      quatconv plot door.glb -o door.png
+      quatconv plot fixtures/door_euler.csv -o door.svg --euler XYZ --degrees
+      quatconv plot fixtures/arm_quat.csv --compare arm.glb -o arm.png --only elbow
     """
     from .gltf_write import format_size
     from .inspection import read_keyframes
