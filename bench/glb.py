@@ -285,11 +285,12 @@ def slerp_at(times: np.ndarray, quats: np.ndarray, at: np.ndarray) -> np.ndarray
 
 
 def angles_deg(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Angle between corresponding rotations, degrees (sign-blind, accurate for tiny angles)."""
+    """Angle of the relative rotation between corresponding quaternions, degrees (sign-blind, accurate for
+    tiny angles): 4 atan2(|p - q|, |p + q|), since atan2 gives a quarter of the rotation angle."""
     p = p / np.linalg.norm(p, axis=1, keepdims=True)
     q = q / np.linalg.norm(q, axis=1, keepdims=True)
     q = np.where((np.einsum("ij,ij->i", p, q) < 0)[:, None], -q, q)
-    return np.degrees(2.0 * np.arctan2(np.linalg.norm(p - q, axis=1), np.linalg.norm(p + q, axis=1)))
+    return np.degrees(4.0 * np.arctan2(np.linalg.norm(p - q, axis=1), np.linalg.norm(p + q, axis=1)))
 
 
 @dataclass

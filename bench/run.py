@@ -161,12 +161,8 @@ def read_rotation(path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def max_angle_deg(p: np.ndarray, q: np.ndarray) -> float:
-    """Largest angle between corresponding rotations, in degrees (sign-blind, accurate for tiny angles)."""
-    p = p / np.linalg.norm(p, axis=1, keepdims=True)
-    q = q / np.linalg.norm(q, axis=1, keepdims=True)
-    q = np.where((np.einsum("ij,ij->i", p, q) < 0)[:, None], -q, q)
-    angle = 2.0 * np.arctan2(np.linalg.norm(p - q, axis=1), np.linalg.norm(p + q, axis=1))
-    return float(np.degrees(angle.max()))
+    """Largest angle of the relative rotation between corresponding quaternions, degrees."""
+    return float(glb.angles_deg(p, q).max())
 
 
 # --- the three parts ---------------------------------------------------------------------------------

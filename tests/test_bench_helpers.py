@@ -1,0 +1,40 @@
+"""The benchmark's own measuring code (bench/glb.py) against scipy: its figures are only as good as this."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+_spec = importlib.util.spec_from_file_location(
+    "bench_glb", Path(__file__).resolve().parent.parent / "bench" / "glb.py"
+)
+glb = importlib.util.module_from_spec(_spec)
+sys.modules["bench_glb"] = glb  # dataclasses look their module up there
+_spec.loader.exec_module(glb)
+
+
+def test_angles_are_the_relative_rotation_angle():
+    rng = np.random.default_rng(1)
+    p, q = Rotation.random(200, random_state=rng), Rotation.random(200, random_state=rng)
+    want = np.degrees((p.inv() * q).magnitude())
+    got = glb.angles_deg(p.as_quat(), -q.as_quat())
+    assert np.allclose(got, want, atol=1e-9)
+    z90 = Rotation.from_euler("z", 90, degrees=True).as_quat()
+    assert np.isclose(glb.angles_deg(np.array([[0, 0, 0, 1.0]]), z90[None])[0], 90.0)
+
+
+def test_curve_error_matches_scipy_slerp():
+    rng = np.random.default_rng(2)
+    times = np.linspace(0, 2, 41)
+    source = glb.RotationTrack(times, Rotation.random(41, random_state=rng).as_quat(), "LINEAR", 5126)
+    kept = [0, 7, 19, 40]
+    output = glb.RotationTrack(times[kept], source.quats[kept], "LINEAR", 5126)
+    points = np.concatenate([times, 0.5 * (times[:-1] + times[1:])])
+    ref = Slerp(times, Rotation.from_quat(source.quats))(points)
+    got = Slerp(times[kept], Rotation.from_quat(source.quats[kept]))(points)
+    want = np.degrees((ref.inv() * got).magnitude()).max()
+    assert np.isclose(glb.curve_error_deg(source, output), want, atol=1e-7)
