@@ -16,8 +16,8 @@ from typing import Any, NoReturn
 import click
 
 from . import __version__
-from .defaults import COLUMN_NAMES, MATRIX_TOLERANCE
-from .errors import QuatconvError, UsageError
+from .defaults import COLUMN_NAMES, MATRIX_TOLERANCE, MAX_INPUT_SIZE, MAX_KEYS
+from .errors import ClosedPipeError, QuatconvError, UsageError
 
 DELIMITER_NAMES = {"comma": ",", ",": ",", "semicolon": ";", ";": ";", "tab": "\t", "\\t": "\t", "\t": "\t"}
 
@@ -35,6 +35,9 @@ class QuatconvGroup(click.Group):
             return super().invoke(ctx)
         except (click.exceptions.Exit, click.ClickException, click.exceptions.Abort, SystemExit):
             raise
+        except ClosedPipeError as exc:
+            # The reader of stdout went away (| head): nothing to tell it, and stderr is for errors.
+            sys.exit(exc.exit_code)
         except UsageError as exc:
             # Like click's own usage errors: the message, then where to look.
             click.echo(f"Error: {exc}", err=True)
@@ -131,6 +134,22 @@ def _parse_delimiter(ctx: click.Context, param: click.Parameter, value: str | No
         return DELIMITER_NAMES[value.lower()]
     except KeyError:
         raise click.BadParameter(f"{value!r}: expected comma, semicolon or tab") from None
+
+
+SIZE_SUFFIXES = {"": 1, "k": 10**3, "m": 10**6, "g": 10**9, "t": 10**12}
+
+
+def _parse_size(ctx: click.Context, param: click.Parameter, value: str | int) -> int:
+    """A byte count: 1000000, or with a decimal suffix 500k, 200M, 2G (a trailing B is allowed)."""
+    text = str(value).strip().lower().removesuffix("b")
+    number, suffix = (text[:-1], text[-1]) if text[-1:] in SIZE_SUFFIXES else (text, "")
+    try:
+        size = int(float(number) * SIZE_SUFFIXES[suffix]) if number.strip() else -1
+    except ValueError:
+        size = -1
+    if size < 1:
+        raise click.BadParameter(f"{value!r}: expected a positive byte count such as 500000000, 500M or 2G")
+    return size
 
 
 def _check_output(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
@@ -338,6 +357,24 @@ def cli() -> None:
 @click.option("--loop", is_flag=True, help="End the clip on its first pose, one step after its last key.")
 @click.option(
     "--dry-run", is_flag=True, help="Print how the input reads and each node's first key; write nothing."
+)
+@click.option(
+    "--max-keys",
+    metavar="N",
+    type=click.IntRange(min=1),
+    default=MAX_KEYS,
+    show_default=True,
+    help="Most keys one track may have (CSV rows, a glTF channel's keys, keys --max-step adds or --fps "
+    "makes), checked before anything is allocated.",
+)
+@click.option(
+    "--max-input-size",
+    metavar="BYTES",
+    type=click.STRING,
+    default=str(MAX_INPUT_SIZE),
+    show_default=True,
+    callback=_parse_size,
+    help="Most bytes read from one input file (the CSV or glTF/GLB, each buffer file), e.g. 2G.",
 )
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
 def convert(input: str, output: str | None, quiet: bool, mesh: str, **settings: Any) -> None:

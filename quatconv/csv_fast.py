@@ -101,12 +101,16 @@ def _parse_in_two_processes(
             os._exit(status)
     try:
         first = _loadtxt(data[:split], delimiter, skip_lines, ncols)
+        _, status = os.waitpid(pid, 0)
     except BaseException:
-        os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
+        # An interrupt (or an error) in the parent: stop and reap the child rather than orphan it.
+        try:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+        except ChildProcessError:
+            pass  # the interrupt came after the child was reaped
         shared.close()
         raise
-    _, status = os.waitpid(pid, 0)
     try:
         if first is None or status != 0:
             return None

@@ -25,6 +25,8 @@ from .csv_fast import parse_numeric
 from .defaults import (
     COLUMN_NAMES,
     MATRIX_TOLERANCE,
+    MAX_INPUT_SIZE,
+    MAX_KEYS,
     NODE_NAMES,
     REPRESENTATIONS,
     TIME_NAMES,
@@ -120,8 +122,16 @@ def _decode(src: _Source) -> str:
     return text.replace("\r\n", "\n").replace("\r", "\n")
 
 
-def _split_header(line: str, delimiter: str) -> list[str]:
-    return [cell.strip().strip('"').strip() for cell in next(csv.reader([line], delimiter=delimiter))]
+def _cells(src: _Source, line: int, text: str, delimiter: str) -> list[str]:
+    """One line's cells by the csv module (quotes), with its errors (a cell over its size limit) located."""
+    try:
+        return next(csv.reader([text], delimiter=delimiter))
+    except csv.Error as exc:
+        raise InputDataError(f"{src.at(line)}: cannot split the line into cells: {exc}") from None
+
+
+def _split_header(src: _Source, line: int, text: str, delimiter: str) -> list[str]:
+    return [cell.strip().strip('"').strip() for cell in _cells(src, line, text, delimiter)]
 
 
 def _detect_delimiter(src: _Source, header: str, line: int) -> str:
@@ -129,10 +139,31 @@ def _detect_delimiter(src: _Source, header: str, line: int) -> str:
     best = max(counts, key=lambda d: counts[d])
     if counts[best] == 0:
         raise InputDataError(
-            f"{src.at(line)}: the header {header.strip()!r} has a single column; expected columns separated "
+            f"{src.at(line)}: the header {_shown(header)} has a single column; expected columns separated "
             "by commas, semicolons or tabs (or say which with --delimiter)"
         )
     return best
+
+
+SHOWN_CHARS = 40
+SHOWN_HEADERS = 24
+
+
+def _shown(cell: str) -> str:
+    """A cell for a message: quoted, and cut short if long (a 10 MB cell must not become a 10 MB message)."""
+    cell = cell.strip()
+    return (
+        repr(cell)
+        if len(cell) <= SHOWN_CHARS
+        else repr(cell[:SHOWN_CHARS]) + f"... ({len(cell):,} characters)"
+    )
+
+
+def _listed(headers: list[str]) -> str:
+    """Header names for a message, the first few of a long header and how many more."""
+    names = [h if len(h) <= SHOWN_CHARS else _shown(h) for h in headers[:SHOWN_HEADERS]]
+    more = f", ... ({len(headers) - SHOWN_HEADERS:,} more)" if len(headers) > SHOWN_HEADERS else ""
+    return ", ".join(names) + more
 
 
 def _map_columns(
@@ -140,6 +171,10 @@ def _map_columns(
 ) -> dict[str, int]:
     """Canonical column name -> index in the row."""
     lowered = [h.lower() for h in headers]
+    # Column indices by lowered name, built once: a header of a million columns is searched in one pass.
+    positions: dict[str, list[int]] = {}
+    for i, h in enumerate(lowered):
+        positions.setdefault(h, []).append(i)
     found: dict[str, int] = {}
     explicit = dict(columns or {})
     for name, header in explicit.items():
@@ -147,11 +182,11 @@ def _map_columns(
             raise ValueError(
                 f"--columns: unknown column name {name!r}; known names: {', '.join(COLUMN_NAMES)}"
             )
-        matches = [i for i, h in enumerate(lowered) if h == header.strip().lower()]
+        matches = positions.get(header.strip().lower(), [])
         if not matches:
             raise InputDataError(
-                f"{src.at(line)}: --columns maps {name} to {header!r}, but the header has no such column; "
-                f"it has: {', '.join(headers)}"
+                f"{src.at(line)}: --columns maps {name} to {_shown(header)}, but the header has no such "
+                f"column; it has: {_listed(headers)}"
             )
         found[name] = matches[0]
     shared = [h for h in sorted(set(found.values())) if list(found.values()).count(h) > 1]
@@ -165,7 +200,7 @@ def _map_columns(
     for name, names in aliases.items():
         if name in explicit:
             continue
-        matches = [i for i, h in enumerate(lowered) if h in names and i not in claimed]
+        matches = sorted(i for n in names for i in positions.get(n, []) if i not in claimed)
         if len(matches) > 1:
             raise InputDataError(
                 f"{src.at(line)}: two columns could be the {name} column: "
@@ -173,9 +208,7 @@ def _map_columns(
             )
         if matches:
             found[name] = matches[0]
-    duplicate = [
-        h for h in sorted(set(lowered)) if lowered.count(h) > 1 and lowered.index(h) in found.values()
-    ]
+    duplicate = sorted(lowered[i] for i in found.values() if len(positions[lowered[i]]) > 1)
     if duplicate:
         raise InputDataError(f"{src.at(line)}: the header names the column {duplicate[0]!r} twice")
     return found
@@ -195,7 +228,7 @@ def _representation(src: _Source, found: dict[str, int], headers: list[str], lin
         rep, missing = next(iter(partial.items()))
         raise InputDataError(
             f"{src.at(line)}: {rep} columns are incomplete: missing {', '.join(missing)} "
-            f"(the header has: {', '.join(headers)})"
+            f"(the header has: {_listed(headers)})"
         )
     if len(complete) > 1:
         listed = "; ".join(f"{rep} ({' '.join(REPRESENTATIONS[rep])})" for rep in complete)
@@ -206,13 +239,13 @@ def _representation(src: _Source, found: dict[str, int], headers: list[str], lin
     if not complete:
         expected = "; ".join(f"{rep}: {' '.join(cols)}" for rep, cols in REPRESENTATIONS.items())
         raise InputDataError(
-            f"{src.at(line)}: no rotation columns found in the header ({', '.join(headers)}); expected one of "
+            f"{src.at(line)}: no rotation columns found in the header ({_listed(headers)}); expected one of "
             f"{expected}"
         )
     if "time" not in found:
         raise InputDataError(
             f"{src.at(line)}: no time column (named 'time' or 't'; map another with --columns time=HEADER); "
-            f"the header has: {', '.join(headers)}"
+            f"the header has: {_listed(headers)}"
         )
     for path, cols in VECTOR_COLUMNS.items():
         present = [c for c in cols if c in found]
@@ -230,7 +263,7 @@ def _not_a_number(src: _Source, line: int, header: str, cell: str, delimiter: st
     hint = ""
     if re.fullmatch(r"\s*[-+]?\d+,\d+\s*", cell):
         hint = " (a decimal comma? quatconv reads '.' as the decimal point)"
-    return InputDataError(f"{src.at(line)}: column {header!r}: {cell.strip()!r} is not a number{hint}")
+    return InputDataError(f"{src.at(line)}: column {header!r}: {_shown(cell)} is not a number{hint}")
 
 
 _NOT_FINITE = frozenset({"nan", "-nan", "+nan", "inf", "-inf", "+inf", "infinity", "-infinity", "+infinity"})
@@ -265,7 +298,7 @@ def _parse_slow(
     nodes: list[str] | None = [] if node_index is not None else None
     for row_index, (text, line) in enumerate(zip(kept, line_numbers, strict=True)):
         # Line by line, so a quote left open cannot swallow the next lines and shift every location.
-        row = next(csv.reader([text], delimiter=delimiter)) if '"' in text else text.split(delimiter)
+        row = _cells(src, line, text, delimiter) if '"' in text else text.split(delimiter)
         if len(row) != ncols:
             what = "short row" if len(row) < ncols else "long row"
             raise InputDataError(
@@ -285,7 +318,7 @@ def _parse_slow(
                 raise _not_a_number(src, line, headers[col], cell, delimiter) from None
             if not math.isfinite(value):
                 raise InputDataError(
-                    f"{src.at(line)}: column {headers[col]!r}: {cell.strip()!r} is not a finite number"
+                    f"{src.at(line)}: column {headers[col]!r}: {_shown(cell)} is not a finite number"
                 )
             values[row_index, j] = value
         if nodes is not None:
@@ -309,6 +342,27 @@ def _find_header(data: bytes) -> tuple[int, int] | None:
     return None
 
 
+_SKIPPED_LINE = re.compile(rb"(?m)^[ \t\r]*(?:#[^\n]*)?(?:\n|\Z)")
+
+
+def _keyframe_rows(src: _Source, header_index: int, body_start: int, limit: int) -> int:
+    """How many rows after the header are neither blank nor comments, without parsing them.
+
+    The line count bounds it and is cheap; the exact count is only needed when that bound exceeds limit.
+    body_start is the byte offset of the body in the raw data, or -1 when the text was decoded.
+    """
+    if body_start < 0:
+        body = src.lines[header_index + 1 :]
+        if len(body) <= limit:
+            return len(body)
+        return sum(1 for line in body if line.strip() and not line.lstrip().startswith("#"))
+    data = src.data
+    lines = data.count(b"\n", body_start) + 1  # the text after the last line end is a line, maybe empty
+    if lines <= limit:
+        return lines
+    return lines - sum(1 for _ in _SKIPPED_LINE.finditer(data, body_start))
+
+
 def read_csv(
     source: str | os.PathLike[str] | BinaryIO,
     *,
@@ -330,6 +384,8 @@ def read_csv(
     on_invalid: str = "error",
     on_warning: WarningHandler | None = None,
     return_info: bool = False,
+    max_keys: int = MAX_KEYS,
+    max_input_size: int | None = MAX_INPUT_SIZE,
 ) -> Clip | tuple[Clip, CsvInfo]:
     """Read rotation keyframes from a CSV file ("-" for stdin) into a Clip of unit, sign-continuous tracks.
 
@@ -349,13 +405,15 @@ def read_csv(
     (naming the line and column), "drop" them, "hold" the previous valid rotation, or "interpolate"
     between the valid neighbours (by time, per node).
     on_warning(code, message) receives warnings (default: warnings.warn with QuatconvWarning).
+    max_keys: most keyframe rows in the file, and keys in one track after --max-step insertion;
+    max_input_size: most bytes to read (None: no limit). Both are checked before arrays are built.
 
     >>> import io
     >>> clip = read_csv(io.BytesIO(b"time,qx,qy,qz,qw\\n0,0,0,0,1\\n1,0,0,0.6,0.8\\n"), node="door")
     >>> clip.tracks[0].node, clip.tracks[0].values[1].tolist()
     ('door', [0.0, 0.0, 0.6, 0.8])
     """
-    source_name, data, _ = read_input(source, "a CSV file")
+    source_name, data, _ = read_input(source, "a CSV file", max_input_size)
     src = _Source(source_name, data)
     warn = on_warning or _warn_default
     collected: list[tuple[str, str]] = []
@@ -387,7 +445,7 @@ def read_csv(
         delimiter = _detect_delimiter(src, header, header_line)
     elif delimiter not in DELIMITERS:
         raise ValueError(f"delimiter must be one of comma, semicolon, tab, got {delimiter!r}")
-    headers = _split_header(header, delimiter)
+    headers = _split_header(src, header_line, header, delimiter)
     found = _map_columns(src, headers, header_line, columns)
     representation = _representation(src, found, headers, header_line)
     rep_columns = REPRESENTATIONS[representation]
@@ -416,6 +474,13 @@ def read_csv(
     if (euler_input or representation == "axis-angle") and degrees is None:
         raise UsageError(
             f"{src.at(header_line)}: {representation} angles need a unit: pass --degrees or --radians"
+        )
+
+    row_count = _keyframe_rows(src, header_index, body_start, max_keys)
+    if row_count > max_keys:
+        raise InputDataError(
+            f"{src.at(None)}: {row_count:,} keyframe rows, more than the limit of {max_keys:,} keys "
+            "(raise it with --max-keys N)"
         )
 
     numeric_names = ["time", *rep_columns] + [
@@ -613,6 +678,7 @@ def read_csv(
             max_step,
             headers,
             found,
+            max_keys,
         )
         if representation in MOTION_REPRESENTATIONS
         else None
@@ -634,7 +700,10 @@ def read_csv(
         _check_float32_times(src, node_times, rows, line_of, node_name if node_names is not None else None)
         key_times, node_quats = node_times, quats[rows]
         if motion is not None:
-            key_times, node_quats = motion.apply(node_name, rows, node_times, node_quats)
+            try:
+                key_times, node_quats = motion.apply(node_name, rows, node_times, node_quats)
+            except InputDataError as exc:
+                raise InputDataError(f"{src.at(None)}: {exc}") from None
         elif max_step > 0:
             for k in large_steps(node_quats, max_step):
                 ambiguous.append(line_of(k + 1 if isinstance(rows, slice) else int(rows[k + 1])))

@@ -1,7 +1,8 @@
 """Exceptions that reach the user, each with the exit code the CLI returns for it.
 
 Exit codes: 0 success, 1 unexpected failure (a bug), 2 usage error (click), 3 bad input data,
-4 input uses something quatconv does not support, 5 the output cannot be written.
+4 input uses something quatconv does not support, 5 the output cannot be written (141: stdout's pipe
+was closed by its reader, quietly).
 """
 
 from __future__ import annotations
@@ -37,6 +38,16 @@ class OutputError(QuatconvError, OSError):
     """The output cannot be written (exit code 5)."""
 
     exit_code = 5
+
+
+class ClosedPipeError(OutputError):
+    """stdout is a pipe whose reader went away (`quatconv ... -o - | head -c 10`).
+
+    The CLI exits quietly with 141 = 128 + SIGPIPE, what a shell reports for a command that a closed pipe
+    stopped (as `yes | head -1` does to yes), so `set -o pipefail` sees the output was cut short.
+    """
+
+    exit_code = 141
 
 
 class RotationValueError(InputDataError):

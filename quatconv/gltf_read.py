@@ -22,8 +22,9 @@ from urllib.parse import unquote
 
 import numpy as np
 
+from .defaults import MAX_INPUT_SIZE, MAX_KEYS
 from .errors import InputDataError, RotationValueError, UnsupportedError
-from .inputs import read_input
+from .inputs import read_input, too_large
 from .model import CUBIC_UNIT_TOLERANCE, PATHS, Clip, Track
 from .rotations import normalize
 
@@ -250,9 +251,14 @@ def _object(doc: GltfDocument, key: str, index: Any, pointer_from: str) -> dict[
     return item
 
 
-def load_gltf(source: str | os.PathLike[str] | BinaryIO) -> GltfDocument:
-    """Parse a .gltf or .glb file ("-" for stdin) and load its buffers, checking every size."""
-    name, data, folder = read_input(source, "a .gltf or .glb file")
+def load_gltf(
+    source: str | os.PathLike[str] | BinaryIO, max_input_size: int | None = MAX_INPUT_SIZE
+) -> GltfDocument:
+    """Parse a .gltf or .glb file ("-" for stdin) and load its buffers, checking every size.
+
+    max_input_size: most bytes of the file and of each buffer file it names (None: no limit).
+    """
+    name, data, folder = read_input(source, "a .gltf or .glb file", max_input_size)
     binary = data[:4] == b"glTF"
     if binary:
         json_chunk, bin_chunk = _parse_glb(name, data)
@@ -282,6 +288,9 @@ def load_gltf(source: str | os.PathLike[str] | BinaryIO) -> GltfDocument:
         else:
             path = doc.resolve_uri(uri, pointer)
             try:
+                size = path.stat().st_size
+                if max_input_size is not None and size > max_input_size:
+                    raise too_large(f"{doc.at(pointer)}: buffer file {uri!r}", size, max_input_size)
                 content = path.read_bytes()
             except FileNotFoundError:
                 raise InputDataError(f"{doc.at(pointer)}: buffer file {uri!r} not found") from None
@@ -477,7 +486,9 @@ def _morph_target_count(doc: GltfDocument, node_index: int) -> int | None:
     return len(targets) if isinstance(targets, list) else None
 
 
-def _read_channel(doc: GltfDocument, a: int, c: int, channel: dict[str, Any], samplers: list[Any]) -> Track:
+def _read_channel(
+    doc: GltfDocument, a: int, c: int, channel: dict[str, Any], samplers: list[Any], max_keys: int
+) -> Track:
     pointer = f"/animations/{a}/channels/{c}"
     target = channel["target"]
     node = target["node"]
@@ -509,6 +520,12 @@ def _read_channel(doc: GltfDocument, a: int, c: int, channel: dict[str, Any], sa
     input_accessor = _object(doc, "accessors", sampler.get("input"), spointer + "/input")
     if input_accessor.get("componentType") != 5126 or input_accessor.get("type") != "SCALAR":
         raise InputDataError(f"{doc.at(spointer)}/input: times must be a SCALAR FLOAT accessor")
+    keys = input_accessor.get("count")
+    if isinstance(keys, int) and not isinstance(keys, bool) and keys > max_keys:
+        raise InputDataError(
+            f"{doc.at('/accessors/' + str(sampler['input']))}: count {keys} is more than the limit of "
+            f"{max_keys:,} keys (raise it with --max-keys N)"
+        )
     times = read_accessor(doc, sampler["input"], spointer + "/input")[:, 0]
     ipointer = f"/accessors/{sampler['input']}"
     if times[0] < 0:
@@ -525,6 +542,10 @@ def _read_channel(doc: GltfDocument, a: int, c: int, channel: dict[str, Any], sa
     if output_accessor.get("type") != OUTPUT_TYPES[path]:
         raise InputDataError(
             f"{doc.at(opointer)}: {path} output must be {OUTPUT_TYPES[path]}, got {output_accessor.get('type')!r}"
+        )
+    if output_accessor.get("componentType") not in COMPONENT_DTYPES:
+        raise InputDataError(
+            f"{doc.at(opointer)}: unknown componentType {output_accessor.get('componentType')!r}"
         )
     if path in ("translation", "scale") and output_accessor.get("componentType") != 5126:
         raise InputDataError(f"{doc.at(opointer)}: {path} output must be FLOAT")
@@ -588,7 +609,7 @@ def _read_channel(doc: GltfDocument, a: int, c: int, channel: dict[str, Any], sa
     return Track.trusted(_node_name(doc, node), path, times, values, interpolation, target=node)
 
 
-def _animations(doc: GltfDocument) -> Iterator[GltfAnimation]:
+def _animations(doc: GltfDocument, max_keys: int) -> Iterator[GltfAnimation]:
     for a, animation in enumerate(doc.items("animations")):
         pointer = f"/animations/{a}"
         if not isinstance(animation, dict):
@@ -605,7 +626,7 @@ def _animations(doc: GltfDocument) -> Iterator[GltfAnimation]:
             if "node" not in channel["target"]:
                 passthrough.append(c)  # KHR_animation_pointer and the like: kept untouched
                 continue
-            track = _read_channel(doc, a, c, channel, samplers)
+            track = _read_channel(doc, a, c, channel, samplers, max_keys)
             key = (track.target, track.path)
             if key in seen:
                 raise InputDataError(
@@ -620,18 +641,24 @@ def _animations(doc: GltfDocument) -> Iterator[GltfAnimation]:
 
 
 def read_gltf(
-    source: str | os.PathLike[str] | BinaryIO, *, return_document: bool = False
+    source: str | os.PathLike[str] | BinaryIO,
+    *,
+    return_document: bool = False,
+    max_keys: int = MAX_KEYS,
+    max_input_size: int | None = MAX_INPUT_SIZE,
 ) -> list[Clip] | tuple[list[Clip], GltfDocument, list[GltfAnimation]]:
     """Read every animation of a .gltf or .glb file ("-" for stdin) as Clips, one per animation.
 
     Tracks carry the target node's index (Track.target) and its name (or "node<i>" when unnamed).
     Rotation keys are normalized; CUBICSPLINE tracks keep their tangents, shape (N, 3, width).
+    max_keys: most keys of one channel (its input accessor's count), checked before reading it;
+    max_input_size: most bytes of the file and of each buffer file (None: no limit).
 
     >>> clips = read_gltf("tests/data/real-gltf/khronos/AnimatedTriangle.gltf")
     >>> [(t.node, t.path, t.key_count, t.interpolation) for t in clips[0].tracks]
     [('node0', 'rotation', 5, 'LINEAR')]
     """
-    doc = load_gltf(source)
-    animations = list(_animations(doc))
+    doc = load_gltf(source, max_input_size)
+    animations = list(_animations(doc, max_keys))
     clips = [a.clip for a in animations]
     return (clips, doc, animations) if return_document else clips

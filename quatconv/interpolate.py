@@ -12,6 +12,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .defaults import MAX_KEYS
 from .errors import InputDataError
 from .model import Clip, Track
 from .rotations import make_continuous
@@ -19,8 +20,6 @@ from .rotations import make_continuous
 NLERP_ANGLE = 1e-6
 """Half-angle (radians) below which slerp falls back to normalized lerp: sin(phi) is too small to divide by."""
 
-MAX_RESAMPLE_KEYS = 20_000_000
-"""Most keys resampling may make for one track (about 400 MB of float64 quaternions)."""
 
 GRID_MARGIN_FRAMES = 1e-3
 """A grid frame closer than this (in frames) to the exact first or last key time is dropped for it."""
@@ -121,12 +120,12 @@ def _hermite(track: Track, k: np.ndarray, u: np.ndarray) -> np.ndarray:
     return out
 
 
-def frame_times(start: float, end: float, fps: float) -> np.ndarray:
+def frame_times(start: float, end: float, fps: float, max_keys: int = MAX_KEYS) -> np.ndarray:
     """Sampling times for [start, end] at fps: the frames n / fps inside, plus exactly start and end.
 
     Frames are integer frame numbers divided by the rate in float64, so the grid does not drift with
     accumulated round-off and tracks of one clip share frames. Frames within GRID_MARGIN_FRAMES of an
-    end are dropped so no two times nearly coincide.
+    end are dropped so no two times nearly coincide. More than max_keys frames is an InputDataError.
 
     >>> frame_times(0.05, 0.2, 10)
     array([0.05, 0.1 , 0.2 ])
@@ -136,10 +135,11 @@ def frame_times(start: float, end: float, fps: float) -> np.ndarray:
     if not end >= start:
         raise ValueError(f"end {end!r} is before start {start!r}")
     frames_needed = (end - start) * fps
-    if not math.isfinite(frames_needed) or frames_needed > MAX_RESAMPLE_KEYS:
+    if not math.isfinite(frames_needed) or frames_needed > max_keys:
         raise InputDataError(
             f"resampling {end - start:g} s at {fps:g} fps would make {frames_needed:.3g} keys, more than "
-            f"{MAX_RESAMPLE_KEYS:,} per track; lower --fps or check the time unit"
+            f"the limit of {max_keys:,} per track; lower --fps, check the time unit, or raise the limit "
+            "with --max-keys N"
         )
     first = math.ceil(start * fps - GRID_MARGIN_FRAMES)
     last = math.floor(end * fps + GRID_MARGIN_FRAMES)
@@ -151,7 +151,7 @@ def frame_times(start: float, end: float, fps: float) -> np.ndarray:
     return np.array([start])
 
 
-def resample(track: Track, fps: float) -> Track:
+def resample(track: Track, fps: float, max_keys: int = MAX_KEYS) -> Track:
     """Sample a track at fps over its own key range (see frame_times); CUBICSPLINE becomes LINEAR.
 
     Rotations come out sign-continuous. STEP tracks stay STEP, hold their key values exactly and keep
@@ -164,15 +164,18 @@ def resample(track: Track, fps: float) -> Track:
     # Sample at the times as glTF will store them (float32), so each written key is exactly the curve's
     # value at its written time; the ends are key times already, which stay as they are.
     try:
-        times = frame_times(float(track.times[0]), float(track.times[-1]), fps)
+        times = frame_times(float(track.times[0]), float(track.times[-1]), fps, max_keys)
     except InputDataError as exc:
         raise InputDataError(f"track {track.node!r} {track.path}: {exc}") from None
     inner = times[1:-1].astype(np.float32).astype(np.float64)
     if track.interpolation == "STEP":
         # A STEP track changes value at its keys: keep them, or the switches would move to the next frame.
         margin = GRID_MARGIN_FRAMES / fps
+        # The nearest key of each frame by bisection: a frames x keys distance table would need
+        # gigabytes for a long STEP track.
+        after = np.clip(np.searchsorted(track.times, inner), 1, track.times.size - 1)
         near = (
-            np.abs(inner[:, None] - track.times[None, :]).min(axis=1) <= margin if inner.size else inner > 0
+            np.minimum(np.abs(inner - track.times[after - 1]), np.abs(track.times[after] - inner)) <= margin
         )
         inner = np.union1d(inner[~near], track.times[1:-1])
     keep = (inner > times[0]) & (inner < times[-1])
@@ -184,11 +187,11 @@ def resample(track: Track, fps: float) -> Track:
     return Track(track.node, track.path, times, values, interpolation, track.target)
 
 
-def resample_clip(clip: Clip, fps: float) -> Clip:
+def resample_clip(clip: Clip, fps: float, max_keys: int = MAX_KEYS) -> Clip:
     """resample() every track of a clip.
 
     >>> c = Clip("c", [Track("n", "scale", [0.0, 1.0], [[1, 1, 1], [2, 2, 2]])])
     >>> resample_clip(c, 2).key_count
     3
     """
-    return Clip(clip.name, [resample(track, fps) for track in clip.tracks])
+    return Clip(clip.name, [resample(track, fps, max_keys) for track in clip.tracks])

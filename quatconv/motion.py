@@ -16,7 +16,8 @@ from collections.abc import Callable
 import numpy as np
 
 from . import rotations
-from .defaults import REPRESENTATIONS
+from .defaults import MAX_KEYS, REPRESENTATIONS
+from .errors import InputDataError
 from .rotations import angle_between
 
 MAX_STEP_DEGREES = 90.0
@@ -90,11 +91,13 @@ def densify(
     to_quat: Callable[[np.ndarray], np.ndarray],
     bound_deg: np.ndarray,
     max_step_deg: float,
+    max_keys: int = MAX_KEYS,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Insert keys between consecutive keys, interpolating params linearly, so no step exceeds max_step.
 
     Returns (times, params, quaternions, inserted count). Each segment gets ceil(bound / max_step) parts;
-    the actual steps are then measured and any segment still over the limit is split further.
+    the actual steps are then measured and any segment still over the limit is split further. More than
+    max_keys keys in all is an InputDataError, raised before they are allocated.
 
     >>> from quatconv.rotations import from_euler
     >>> t, p, q, n = densify(np.array([0.0, 2.0]), np.array([[0.0, 0, 0], [0, 0, 720]]),
@@ -102,12 +105,16 @@ def densify(
     >>> n, t.tolist()[:3]
     (7, [0.0, 0.25, 0.5])
     """
-    parts = (
-        np.maximum(1, np.ceil(bound_deg / max_step_deg - 1e-9).astype(np.int64)) if max_step_deg > 0 else None
-    )
-    if parts is None or (parts <= 1).all():
+    if max_step_deg <= 0:
+        return times, params, to_quat(params), 0
+    # In float first: a turn of 1e300 degrees is finite, and its part count would overflow int64.
+    planned = np.maximum(1.0, np.ceil(bound_deg / max_step_deg - 1e-9))
+    _check_key_count(float(planned.sum()) + 1, max_keys, max_step_deg)
+    parts = planned.astype(np.int64)
+    if (parts <= 1).all():
         return times, params, to_quat(params), 0
     for _ in range(MAX_REFINE_ROUNDS):
+        _check_key_count(float(parts.sum()) + 1, max_keys, max_step_deg)
         new_times, new_params, owner = _subdivide(times, params, parts)
         quats = to_quat(new_params)
         steps = angle_between(quats[:-1], quats[1:], degrees=True)
@@ -118,6 +125,15 @@ def densify(
         bad_segments = np.unique(owner[:-1][over])
         parts[bad_segments] *= 2
     return new_times, new_params, quats, int(new_times.size - times.size)
+
+
+def _check_key_count(total: float, max_keys: int, max_step_deg: float) -> None:
+    if not total <= max_keys:  # also NaN
+        raise InputDataError(
+            f"adding keys so no step turns more than {max_step_deg:g} degrees would make {total:.3g} keys, "
+            f"more than the limit of {max_keys:,} (raise it with --max-keys N, or turn insertion off with "
+            "--max-step 0)"
+        )
 
 
 def _subdivide(
@@ -166,8 +182,10 @@ class NodeMotion:
         max_step: float,
         headers: list[str],
         found: dict[str, int],
+        max_keys: int = MAX_KEYS,
     ):
         self.representation = representation
+        self.max_keys = max_keys
         self.euler = euler
         self.degrees = degrees
         self.unwrap = unwrap
@@ -235,6 +253,11 @@ class NodeMotion:
         bound = step_bound_deg(params, kind, self.degrees)
         if not (bound > self.max_step).any():
             return times, quats
-        times, _, quats, inserted = densify(times, params, self.to_quat, bound, self.max_step)
+        try:
+            times, _, quats, inserted = densify(
+                times, params, self.to_quat, bound, self.max_step, self.max_keys
+            )
+        except InputDataError as exc:
+            raise InputDataError(f"node {node!r}: {exc}") from None
         self.inserted += inserted
         return times, quats

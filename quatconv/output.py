@@ -7,22 +7,51 @@ none. On any failure the temporary files are removed and an existing file at the
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import tempfile
-from collections.abc import Iterable, Sequence
+import threading
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 
-from .errors import OutputError
+from .errors import ClosedPipeError, OutputError
+
+_HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def _reason(exc: OSError) -> str:
     return exc.strerror or str(exc)
 
 
+@contextmanager
+def _signals_held() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM until the block ends, then act on them as usual.
+
+    For the steps that must not be cut in two: a temporary file made but not yet on the list of files to
+    remove, the renames of a .bin and its .gltf, the removal of temporaries. The long part, writing the
+    data, stays interruptible. Handlers can only be set from the main thread; elsewhere the block runs
+    as it is.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held: list[int] = []
+    previous = {sig: signal.signal(sig, lambda signum, frame: held.append(signum)) for sig in _HELD_SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
+        if held:
+            signal.raise_signal(held[0])  # now the usual handler runs: KeyboardInterrupt or SystemExit
+
+
 def write_files_atomically(files: Sequence[tuple[str, Iterable[bytes]]]) -> list[tuple[str, int]]:
     """Write each (path, chunks) to a temporary file beside it, then rename them all into place.
 
     Returns [(path, bytes written)]. The renames run in the given order, so list a file that refers to
-    another (a .gltf naming its .bin) last.
+    another (a .gltf naming its .bin) last. An interrupt (SIGINT, SIGTERM) leaves either every file in
+    place or none, and no temporary file.
     """
     temporaries: list[tuple[str, str]] = []
     sizes: list[tuple[str, int]] = []
@@ -35,11 +64,14 @@ def write_files_atomically(files: Sequence[tuple[str, Iterable[bytes]]]) -> list
                 raise OutputError(f"{path}: cannot write: the folder {folder} does not exist")
             if os.path.isdir(path):
                 raise OutputError(f"{path}: cannot write: it is a directory")
-            try:
-                fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{os.path.basename(path)}.", suffix=".tmp")
-            except OSError as exc:
-                raise OutputError(f"{path}: cannot write: {_reason(exc)}") from None
-            temporaries.append((tmp, path))
+            with _signals_held():
+                try:
+                    fd, tmp = tempfile.mkstemp(
+                        dir=folder, prefix=f".{os.path.basename(path)}.", suffix=".tmp"
+                    )
+                except OSError as exc:
+                    raise OutputError(f"{path}: cannot write: {_reason(exc)}") from None
+                temporaries.append((tmp, path))
             size = 0
             try:
                 with os.fdopen(fd, "wb") as handle:
@@ -51,19 +83,21 @@ def write_files_atomically(files: Sequence[tuple[str, Iterable[bytes]]]) -> list
             except OSError as exc:
                 raise OutputError(f"{path}: cannot write: {_reason(exc)}") from None
             sizes.append((path, size))
-        for tmp, path in temporaries:
-            try:
-                os.replace(tmp, path)
-            except OSError as exc:
-                raise OutputError(f"{path}: cannot write: {_reason(exc)}") from None
-        temporaries.clear()
+        with _signals_held():
+            for tmp, path in temporaries:
+                try:
+                    os.replace(tmp, path)
+                except OSError as exc:
+                    raise OutputError(f"{path}: cannot write: {_reason(exc)}") from None
+            temporaries.clear()
         return sizes
     finally:
-        for tmp, _ in temporaries:
-            try:
-                os.unlink(tmp)
-            except FileNotFoundError:
-                pass
+        with _signals_held():
+            for tmp, _ in temporaries:
+                try:
+                    os.unlink(tmp)
+                except FileNotFoundError:
+                    pass
 
 
 def write_stdout(chunks: Iterable[bytes]) -> int:
@@ -72,7 +106,11 @@ def write_stdout(chunks: Iterable[bytes]) -> int:
     size = 0
     try:
         for chunk in chunks:
-            out.write(chunk)
+            # With PYTHONUNBUFFERED (common in containers and CI) stdout is a raw FileIO, whose write()
+            # is one system call and may take only part of a chunk: the rest must be written again.
+            view = memoryview(chunk)
+            while view:
+                view = view[out.write(view) or 0 :]  # None: a non-blocking stdout took nothing yet
             size += len(chunk)
         out.flush()
     except BrokenPipeError:
@@ -80,7 +118,7 @@ def write_stdout(chunks: Iterable[bytes]) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         os.close(devnull)
-        raise OutputError("-: cannot write to stdout: the reading end of the pipe was closed") from None
+        raise ClosedPipeError("-: cannot write to stdout: the reading end of the pipe was closed") from None
     except OSError as exc:
         raise OutputError(f"-: cannot write to stdout: {_reason(exc)}") from None
     return size

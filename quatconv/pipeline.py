@@ -8,12 +8,11 @@ from __future__ import annotations
 
 import io
 import os
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, BinaryIO
 
-from .defaults import MATRIX_TOLERANCE
+from .defaults import MATRIX_TOLERANCE, MAX_INPUT_SIZE, MAX_KEYS
 from .errors import InputDataError, UsageError
 
 WarningHandler = Callable[[str, str], None]
@@ -59,6 +58,9 @@ class ConvertOptions:
     unwrap: str = "auto"
     # run
     dry_run: bool = False
+    # limits, checked before anything is allocated (a hostile file fails at once)
+    max_keys: int = MAX_KEYS
+    max_input_size: int | None = MAX_INPUT_SIZE
     # glTF input and --model
     animations: tuple[str, ...] = ()
     model: str | None = None
@@ -129,10 +131,12 @@ def input_kind(name: str, head: bytes) -> str:
     return "gltf" if head[:4] == b"glTF" or stripped[:1] == b"{" else "csv"
 
 
-def _open_input(path: str) -> tuple[str, bytes | None]:
+def _open_input(path: str, max_size: int | None) -> tuple[str, bytes | None]:
     """stdin is read once here (to sniff its kind); files are read by their readers."""
     if path == "-":
-        return "<stdin>", sys.stdin.buffer.read()
+        from .inputs import read_input
+
+        return "<stdin>", read_input("-", "input", max_size)[1]
     return path, None
 
 
@@ -162,7 +166,7 @@ def convert(
         output_format(output)
     if options.rotation_storage not in ROTATION_STORAGES:
         raise ValueError(f"rotation_storage must be one of {', '.join(ROTATION_STORAGES)}")
-    name, data = _open_input(input)
+    name, data = _open_input(input, options.max_input_size)
     head = data[:64] if data is not None else _head(input)
     source: Any = _stream(name, data) if data is not None else input
     if input_kind(name, head) == "gltf":
@@ -197,7 +201,6 @@ def _convert_csv(
 ) -> ConvertReport:
     from .csv_io import read_csv
     from .gltf_write import build_document, write_document
-    from .interpolate import resample_clip
 
     clip, info = read_csv(
         source,
@@ -219,6 +222,8 @@ def _convert_csv(
         on_invalid=options.on_invalid,
         on_warning=on_warning,
         return_info=True,
+        max_keys=options.max_keys,
+        max_input_size=options.max_input_size,
     )
     keys_in = clip.key_count - info.inserted_keys
     report = ConvertReport(
@@ -234,7 +239,7 @@ def _convert_csv(
         ]
         return report
     if options.fps is not None:
-        clip = resample_clip(clip, options.fps)
+        clip = _resample(name, clip, options)
     if options.model:
         doc, blob, extra, error = _attach(clip, output, options)
     else:
@@ -248,6 +253,16 @@ def _convert_csv(
     report.format, report.files = write_document(doc, blob, output, embed=options.embed, extra_files=extra)
     report.keys_out, report.rotation_error_deg = clip.key_count, error
     return report
+
+
+def _resample(name: str, clip: Any, options: ConvertOptions) -> Any:
+    from .interpolate import resample_clip
+
+    assert options.fps is not None
+    try:
+        return resample_clip(clip, options.fps, options.max_keys)
+    except InputDataError as exc:
+        raise InputDataError(f"{name}: {exc}") from None
 
 
 def _clip_options(clip: Any, options: ConvertOptions, report: ConvertReport) -> Any:
@@ -284,7 +299,12 @@ def _attach(
     from .gltf_read import read_gltf
     from .model import Clip, Track
 
-    _, doc, animations = read_gltf(options.model, return_document=True)
+    _, doc, animations = read_gltf(
+        options.model,
+        return_document=True,
+        max_keys=options.max_keys,
+        max_input_size=options.max_input_size,
+    )
     nodes = doc.items("nodes")
     by_name: dict[str, list[int]] = {}
     for index, node in enumerate(nodes):
@@ -333,9 +353,10 @@ def _convert_gltf(
     from .gltf_edit import edit_document
     from .gltf_read import read_gltf
     from .gltf_write import write_document
-    from .interpolate import resample_clip
 
-    _, doc, animations = read_gltf(source, return_document=True)
+    _, doc, animations = read_gltf(
+        source, return_document=True, max_keys=options.max_keys, max_input_size=options.max_input_size
+    )
     if not animations:
         raise InputDataError(f"{name}: the file has no animations to convert")
     selected = animations
@@ -369,7 +390,7 @@ def _convert_gltf(
         return report
     replacements = {}
     for animation in selected:
-        clip = resample_clip(animation.clip, options.fps) if options.fps is not None else animation.clip
+        clip = _resample(name, animation.clip, options) if options.fps is not None else animation.clip
         replacements[animation.index] = clip
     edited, blob, extra, error = edit_document(
         doc, animations, replacements, [], output, rotation_storage=options.rotation_storage

@@ -450,7 +450,8 @@ def test_unwritable_output_is_exit_5_in_a_real_process(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
-def test_closed_stdout_pipe_is_exit_5_without_traceback(tmp_path):
+def test_closed_stdout_pipe_exits_quietly_with_141(tmp_path):
+    """141 = 128 + SIGPIPE, what a shell shows for a command a closed pipe stopped; no Error: line."""
     rows = "\n".join(f"{k / 100:.2f},0,0,{np.sin(k / 50):.6f},{np.cos(k / 50):.6f}" for k in range(20000))
     src = tmp_path / "long.csv"
     src.write_text("time,qx,qy,qz,qw\n" + rows + "\n")
@@ -461,5 +462,6 @@ def test_closed_stdout_pipe_is_exit_5_without_traceback(tmp_path):
     proc.stdout.close()  # the reader goes away before quatconv writes its ~320 kB
     stderr = proc.stderr.read().decode()
     proc.stderr.close()
-    assert proc.wait(timeout=60) == 5, stderr
-    assert "pipe" in stderr and "Traceback" not in stderr
+    assert proc.wait(timeout=60) == 141, stderr
+    assert "Error" not in stderr and "Traceback" not in stderr
+    assert [line for line in stderr.splitlines() if "wrote" in line] == [], "no summary of a cut output"
