@@ -1,12 +1,14 @@
 # quatconv: `make demo` runs the main job on a bundled fixture, `make test` runs the whole suite.
-# Both create .venv themselves; `make test` also installs the Khronos glTF-Validator from npm.
+# Both create .venv themselves; `make test` also installs the Khronos glTF-Validator and three.js from npm.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 VALIDATOR := tools/validator/node_modules/gltf-validator/package.json
 GLTFPACK := bench/node_modules/gltfpack/package.json
+THREE := tests/consumers/node_modules/three/package.json
+FUZZ_EXAMPLES ?= 20000
 
-.PHONY: demo test lint format bench clean
+.PHONY: demo test fuzz lint format bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -29,6 +31,11 @@ $(VALIDATOR): tools/validator/package.json tools/validator/package-lock.json
 	cd tools/validator && npm ci --no-audit --no-fund --loglevel=error
 	touch $@
 
+# three.js (npm, pinned): tests/consumers/play.js plays every output in GLTFLoader + AnimationMixer.
+$(THREE): tests/consumers/package.json tests/consumers/package-lock.json
+	cd tests/consumers && npm ci --no-audit --no-fund --loglevel=error
+	touch $@
+
 # gltfpack (npm, a WebAssembly build run with node): the competitor in the benchmark's glTF part.
 $(GLTFPACK): bench/package.json bench/package-lock.json
 	cd bench && npm ci --no-audit --no-fund --loglevel=error
@@ -39,8 +46,12 @@ demo: $(VENV)/.installed
 	$(BIN)/quatconv convert fixtures/door_euler.csv -o build/demo.glb --euler XYZ --degrees --fps 30
 	@echo "wrote build/demo.glb (open it in any glTF viewer)"
 
-test: $(VENV)/.installed-test $(VALIDATOR)
+test: $(VENV)/.installed-test $(VALIDATOR) $(THREE)
 	$(BIN)/python -m pytest
+
+# The fuzz tests with a longer budget (FUZZ_EXAMPLES per harness; the suite runs a fixed smaller one).
+fuzz: $(VENV)/.installed-test $(VALIDATOR) $(THREE)
+	QUATCONV_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest tests/test_fuzz.py -q
 
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check quatconv tests bench fixtures

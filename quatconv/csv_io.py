@@ -712,6 +712,13 @@ def read_csv(
         for path, cols in VECTOR_COLUMNS.items():
             if cols[0] in found:
                 vec = np.stack([col[c][rows] for c in cols], axis=-1)
+                huge = np.flatnonzero((np.abs(vec) > FLOAT32_MAX).any(axis=1))
+                if huge.size:
+                    k = int(huge[0])
+                    row = k if isinstance(rows, slice) else int(rows[k])
+                    raise InputDataError(
+                        f"{src.at(line_of(row))}: {path} {vec[k].tolist()} is too large for glTF's float32"
+                    )
                 tracks.append(Track(node_name, path, node_times, vec, interpolation))
 
     if ambiguous:
@@ -778,6 +785,8 @@ def _check_float32_times(
             "there); space the keys wider or shift the times to start near 0"
         )
 
+
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 CHUNK_ROWS = 16384
 """Rows converted at a time: keeps temporaries small (and in cache) for million-row files."""

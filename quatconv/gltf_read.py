@@ -478,10 +478,15 @@ def _node_name(doc: GltfDocument, index: int) -> str:
 
 
 def _morph_target_count(doc: GltfDocument, node_index: int) -> int | None:
+    # Anything malformed on the way (meshes and primitives are not checked here) means "unknown".
     mesh_index = doc.json["nodes"][node_index].get("mesh")
-    if not isinstance(mesh_index, int) or not 0 <= mesh_index < len(doc.items("meshes")):
+    meshes = doc.items("meshes")
+    if isinstance(mesh_index, bool) or not isinstance(mesh_index, int) or not 0 <= mesh_index < len(meshes):
         return None
-    primitives = doc.json["meshes"][mesh_index].get("primitives") or [{}]
+    mesh = meshes[mesh_index]
+    primitives = mesh.get("primitives") if isinstance(mesh, dict) else None
+    if not isinstance(primitives, list) or not primitives or not isinstance(primitives[0], dict):
+        return None
     targets = primitives[0].get("targets")
     return len(targets) if isinstance(targets, list) else None
 
@@ -496,6 +501,7 @@ def _read_channel(
         raise InputDataError(
             f"{doc.at(pointer)}/target/node: refers to node {node!r}, but the file has {len(doc.items('nodes'))}"
         )
+    _object(doc, "nodes", node, f"{pointer}/target/node")  # an object, not a string or a number
     path = target.get("path")
     if path not in PATHS:
         raise UnsupportedError(f"{doc.at(pointer)}/target/path: unknown animation path {path!r}")

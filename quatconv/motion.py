@@ -203,7 +203,8 @@ class NodeMotion:
         elif representation == "axis-angle":
             # Interpolated as the rotation vector axis * angle, the issue's "source parameters".
             axis = columns[:, :3]
-            length = np.linalg.norm(axis, axis=1, keepdims=True)
+            # hypot: no overflow for components above 1e154 (a hostile 1e308 is finite)
+            length = np.hypot(np.hypot(axis[:, 0], axis[:, 1]), axis[:, 2])[:, None]
             self.params = axis / np.where(length > 0, length, 1.0) * columns[:, 3:4]
             self.names = []
         else:
@@ -213,12 +214,14 @@ class NodeMotion:
     def _any_step_over(self, params: np.ndarray) -> bool:
         """Whether some step's bound exceeds max_step, in chunks so a million rows need no big temporaries."""
         limit = self.max_step if self.degrees else math.radians(self.max_step)
-        for start in range(0, params.shape[0] - 1, STEP_CHECK_ROWS):
-            part = np.abs(np.diff(params[start : start + STEP_CHECK_ROWS + 1], axis=0))
-            # Three angle changes each under a third of the limit cannot add up to it: the usual case,
-            # decided by one flat max; only otherwise the row sums.
-            if part.max() * 3 > limit and (part[:, 0] + part[:, 1] + part[:, 2] > limit).any():
-                return True
+        # Angles near 1e308 are finite, and their differences overflow to inf, which compares correctly.
+        with np.errstate(over="ignore"):
+            for start in range(0, params.shape[0] - 1, STEP_CHECK_ROWS):
+                part = np.abs(np.diff(params[start : start + STEP_CHECK_ROWS + 1], axis=0))
+                # Three angle changes each under a third of the limit cannot add up to it: the usual
+                # case, decided by one flat max; only otherwise the row sums.
+                if part.max() * 3 > limit and (part[:, 0] + part[:, 1] + part[:, 2] > limit).any():
+                    return True
         return False
 
     def to_quat(self, params: np.ndarray) -> np.ndarray:

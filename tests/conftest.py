@@ -12,6 +12,7 @@ import json
 import shutil
 import subprocess
 import threading
+import time
 from collections import Counter
 from pathlib import Path
 
@@ -94,6 +95,26 @@ def gltf_files(folder: Path) -> list[Path]:
     return sorted(p for p in folder.rglob("*") if p.suffix.lower() in (".gltf", ".glb") and p.is_file())
 
 
+PLAYBACK = {"files": 0, "seconds": 0.0}
+
+
+@pytest.fixture(scope="session")
+def three_player():
+    from tests.consumer import ThreePlayer
+
+    player = ThreePlayer()
+    yield player
+    player.close()
+
+
+def pytest_terminal_summary(terminalreporter) -> None:
+    if PLAYBACK["files"]:
+        terminalreporter.write_line(
+            f"three.js playback of quatconv outputs (conftest hook): {PLAYBACK['files']} files, "
+            f"{PLAYBACK['seconds']:.1f} s"
+        )
+
+
 @pytest.fixture
 def allow_issues_of(validator: Validator, _inherited_issues: Counter):
     """allow_issues_of(path): outputs of this test may repeat the validator issues that input has."""
@@ -114,17 +135,29 @@ def _inherited_issues() -> Counter:
 
 @pytest.fixture(autouse=True)
 def _validate_written_gltf(
-    request: pytest.FixtureRequest, tmp_path: Path, validator: Validator, _inherited_issues: Counter
+    request: pytest.FixtureRequest,
+    tmp_path: Path,
+    validator: Validator,
+    _inherited_issues: Counter,
+    three_player,
 ):
-    """Every glTF/GLB a test leaves in its tmp_path goes through the real validator.
+    """Every glTF/GLB a test leaves in its tmp_path goes through the real validator, and every one that
+    quatconv wrote is played in three.js and compared with quatconv's sampler (tests/consumer.py).
 
     Requesting tmp_path here makes it outlive this fixture's teardown, which is where the check runs.
     """
+    from tests.consumer import compare_with_three, written_by_quatconv
+
     yield
     if request.node.get_closest_marker("no_validate"):
         return
     for path in gltf_files(tmp_path):
         validator.assert_valid(path, _inherited_issues)
+        if written_by_quatconv(path):
+            start = time.monotonic()
+            compare_with_three(three_player, path)
+            PLAYBACK["files"] += 1
+            PLAYBACK["seconds"] += time.monotonic() - start
 
 
 @pytest.fixture

@@ -1,19 +1,17 @@
 """Run the real quatconv CLI in a child process and measure it: exit code, output, peak memory, CPU time.
 
-Peak memory is the child's own (ru_maxrss from os.wait4), not the test process's. An address-space limit
-(RLIMIT_AS) is set in the child as a safety net, so a reader that believed a hostile count fails there
+Peak memory is the child's own (ru_maxrss from os.wait4, through a small launcher), not the test
+process's. An address-space limit (RLIMIT_AS) is set for the child as a safety net, so a reader that believed a hostile count fails there
 with MemoryError instead of swapping the machine; the measured peak is what the tests bound.
 """
 
 from __future__ import annotations
 
 import os
-import resource
 import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,51 +31,64 @@ class Finished:
     timed_out: bool
 
 
-def _limits() -> None:
-    resource.setrlimit(resource.RLIMIT_AS, (ADDRESS_SPACE, ADDRESS_SPACE))
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
+# A small launcher between the test and quatconv: on Linux a child created by fork (or vfork, or
+# posix_spawn) starts with its parent's peak RSS, which survives exec, so measured straight from pytest
+# (hundreds of MB late in a run) every child would report at least that. `python -S` with the standard
+# library only passes on a few MB; it sets the limits, runs quatconv, and reports what wait4 says.
+LAUNCHER = """
+import os, resource, signal, subprocess, sys
+report, limit, cmd = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
+resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+signal.signal(signal.SIGINT, signal.SIG_DFL)
+proc = subprocess.Popen(cmd)
+_, status, usage = os.wait4(proc.pid, 0)
+proc.returncode = os.waitstatus_to_exitcode(status)
+with open(report, "w") as out:
+    out.write(f"{proc.returncode} {usage.ru_maxrss} {usage.ru_utime + usage.ru_stime}")
+"""
 
 
 def run_quatconv(
     args: list[str], *, cwd: Path | None = None, stdin: bytes | None = None, timeout: float = 60.0
 ) -> Finished:
     """`python -m quatconv ARGS` with a timeout (the child is killed then, and timed_out is True)."""
-    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err, tempfile.TemporaryFile() as inp:
+    with (
+        tempfile.TemporaryFile() as out,
+        tempfile.TemporaryFile() as err,
+        tempfile.TemporaryFile() as inp,
+        tempfile.NamedTemporaryFile("r") as report,
+    ):
         if stdin is not None:
             inp.write(stdin)
             inp.seek(0)
         start = time.monotonic()
         proc = subprocess.Popen(
-            [*QUATCONV, *(str(a) for a in args)],
+            [sys.executable, "-S", "-c", LAUNCHER, report.name, str(ADDRESS_SPACE), *QUATCONV]
+            + [str(a) for a in args],
             cwd=cwd,
             stdin=inp if stdin is not None else subprocess.DEVNULL,
             stdout=out,
             stderr=err,
-            preexec_fn=_limits,
             env={**os.environ, "OPENBLAS_NUM_THREADS": "1"},
+            start_new_session=True,  # its own process group, so a timeout stops quatconv too
         )
-        killed = threading.Event()
-
-        def kill() -> None:
-            killed.set()
-            proc.kill()
-
-        timer = threading.Timer(timeout, kill)
-        timer.start()
         try:
-            _, status, usage = os.wait4(proc.pid, 0)
-        finally:
-            timer.cancel()
-        proc.returncode = os.waitstatus_to_exitcode(status)  # reaped here: Popen must not wait again
+            proc.wait(timeout=timeout)
+            timed_out = False
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+            timed_out = True
         wall = time.monotonic() - start
+        fields = report.read().split()
         out.seek(0)
         err.seek(0)
         return Finished(
-            returncode=proc.returncode,
+            returncode=int(fields[0]) if fields else proc.returncode,
             stdout=out.read(),
             stderr=err.read().decode("utf-8", "replace"),
-            peak_rss_mb=usage.ru_maxrss / 1024,  # Linux reports kilobytes
-            cpu_seconds=usage.ru_utime + usage.ru_stime,
+            peak_rss_mb=int(fields[1]) / 1024 if fields else 0.0,  # Linux reports kilobytes
+            cpu_seconds=float(fields[2]) if fields else 0.0,
             wall_seconds=wall,
-            timed_out=killed.is_set(),
+            timed_out=timed_out,
         )

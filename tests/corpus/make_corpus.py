@@ -99,6 +99,8 @@ def csv_cases() -> dict[str, Case]:
         "csv-missing-unit.csv": _case(b"time,rx,ry,rz\n0,0,0,0\n", 2, "need a unit: pass --degrees or --radians", ["--euler", "XYZ"]),
         "csv-resample-too-many-keys.csv": _case(QUAT + b"0,0,0,0,1\n100000000,0,0,1,0\n", 3, "would make 1e+10 keys, more than the limit of 20,000,000 per track", ["--fps", "100"]),
         "csv-huge-euler-turn.csv": _case(b"time,rx,ry,rz\n0,0,0,0\n1,1e300,0,0\n", 3, "would make 1.11e+298 keys, more than the limit of 20,000,000", EULER_ARGS, found_by="this corpus: the part count overflowed int64 and the turn was silently dropped"),
+        "csv-scale-beyond-float32.csv": _case(b"# sensor\ntime,rvx,rvy,rvz,sx,sy,sz\n0,0,0,0,1e308,1,1\n0.01,0.1,0,0,1,2,1\n", 3, ":3: scale [1e+308, 1.0, 1.0] is too large for glTF's float32", found_by="fuzz: written as float32 inf, an invalid file"),
+        "csv-euler-1e308.csv": _case(b"time,node,rx,ry,rz\n0,a,1e308,0,0\n1,a,0,90,0\n", 3, "node 'a': adding keys so no step turns more than 90 degrees would make", EULER_ARGS, found_by="fuzz: a numpy overflow warning in the step check"),
         "csv-max-keys.csv": _case(QUAT + b"0,0,0,0,1\n1,0,0,0,1\n2,0,0,0,1\n3,0,0,0,1\n", 3, "4 keyframe rows, more than the limit of 3 keys (raise it with --max-keys N)", ["--max-keys", "3"]),
         "csv-max-input-size.csv": _case(QUAT + b"0,0,0,0,1\n" * 20, 3, "bytes, more than the limit of 100 bytes (raise it with --max-input-size BYTES)", ["--max-input-size", "100"]),
     }  # fmt: skip
@@ -378,6 +380,8 @@ def gltf_cases() -> dict[str, Case]:
         "gltf-negative-sampler.gltf": references(set_at("animations/0/channels/0/sampler", -1), "/animations/0/channels/0/sampler"),
         "gltf-missing-input-accessor.gltf": references(set_at("animations/0/samplers/0/input", 42), "/animations/0/samplers/0/input"),
         "gltf-missing-output-accessor.gltf": references(set_at("animations/0/samplers/0/output", 42), "/animations/0/samplers/0/output"),
+        "gltf-node-not-an-object.gltf": _case(gltf(set_at("nodes/0", "2.0")), 3, "/nodes/0: expected an object", found_by="fuzz: AttributeError on a node that is a string"),
+        "gltf-mesh-primitives-not-a-list.gltf": _case(gltf(lambda d: (d.update(meshes=[{"primitives": "x"}]), d["nodes"][0].update(mesh=0), set_at("animations/0/channels/0/target/path", "weights")(d))), 3, "/accessors/1: weights output must be SCALAR, got 'VEC4'"),
         "gltf-channel-without-target.gltf": _case(gltf(delete_at("animations/0/channels/0/target")), 3, "/animations/0/channels/0: a channel needs a 'target' object"),
         "gltf-animation-without-channels.gltf": _case(gltf(set_at("animations/0/channels", [])), 3, "/animations/0: an animation needs non-empty 'channels' and 'samplers'"),
         "gltf-unknown-interpolation.gltf": _case(gltf(set_at("animations/0/samplers/0/interpolation", "SMOOTH")), 3, "/animations/0/samplers/0/interpolation: 'SMOOTH', expected LINEAR, STEP or CUBICSPLINE"),
