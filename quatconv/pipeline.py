@@ -10,13 +10,12 @@ import dataclasses
 import io
 import math
 import os
-import sys
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, BinaryIO
 
-from .defaults import MATRIX_TOLERANCE
+from .defaults import MATRIX_TOLERANCE, MAX_INPUT_SIZE, MAX_KEYS
 from .errors import InputDataError, UsageError
 
 WarningHandler = Callable[[str, str], None]
@@ -68,6 +67,9 @@ class ConvertOptions:
     verify: bool = False
     # run
     dry_run: bool = False
+    # limits, checked before anything is allocated (a hostile file fails at once)
+    max_keys: int = MAX_KEYS
+    max_input_size: int | None = MAX_INPUT_SIZE
     # glTF input and --model
     animations: tuple[str, ...] = ()
     model: str | None = None
@@ -289,10 +291,12 @@ def _check_output_options(options: ConvertOptions, csv_output: bool) -> None:
         )
 
 
-def _open_input(path: str) -> tuple[str, bytes | None]:
+def _open_input(path: str, max_size: int | None) -> tuple[str, bytes | None]:
     """stdin is read once here (to sniff its kind); files are read by their readers."""
     if path == "-":
-        return "<stdin>", sys.stdin.buffer.read()
+        from .inputs import read_input
+
+        return "<stdin>", read_input("-", "input", max_size)[1]
     return path, None
 
 
@@ -325,7 +329,7 @@ def convert(
     _check_output_options(options, csv_output)
     if options.rotation_storage not in ROTATION_STORAGES:
         raise ValueError(f"rotation_storage must be one of {', '.join(ROTATION_STORAGES)}")
-    name, data = _open_input(input)
+    name, data = _open_input(input, options.max_input_size)
     head = data[:64] if data is not None else _head(input)
     source: Any = _stream(name, data) if data is not None else input
     if input_kind(name, head) == "gltf":
@@ -368,7 +372,6 @@ def _convert_csv(
     from .csv_export import csv_angles, export_csv
     from .csv_io import read_csv
     from .gltf_write import build_document, write_document
-    from .interpolate import resample_clip
 
     clip, info = read_csv(
         source,
@@ -390,6 +393,8 @@ def _convert_csv(
         on_invalid=options.on_invalid,
         on_warning=on_warning,
         return_info=True,
+        max_keys=options.max_keys,
+        max_input_size=options.max_input_size,
     )
     keys_in = clip.key_count - info.inserted_keys
     report = ConvertReport(
@@ -409,7 +414,7 @@ def _convert_csv(
         ]
         return report
     if options.fps is not None:
-        clip = resample_clip(clip, options.fps)
+        clip = _resample(name, clip, options)
     report.duration = clip.end - clip.start
     clip, source = reduction.reduce(clip, options.max_step)
     if angles is not None:
@@ -438,6 +443,16 @@ def _convert_csv(
     report.keys_out, report.rotation_error_deg = clip.key_count, error
     reduction.verify(output)
     return report
+
+
+def _resample(name: str, clip: Any, options: ConvertOptions) -> Any:
+    from .interpolate import resample_clip
+
+    assert options.fps is not None
+    try:
+        return resample_clip(clip, options.fps, options.max_keys)
+    except InputDataError as exc:
+        raise InputDataError(f"{name}: {exc}") from None
 
 
 def _clip_options(clip: Any, options: ConvertOptions, report: ConvertReport) -> Any:
@@ -477,7 +492,12 @@ def _attach(
     from .gltf_read import read_gltf
     from .model import Clip, Track
 
-    _, doc, animations = read_gltf(options.model, return_document=True)
+    _, doc, animations = read_gltf(
+        options.model,
+        return_document=True,
+        max_keys=options.max_keys,
+        max_input_size=options.max_input_size,
+    )
     nodes = doc.items("nodes")
     by_name: dict[str, list[int]] = {}
     for index, node in enumerate(nodes):
@@ -546,9 +566,10 @@ def _convert_gltf(
     from .gltf_edit import edit_document
     from .gltf_read import read_gltf
     from .gltf_write import write_document
-    from .interpolate import resample_clip
 
-    _, doc, animations = read_gltf(source, return_document=True)
+    _, doc, animations = read_gltf(
+        source, return_document=True, max_keys=options.max_keys, max_input_size=options.max_input_size
+    )
     if not animations:
         raise InputDataError(f"{name}: the file has no animations to convert")
     selected = animations
@@ -593,13 +614,13 @@ def _convert_gltf(
 
     if angles is not None:
         clip = selected[0].clip
-        clip = resample_clip(clip, options.fps) if options.fps is not None else clip
+        clip = _resample(name, clip, options) if options.fps is not None else clip
         clip, _ = reduction.reduce(clip, MAX_KEY_ANGLE_DEG)
         report.files_read += map(str, doc.resources)
         return export_csv(clip, output, options, angles, report, on_warning, rest_values(doc, clip))
     reduced: dict[int, tuple[Any, Any]] = {}
     for animation in selected:
-        clip = resample_clip(animation.clip, options.fps) if options.fps is not None else animation.clip
+        clip = _resample(name, animation.clip, options) if options.fps is not None else animation.clip
         reduced[animation.index] = reduction.reduce(clip, MAX_KEY_ANGLE_DEG)
     spans = [(clip.start, clip.end) for clip, _ in reduced.values() if clip.tracks]
     report.duration = max(e for _, e in spans) - min(s for s, _ in spans) if spans else 0.0

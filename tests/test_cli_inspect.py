@@ -363,7 +363,7 @@ def test_real_gltf_samples_pass_the_schema():
 def test_help_has_examples_and_the_reading_options():
     result = CliRunner().invoke(cli, ["inspect", "--help"], prog_name="quatconv")
     assert result.exit_code == 0
-    assert "Examples:\n    quatconv inspect walk.glb" in result.output
+    assert "Examples:\n    quatconv inspect door.glb" in result.output
     for option in ("--euler SEQ", "--degrees / --radians", "--columns", "--node NAME", "--delimiter",
                    "--time-unit", "--frame-rate", "--json", "--strict"):  # fmt: skip
         assert option in result.output

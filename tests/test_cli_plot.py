@@ -188,5 +188,5 @@ def test_without_matplotlib_it_says_how_to_install_it(tmp_path):
 def test_help_has_examples():
     result = CliRunner().invoke(cli, ["plot", "--help"], prog_name="quatconv")
     assert result.exit_code == 0
-    assert "Examples:\n    quatconv plot walk.glb -o walk.png" in result.output
+    assert "Examples:\n    quatconv plot door.glb -o door.png" in result.output
     assert "--compare OTHER" in result.output and "--euler SEQ" in result.output
