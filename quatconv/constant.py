@@ -75,7 +75,9 @@ def drop_constant_tracks(
     remaining: list[Track] = []
     for track, source in zip(clip.tracks, sources or clip.tracks, strict=True):
         bound = bound_of(track.path)
-        if not is_constant(track, bound):
+        # Constant means one value: the reduction collapses a channel within its bound to one key (the
+        # whole curve judged, midpoints included); keys merely within the bound of each other are not.
+        if not is_constant(track, None):
             remaining.append(track)
             continue
         value = track.values[0]

@@ -416,7 +416,10 @@ def _convert_csv(
     if options.fps is not None:
         clip = _resample(name, clip, options)
     report.duration = clip.end - clip.start
-    clip, source = reduction.reduce(clip, options.max_step)
+    from .reduce import MAX_KEY_ANGLE_DEG
+
+    # --max-step 0 turns the step limit off: kept pairs then only stay under 180 degrees.
+    clip, source = reduction.reduce(clip, options.max_step or MAX_KEY_ANGLE_DEG)
     if angles is not None:
         return export_csv(clip, output, options, angles, report, on_warning)
     if options.model:
@@ -628,10 +631,7 @@ def _convert_gltf(
     # none of them sees the change) and no other animation wants to drop it too.
     animated = _animated_by(animations)
     constant = Counter(
-        (t.target, t.path)
-        for clip, _ in reduced.values()
-        for t in clip.tracks
-        if is_constant(t, reduction.bounds.get(t.path))
+        (t.target, t.path) for clip, _ in reduced.values() for t in clip.tracks if is_constant(t, None)
     )
     rest_of = _rest_of_node(doc)
     replacements = {}
@@ -657,7 +657,7 @@ def _convert_gltf(
 
 BOUND_OPTIONS = {"rotation": "max_error", "translation": "max_error_translation", "scale": "max_error_scale"}
 VERIFY_ROTATION_DEG = 1e-4
-"""--verify without a rotation bound: degrees allowed beyond the quantization of --rotation-storage."""
+"""--verify without a rotation bound (or with 0): degrees allowed against the curve as stored."""
 VERIFY_RELATIVE = 1e-6
 """--verify without a translation/scale bound: times the largest |component| (at least 1), for float32."""
 VERIFY_SLACK = 1e-7
@@ -777,24 +777,41 @@ class _Reduction:
         return drops.clip
 
     def verify(self, path: str) -> None:
+        """Read the written file back: paths with a bound are held to it against the source; the others
+        (and a bound of 0) to VERIFY_ROTATION_DEG / VERIFY_RELATIVE against the source as the file should
+        store it (float32, or the integer codes of --rotation-storage), which is what a corrupted or
+        truncated write would break."""
+        from .gltf_write import stored_values
+        from .model import Clip, Track
         from .verify import verify_file
 
         if not self.options.verify:
             return
+        storage = self.options.rotation_storage
+        expected = []
+        for index, clip in self.expected:
+            tracks = []
+            for t in clip.tracks:
+                if self.bounds.get(t.path) or t.interpolation == "CUBICSPLINE":
+                    tracks.append(t)
+                else:
+                    values = stored_values(t.path, t.values, storage)
+                    tracks.append(Track.trusted(t.node, t.path, t.times, values, t.interpolation, t.target))
+            expected.append((index, Clip(clip.name, tracks)))
         bounds = {}
         for track_path in ("rotation", "translation", "scale", "weights"):
             given = self.bounds.get(track_path)
             if given:
                 bounds[track_path] = given + VERIFY_SLACK
             elif track_path == "rotation":
-                bounds[track_path] = VERIFY_ROTATION_DEG + self.report.rotation_error_deg
+                bounds[track_path] = VERIFY_ROTATION_DEG
             else:
                 scale = max(
                     [1.0] + [float(abs(t.values).max()) for _, c in self.expected for t in c.tracks
                              if t.path == track_path]
                 )  # fmt: skip
                 bounds[track_path] = VERIFY_RELATIVE * scale
-        self.report.verified = verify_file(path, self.expected, bounds)
+        self.report.verified = verify_file(path, expected, bounds)
 
 
 def _rest_of_node(doc: Any) -> Callable[[Any], Any]:

@@ -466,14 +466,18 @@ def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _P
     points, ref = _check_points(candidates, track if candidates is not track else None)
     # For a bound of 0 the stored curve is the reference: "exact" means exact as the file can store it.
     target = _check_points(stored)[1] if exact else ref
-    key_error = _errors(track.path, stored.values, target[0::2])
-    if key_error.max() > bound:
-        k = int(np.argmax(key_error))
+    # The walk takes every [i, i + 1] as meeting the bound. As stored it may not: rounding moves the keys
+    # (and can tip a step near 180 degrees the other way). Checked at the keys and at every midpoint.
+    stored_curve = _check_points(stored)[1] if stored is not candidates else target
+    error = _errors(track.path, stored_curve, target)
+    if error.max() > bound:
+        k = int(np.argmax(error))
         unit = " deg" if track.path == "rotation" else ""
+        where = f"the key at t={points[k]:.9g} s" if k % 2 == 0 else f"t={points[k]:.9g} s between two keys"
         raise UsageError(
             f"track {track.node!r} {track.path}: the values as the file stores them are already "
-            f"{key_error[k]:.3g}{unit} off at the key at t={candidates.times[k]:.9g} s, over the bound "
-            f"{bound:.3g}{unit}; raise the bound or store finer values (--rotation-storage)"
+            f"{error[k]:.3g}{unit} off at {where}, over the bound {bound:.3g}{unit}; raise the bound or "
+            "store finer values (--rotation-storage)"
         )
     # Constant within the bound? Most tracks are not, and a sparse look says so without a full pass.
     first = stored.values[:1]
@@ -577,6 +581,8 @@ def reduce_track(
     exact = {"rotation": max_error_deg, "translation": max_error_translation, "scale": max_error_scale}[
         track.path
     ] == 0
+    if exact and track.interpolation == "CUBICSPLINE":
+        return track  # lossless keeps a spline as it is
     return _reduce(track, bound, exact, max_step_deg, store)[0]  # type: ignore[arg-type]
 
 
@@ -603,8 +609,10 @@ def reduce_clip_with_stats(
     prepared: dict[int, _Prepared] = {}
     for i, track in enumerate(clip.tracks):
         bound = _bound_for(track, max_error_deg, max_error_translation, max_error_scale)
-        if _reducible(track, bound):
-            prepared[i] = _prepare(track, bound, bounds[track.path] == 0, store)  # type: ignore[arg-type]
+        exact = bounds.get(track.path) == 0
+        # Lossless (a bound of 0) keeps a spline as it is: no LINEAR track is an exact copy of one.
+        if _reducible(track, bound) and not (exact and track.interpolation == "CUBICSPLINE"):
+            prepared[i] = _prepare(track, bound, exact, store)  # type: ignore[arg-type]
     selected = dict(zip(prepared, _select(list(prepared.values()), max_step_deg), strict=True))
     tracks: list[Track] = []
     stats: list[ReductionStats] = []

@@ -67,6 +67,7 @@ def verify_file(
 
     Expected tracks find their file channel by target node index, or (no target) by node name.
     """
+    from .gltf_edit import decompose_matrix
     from .gltf_read import read_gltf
 
     _, doc, animations = read_gltf(path, return_document=True)
@@ -91,6 +92,8 @@ def verify_file(
                 got = sample(got_track, times)
             else:
                 static = nodes[node].get(track.path, REST_VALUES.get(track.path))
+                if "matrix" in nodes[node] and track.path in REST_VALUES:
+                    static = decompose_matrix(nodes[node]["matrix"], doc.at(f"/nodes/{node}"))[track.path]
                 got = np.broadcast_to(np.asarray(static, dtype=np.float64), want.shape)
             error = _difference(track.path, got, want)
             worst = int(np.argmax(error))

@@ -31,11 +31,13 @@ ROTATION_DEG = {"LINEAR": 1e-4, "STEP": 1e-4, "CUBICSPLINE": 1e-3}
 """Largest angle between three.js's and quatconv's rotation at any sampled time, by interpolation, for
 float32 rotations. LINEAR and STEP are exact in both up to float32 rounding of keys and results (measured
 worst about 1.3e-5 degrees); CUBICSPLINE is the same Hermite formula in float32 buffers (measured 1e-14)."""
-INTEGER_ROTATION_DEG = {5122: 1e-3, 5123: 1e-3, 5120: 0.05, 5121: 0.05}
+INTEGER_ROTATION_DEG = {5122: 2e-3, 5123: 2e-3, 5120: 0.2, 5121: 0.2}
 """The same for normalized integer rotations (SHORT, BYTE). three.js slerps the decoded keys as they are,
 not renormalized; a SHORT key is 1 +- 3e-5 long, a BYTE key up to 1 +- 0.0077, and slerp of keys that
-are not unit turns the result away from the slerp of the unit keys, by up to about 1.2e-4 degrees for
-SHORT and 0.03 for BYTE (measured). quatconv samples the normalized keys, as the glTF spec intends."""
+are not unit turns the result away from the slerp of the unit keys, more the larger the step: measured up
+to 1.2e-4 degrees for SHORT and 0.03 for BYTE on smooth tracks, 0.16 for BYTE between random rotations
+(steps near 180 degrees; tests/test_cli_reduce.py). quatconv samples the normalized keys, as the glTF
+spec intends. The bounds leave room above those."""
 VECTOR_RTOL = 1e-5
 """Translations, scales and weights: relative to max(1, |value|) (three's results are float32)."""
 MAX_KEY_TIMES = 300

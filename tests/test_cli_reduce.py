@@ -337,3 +337,90 @@ def test_verify_needs_a_file(tmp_path):
     src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(31, 60.0)})
     result = run(str(src), "-o", "-", "--verify")
     assert result.exit_code == 2 and "needs -o FILE" in result.output
+
+
+# Found by a review pass: each was a real defect.
+
+
+def test_max_step_zero_turns_the_step_limit_off_not_the_reduction(tmp_path):
+    src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(601, 60.0)})
+    result = run(str(src), "-o", str(tmp_path / "o.glb"), "--max-error", "0.05", "--max-step", "0")
+    assert result.exit_code == 0, result.output
+    times, _, _ = gltf_readback.animations(tmp_path / "o.glb")["in"][("arm", "rotation")]
+    assert len(times) * 5 <= 601
+
+
+def test_storage_that_tips_a_near_half_turn_is_refused(tmp_path):
+    # Two keys 179.2 degrees apart: 8-bit codes turn the step past 180, so slerp would go the other way.
+    src = tmp_path / "tip.csv"
+    src.write_text(
+        "time,qx,qy,qz,qw\n0,0.24905164083009138,0.8365028053275126,0.36898036981550925,-0.3195149817611857\n"
+        "1,-0.33493125465779794,0.4428207563605285,-0.03952193144615264,0.8307640154246021\n"
+    )
+    out = tmp_path / "t.glb"
+    result = run(str(src), "-o", str(out), "--rotation-storage", "byte", "--max-error", "5")
+    assert result.exit_code == 2
+    assert "180 deg off at t=0.5 s between two keys, over the bound 5 deg" in result.output
+    assert not out.exists()
+
+
+def test_verify_holds_integer_storage_to_the_stored_curve(tmp_path):
+    # The curve between the 8-bit keys is further from the source than the keys are (0.64 against 0.60
+    # degrees on the review's case); --verify must hold the file to that curve, not to the keys' error.
+    src = tmp_path / "in.csv"
+    src.write_text(
+        "time,qx,qy,qz,qw,tx,ty,tz,sx,sy,sz\n"
+        "0.0,0.06561212621727606,-0.11636863002007164,-0.9651200665446543,0.22515916146882,-0.18027880377778704,-0.9619914265535399,0.8137729226226187,1.0008323439291116,1.0011820119298,1.0011241216976317\n"
+        "0.041340652022659484,-0.7625100151467239,0.01056336742389919,-0.5151342379604438,0.39128456262741007,0.2322442331247762,-0.6103539359318735,1.2194643760378403,1.0018340372208976,0.9987772576306833,1.0008121739306606\n"
+    )
+    for storage in ("byte", "short"):
+        for bound in ([], ["--max-error", "0"]):
+            out = tmp_path / f"{storage}{len(bound)}.glb"
+            result = run(
+                str(src), "-o", str(out), "--rotation-storage", storage, "--verify", "--time-offset", "none",
+                *bound,
+            )  # fmt: skip
+            assert result.exit_code == 0, result.output
+
+
+def test_drop_constant_and_verify_on_a_model_node_with_a_matrix(tmp_path, allow_issues_of):
+    doc = json.loads((REAL / "khronos" / "RiggedSimple.gltf").read_text())
+    for index, name in enumerate(["Root", "Mesh", "Bone1", "Bone2", "Armature"]):
+        doc["nodes"][index]["name"] = name
+    model = tmp_path / "model" / "rigged.gltf"
+    model.parent.mkdir()
+    model.write_text(json.dumps(doc))
+    allow_issues_of(model)
+    assert "matrix" in doc["nodes"][0]
+    # Root's rotation held at its matrix's own rotation (-90 degrees about x): dropped, the matrix stays.
+    csv = tmp_path / "pose.csv"
+    rows = ["node,time,qx,qy,qz,qw"]
+    rows += [f"Root,{t},-0.70710678,0,0,0.70710678" for t in (0, 1, 2)]
+    rows += [f"Bone1,{t},0,0,{np.sin(t / 4):.8f},{np.cos(t / 4):.8f}" for t in (0, 1, 2)]
+    csv.write_text("\n".join(rows) + "\n")
+    out = tmp_path / "out.gltf"
+    result = run(str(csv), "--model", str(model), "-o", str(out), "--append", "--drop-constant", "--verify")
+    assert result.exit_code == 0, result.output
+    written = json.loads(out.read_text())
+    channels = written["animations"][-1]["channels"]
+    assert [(c["target"]["node"], c["target"]["path"]) for c in channels] == [(2, "rotation")]
+
+
+def test_drop_constant_needs_one_value_not_keys_within_a_huge_bound(tmp_path):
+    src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(601, 60.0)})
+    out = tmp_path / "o.glb"
+    result = run(str(src), "-o", str(out), "--max-error", "100", "--drop-constant", "--verify")
+    assert result.exit_code == 0, result.output
+    assert ("arm", "rotation") in gltf_readback.animations(out)["in"]
+
+
+def test_max_error_zero_keeps_a_spline_as_it_is(tmp_path, allow_issues_of):
+    source = REAL / "blender_io" / "01_cs_rotate" / "01_cs_rotate.gltf"
+    allow_issues_of(source)
+    out = tmp_path / "out.glb"
+    result = run(str(source), "-o", str(out), "--max-error", "0", "--verify")
+    assert result.exit_code == 0, result.output
+    ((t0, v0, i0),) = gltf_readback.animations_by_index(source)[0].values()
+    ((t1, v1, i1),) = gltf_readback.animations_by_index(out)[0].values()
+    assert (i0, i1) == ("CUBICSPLINE", "CUBICSPLINE") and np.array_equal(t0, t1)
+    assert np.allclose(v0, v1, atol=1e-7)
