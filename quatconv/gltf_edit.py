@@ -92,19 +92,38 @@ def _accessor_refs(doc: dict[str, Any]) -> Iterator[tuple[dict[str, Any], str]]:
             yield instancing, key
 
 
-def _view_refs(value: Any, skip: tuple[str, ...] = ()) -> Iterator[tuple[dict[str, Any], str]]:
-    """Every (object, 'bufferView') in the JSON tree (images, sparse, draco and other extensions)."""
-    stack = [value]
+def _view_refs(value: Any, top: str = "accessors") -> Iterator[tuple[dict[str, Any], str]]:
+    """Every (object, 'bufferView') that is a reference, in value, the document's top-level `top` (or one
+    accessor): where the core spec puts one (an image, an accessor, a sparse accessor's indices and
+    values) and anywhere inside an extension object (draco, meshopt, ...). A "bufferView" key elsewhere,
+    in extras or where no spec defines one, is data: following it would keep views nothing uses."""
+    roles = {"accessors": "accessor", "images": "image"}
+    stack: list[tuple[Any, bool, str | None]] = [(value, top == "extensions", None)]
+    if isinstance(value, list) and top in roles:
+        stack = [(item, False, roles[top]) for item in value]
+    elif isinstance(value, dict) and top == "accessors":
+        stack = [(value, False, "accessor")]
     while stack:
-        item = stack.pop()
+        item, in_extension, role = stack.pop()
         if isinstance(item, dict):
             for key, child in item.items():
                 if key == "bufferView" and isinstance(child, int) and not isinstance(child, bool):
-                    yield item, key
-                elif key not in skip:
-                    stack.append(child)
+                    if in_extension or role in ("image", "accessor", "sparse part"):
+                        yield item, key
+                elif key == "extras":
+                    continue
+                elif key == "extensions":
+                    stack.append((child, True, None))
+                elif role == "accessor" and key == "sparse" and isinstance(child, dict):
+                    stack += [(child.get("indices"), in_extension, "sparse part"),
+                              (child.get("values"), in_extension, "sparse part")]  # fmt: skip
+                    stack += [
+                        (v, in_extension, None) for k, v in child.items() if k not in ("indices", "values")
+                    ]
+                else:
+                    stack.append((child, in_extension, None))
         elif isinstance(item, list):
-            stack.extend(item)
+            stack.extend((child, in_extension, None) for child in item)
 
 
 def _image_bytes(source: GltfDocument, image: dict[str, Any], index: int) -> tuple[bytes, str]:
@@ -301,7 +320,7 @@ def _edit_document(
         used_views.update(obj[key] for obj, key in _view_refs(accessor))
     for key, value in doc.items():
         if key not in ("accessors", "animations", "bufferViews"):
-            used_views.update(obj[k] for obj, k in _view_refs(value))
+            used_views.update(obj[k] for obj, k in _view_refs(value, key))
     view_map = {old: new for new, old in enumerate(sorted(used_views))}
 
     builder = DocumentBuilder(doc)
@@ -321,7 +340,7 @@ def _edit_document(
         obj[key] = accessor_map[obj[key]]
     for key, value in doc.items():
         if key not in ("animations", "bufferViews"):
-            for obj, k in _view_refs(value):
+            for obj, k in _view_refs(value, key):
                 obj[k] = view_map[obj[k]]
     extra_files = _carry_images(source, doc, builder, fmt, output_path)
 

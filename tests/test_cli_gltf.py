@@ -418,3 +418,23 @@ def test_broken_reference_outside_the_animations_is_a_data_error(tmp_path):
         f"{len(doc['accessors'])}"
     )
     assert not (tmp_path / "out.glb").exists()
+
+
+def test_stray_buffer_view_keys_are_data_not_references(tmp_path, allow_issues_of):
+    # Found by fuzzing: a "bufferView" key where no spec puts one (a scene, extras) kept the view it
+    # named alive after its accessor was replaced, and the output gained UNUSED_OBJECT infos.
+    made = tmp_path / "made.gltf"
+    assert run(str(FIXTURES / "arm_quat.csv"), "-o", str(made), "--embed").exit_code == 0
+    doc = json.loads(made.read_text())
+    output_view = doc["accessors"][doc["animations"][0]["samplers"][0]["output"]]["bufferView"]
+    doc["scenes"][0]["bufferView"] = output_view
+    doc["scenes"][0]["extras"] = {"bufferView": output_view}
+    source = tmp_path / "stray.gltf"
+    source.write_text(json.dumps(doc))
+    allow_issues_of(source)
+    out = tmp_path / "out.glb"
+    assert run(str(source), "-o", str(out), "--fps", "10").exit_code == 0
+    written = _json(out)
+    assert written["scenes"][0]["extras"] == {"bufferView": output_view}  # passed through as it was
+    views_used = {a["bufferView"] for a in written["accessors"]}
+    assert views_used == set(range(len(written["bufferViews"])))
