@@ -116,6 +116,17 @@ def _check_points(track: Track, source: Track | None = None) -> tuple[np.ndarray
     return points, ref
 
 
+def _fast_errors(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """_errors through the chord between sign-aligned unit quaternions (a few passes, not a product):
+    the same angles to rounding, for the O(N) checks over every point."""
+    if path != "rotation":
+        return np.abs(got - ref).max(axis=1)
+    dot = np.einsum("ij,ij->i", got, ref)
+    diff = got - np.where(dot < 0, -1.0, 1.0)[:, None] * ref
+    chord = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+    return np.degrees(4.0 * np.arcsin(np.minimum(chord / 2.0, 1.0)))
+
+
 def _errors(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
     """Error per point in the bound's unit: degrees for rotation, max |component difference| otherwise."""
     if path == "rotation":
@@ -306,13 +317,20 @@ def _mark_ranges(keep: np.ndarray, first: np.ndarray, last: np.ndarray) -> None:
 
 
 def _walk(
-    keep: np.ndarray, cur: np.ndarray, limit: np.ndarray, check, next_free: np.ndarray | None = None
+    keep: np.ndarray,
+    cur: np.ndarray,
+    limit: np.ndarray,
+    check,
+    next_free: np.ndarray | None = None,
+    whole_first: bool = False,
 ) -> None:
     """Greedy walk of each run [cur, limit] (indices into keep), all runs advanced in one batch per step.
 
     check(s, e) tells which candidate segments between indices s and e meet the bound; kept indices are
     set in keep (run ends always). next_free[i]: the first j >= i whose [j, j + 2] meets the bound; the
-    walk would keep every key from i to there one check at a time, so it jumps (the same keys kept)."""
+    walk would keep every key from i to there one check at a time, so it jumps (the same keys kept).
+    whole_first: probe each run's end first: a straight run is then one check instead of a doubling
+    search (twice the points), and a failing probe costs only its prescreen."""
     cur = cur.copy()
     if next_free is not None:
         jump = np.minimum(next_free[cur], limit)
@@ -325,6 +343,11 @@ def _walk(
     step = np.full(cur.size, 2)
     expo = np.ones(cur.size, dtype=bool)
     active = cur < limit
+    if whole_first and active.any():
+        a = np.flatnonzero(active)
+        ok = check(cur[a], limit[a])
+        lo[a[ok]] = limit[a[ok]]
+        hi[a[~ok]] = limit[a[~ok]]
     while True:
         # Finish segments whose end is decided; a chain can finish several in a row only at its run end.
         decided = active & ((lo == limit) | (hi - lo == 1))
@@ -352,7 +375,7 @@ def _walk(
         if not active.any():
             return
         a = np.flatnonzero(active)
-        cand = np.where(expo[a], np.minimum(cur[a] + step[a], limit[a]), (lo[a] + hi[a]) // 2)
+        cand = np.where(expo[a], np.minimum(cur[a] + step[a], hi[a] - 1), (lo[a] + hi[a]) // 2)
         ok = check(cur[a], cand)
         lo[a[ok]] = cand[ok]
         hi[a[~ok]] = cand[~ok]
@@ -361,16 +384,16 @@ def _walk(
         expo[a[~ok]] = False
 
 
-def _next_free(offsets: np.ndarray, check: _Checker, chunk: int = 262144) -> np.ndarray:
-    """next_free for _walk: for each key the first key j at or after it whose [j, j + 2] may meet the
-    bound (its middle key fits; the walk checks the rest, so a false "may" only shortens a jump, never
-    changes what is kept). A track's last two keys count as free: the walk decides there without a check.
-    One gather-free pass over every key, in chunks to bound memory."""
-    n = int(offsets[-1])
+def _next_free(
+    n: int, starts: np.ndarray, limits: np.ndarray, check: _Checker, chunk: int = 262144
+) -> np.ndarray:
+    """next_free for _walk over the runs [starts, limits] of n keys: for each key the first key j at or
+    after it whose [j, j + 2] may meet the bound (its middle key fits; the walk checks the rest, so a false
+    "may" only shortens a jump, never changes what is kept). A run's last two keys count as free: the walk
+    decides there without a check. One gather-free pass over the runs' keys, in chunks to bound memory."""
     free = np.ones(n + 1, dtype=bool)  # free[n]: a sentinel
-    j = np.arange(max(n - 2, 0))
-    inside = ~np.isin(j + 1, offsets[1:] - 1) & ~np.isin(j, offsets[1:] - 1)
-    j = j[inside]
+    lengths = np.maximum(limits - starts - 1, 0)  # j from start to limit - 2
+    j = np.arange(int(lengths.sum())) - np.repeat(np.cumsum(lengths) - lengths - starts, lengths)
     for a in range(0, j.size, chunk):
         part = j[a : a + chunk]
         free[part] = check.middle_key_fits(part)
@@ -393,7 +416,15 @@ def _greedy_blocks(sizes: list[int], check: _Checker, block: int) -> np.ndarray:
         [o + np.arange(0, n - 1, block) for o, n in zip(offsets[:-1], sizes, strict=True)]
     )
     ends = np.repeat(offsets[1:] - 1, [len(range(0, n - 1, block)) for n in sizes])
-    _walk(keep, starts, np.minimum(starts + block, ends), check, _next_free(offsets, check))
+    limits = np.minimum(starts + block, ends)
+    # A whole block that meets the bound (a straight stretch) is settled by one check; the others get the
+    # skip table and the walk.
+    whole = check(starts, limits)
+    keep[starts] = keep[limits] = True
+    rest = np.flatnonzero(~whole)
+    if rest.size:
+        s, e = starts[rest], limits[rest]
+        _walk(keep, s, e, check, _next_free(keep.size, s, e, check))
     kept = np.flatnonzero(keep)
     seams = np.setdiff1d(starts, offsets[:-1])  # block starts inside a track: always kept, maybe needless
     seam = np.zeros(kept.size, dtype=bool)
@@ -402,7 +433,7 @@ def _greedy_blocks(sizes: list[int], check: _Checker, block: int) -> np.ndarray:
     runs = np.flatnonzero(np.diff(fixed) > 1)
     if runs.size:
         sub = ~seam
-        _walk(sub, fixed[runs], fixed[runs + 1], lambda s, e: check(kept[s], kept[e]))
+        _walk(sub, fixed[runs], fixed[runs + 1], lambda s, e: check(kept[s], kept[e]), whole_first=True)
         keep[kept[~sub]] = False
     return keep
 
@@ -469,7 +500,7 @@ def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _P
     # The walk takes every [i, i + 1] as meeting the bound. As stored it may not: rounding moves the keys
     # (and can tip a step near 180 degrees the other way). Checked at the keys and at every midpoint.
     stored_curve = _check_points(stored)[1] if stored is not candidates else target
-    error = _errors(track.path, stored_curve, target)
+    error = _fast_errors(track.path, stored_curve, target)
     if error.max() > bound:
         k = int(np.argmax(error))
         unit = " deg" if track.path == "rotation" else ""
@@ -485,7 +516,7 @@ def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _P
         _errors(track.path, np.broadcast_to(first, target[::64].shape), target[::64]).max() <= bound
     )
     if constant:
-        constant = bool(_errors(track.path, np.broadcast_to(first, target.shape), target).max() <= bound)
+        constant = bool(_fast_errors(track.path, np.broadcast_to(first, target.shape), target).max() <= bound)
     return _Prepared(track, candidates, stored, points, ref, target, bound, constant)
 
 
