@@ -6,12 +6,15 @@ way the track declares: slerp for LINEAR rotation, linear for LINEAR translation
 STEP. Errors: rotation, the angle of the relative rotation in degrees; translation and scale, the largest
 absolute component difference, in the file's units.
 
-Method: a greedy forward walk that grows each segment by exponential then binary search of its end, every
-candidate checked vectorized against all source points inside it (O(N log N)). To keep Python overhead off
-tracks that keep almost every key, the walk runs in blocks of BLOCK_KEYS keys, all blocks advanced together
-in one numpy batch per step; a second greedy walk over the kept keys then drops the forced block ends
-wherever the segment over them still meets the bound (exponential search over block ends, so a straight
-million-key track still comes out as its two end keys after O(N) checked points).
+Method: a greedy forward walk: from each kept key, the furthest end whose segment meets the bound, every
+candidate checked vectorized against all source points inside it. The walk runs in blocks of BLOCK_KEYS
+keys, all blocks of all tracks of one kind advanced together in one numpy batch per step (Python overhead
+per step, not per key). Per block: the whole block is probed first (a straight stretch is one check); a
+skip table says where every key must stay (runs of noise cost no steps); the end of each segment is found
+by interpolation search on the error (chord error grows with the square of a smooth segment's length),
+doubling and bisection; long candidates are prescreened at every 8th point, so failing probes are cheap.
+A second greedy walk over the kept keys then drops the forced block ends wherever the segment over them
+still meets the bound, so a straight million-key track comes out as its two end keys.
 """
 
 from __future__ import annotations
@@ -49,6 +52,12 @@ PRESCREEN_STRIDE = 8
 
 PRESCREEN_MIN_KEYS = 16
 """Average candidate length (keys) from which the prescreen pays for itself."""
+
+GUESSES = 4
+"""Interpolation-search guesses per segment end before the walk bisects (see _walk)."""
+
+GUESS_MARGIN = 0.97
+"""Guesses aim at this fraction of the bound, so most land just inside it."""
 
 BLOCK_KEYS = 1024
 """Keys per block of the batched greedy walk: few numpy calls per block step, yet many blocks per batch."""
@@ -214,17 +223,22 @@ class _Checker:
         return math.sqrt(float(np.einsum("ij,ij->i", got, got).max())) <= self.limit[s]
 
     def __call__(self, s: np.ndarray, e: np.ndarray) -> np.ndarray:
+        """Which segments [s, e] meet the bound; self.ratio then holds each one's worst error over the
+        bound (exact where met, at least 1 where not; NaN when not measured), for the walk's guesses."""
         if self.rotation and not self.step and s.size <= 64 and int((e - s).min()) >= 4096:
+            self.ratio = np.full(s.size, np.nan)
             return np.array([self._long(int(a), int(b)) for a, b in zip(s, e, strict=True)], dtype=bool)
         if int((e - s).sum()) < PRESCREEN_MIN_KEYS * s.size:
-            return self._within(s, e, 1)
+            ok, self.ratio = self._within(s, e, 1)
+            return ok
         # Long candidates fail far more often than they pass (the binary search probes past the answer):
         # every PRESCREEN_STRIDE-th point rejects most of them at a fraction of the cost, and only the
         # survivors are checked at every point.
-        ok = self._within(s, e, PRESCREEN_STRIDE)
+        ok, ratio = self._within(s, e, PRESCREEN_STRIDE)
         survivors = np.flatnonzero(ok)
         if survivors.size:
-            ok[survivors] = self._within(s[survivors], e[survivors], 1)
+            ok[survivors], ratio[survivors] = self._within(s[survivors], e[survivors], 1)
+        self.ratio = ratio
         return ok
 
     def middle_key_fits(self, j: np.ndarray) -> np.ndarray:
@@ -246,13 +260,18 @@ class _Checker:
             return np.sqrt(np.einsum("ij,ij->i", diff, diff)) <= self.limit[j]
         return np.abs(got - ref).max(axis=1) <= self.limit[j]
 
-    def _within(self, s: np.ndarray, e: np.ndarray, stride: int) -> np.ndarray:
-        """Which segments meet the bound at every stride-th point strictly inside them."""
+    def _within(self, s: np.ndarray, e: np.ndarray, stride: int) -> tuple[np.ndarray, np.ndarray]:
+        """Which segments meet the bound at every stride-th point strictly inside them, and their worst
+        error there over the bound (inf for a turn past the step limit)."""
         err, offsets = self._inside(s, e, stride, self.ref)
-        ok = np.maximum.reduceat(err, offsets) <= self.limit[s]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.maximum.reduceat(err, offsets) / self.limit[s]
+        ok = ratio <= 1.0
         if self.rotation and not self.step:
-            ok &= np.abs(np.einsum("ij,ij->i", self.values[s], self.values[e])) > self.min_dot
-        return ok
+            turn = np.abs(np.einsum("ij,ij->i", self.values[s], self.values[e])) > self.min_dot
+            ratio[~turn] = np.inf
+            ok &= turn
+        return ok, ratio
 
     def _inside(
         self, s: np.ndarray, e: np.ndarray, stride: int, ref_all: np.ndarray
@@ -343,6 +362,9 @@ def _walk(
     step = np.full(cur.size, 2)
     expo = np.ones(cur.size, dtype=bool)
     active = cur < limit
+    # How far the last good segment of each run was from the bound: a guess for the next probe (below).
+    ratio = np.full(cur.size, np.nan) if isinstance(check, _Checker) else None
+    tries = np.zeros(cur.size, dtype=np.int64)
     if whole_first and active.any():
         a = np.flatnonzero(active)
         ok = check(cur[a], limit[a])
@@ -371,12 +393,35 @@ def _walk(
             hi[restart] = limit[restart] + 1
             step[restart] = 2
             expo[restart] = True
+            if ratio is not None:
+                ratio[restart] = np.nan
+                tries[restart] = 0
             decided = active & (lo == limit)
         if not active.any():
             return
         a = np.flatnonzero(active)
-        cand = np.where(expo[a], np.minimum(cur[a] + step[a], hi[a] - 1), (lo[a] + hi[a]) // 2)
+        doubling = np.minimum(np.maximum(cur[a] + step[a], lo[a] + 1), hi[a] - 1)
+        cand = np.where(expo[a], doubling, (lo[a] + hi[a]) // 2)
+        guessed = np.zeros(a.size, dtype=bool)
+        if ratio is not None:
+            # Interpolation search: a smooth curve's chord error grows with the square of the segment's
+            # length, so the last good segment's error says about where the bound is reached. At most
+            # GUESSES guesses per segment, each inside (lo, hi) so every probe narrows it; then bisection,
+            # so the worst case stays logarithmic.
+            r = ratio[a]
+            guessed = np.isfinite(r) & (r > 0) & (tries[a] < GUESSES)
+            span = (lo[a] - cur[a]).astype(np.float64)
+            # The first guess aims just inside the bound, the next just outside it, so the two bracket
+            # the end closely; later guesses aim at the bound itself.
+            aim = np.choose(np.minimum(tries[a], 2), [GUESS_MARGIN, 2.0 - GUESS_MARGIN, 1.0])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                reach = np.nan_to_num(np.minimum(span * np.sqrt(aim / r), 1e12))
+            guess = np.minimum(np.clip(cur[a] + reach.astype(np.int64), lo[a] + 1, hi[a] - 1), limit[a])
+            cand = np.where(guessed, guess, cand)
+            tries[a[guessed]] += 1
         ok = check(cur[a], cand)
+        if ratio is not None:
+            ratio[a[ok]] = check.ratio[ok]
         lo[a[ok]] = cand[ok]
         hi[a[~ok]] = cand[~ok]
         grow = a[ok & expo[a]]
