@@ -536,16 +536,21 @@ class _Prepared:
     constant: bool
 
 
-def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _Prepared:
-    candidates = _spline_as_linear(track, bound, store) if track.interpolation == "CUBICSPLINE" else track
-    stored = _stored(candidates, store)
-    points, ref = _check_points(candidates, track if candidates is not track else None)
-    # For a bound of 0 the stored curve is the reference: "exact" means exact as the file can store it.
-    target = _check_points(stored)[1] if exact else ref
-    # The walk takes every [i, i + 1] as meeting the bound. As stored it may not: rounding moves the keys
-    # (and can tip a step near 180 degrees the other way). Checked at the keys and at every midpoint.
-    stored_curve = _check_points(stored)[1] if stored is not candidates else target
-    error = _fast_errors(track.path, stored_curve, target)
+def _check_storage(track: Track, stored: Track, points: np.ndarray, target: np.ndarray, bound: float) -> None:
+    """The walk takes every [i, i + 1] as meeting the bound. As stored it may not: rounding moves the keys
+    (and can tip a step near 180 degrees the other way). Checked at the keys, and at every midpoint unless
+    the keys are well inside the bound and no step is near a half turn (then the midpoints are too: slerp
+    of keys moved by e strays at most e / cos(44.4 deg) = 1.4 e for steps up to 177.7 degrees)."""
+    key_error = _fast_errors(track.path, stored.values, target[0::2])
+    error = np.zeros(points.size)
+    error[0::2] = key_error
+    far = True
+    if 2.0 * key_error.max() <= bound:
+        far = False
+        if track.path == "rotation" and track.interpolation != "STEP" and stored.key_count > 1:
+            far = bool(np.abs(np.einsum("ij,ij->i", stored.values[:-1], stored.values[1:])).min() < 0.02)
+    if far:
+        error = _fast_errors(track.path, _check_points(stored)[1], target)
     if error.max() > bound:
         k = int(np.argmax(error))
         unit = " deg" if track.path == "rotation" else ""
@@ -555,6 +560,16 @@ def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _P
             f"{error[k]:.3g}{unit} off at {where}, over the bound {bound:.3g}{unit}; raise the bound or "
             "store finer values (--rotation-storage)"
         )
+
+
+def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _Prepared:
+    candidates = _spline_as_linear(track, bound, store) if track.interpolation == "CUBICSPLINE" else track
+    stored = _stored(candidates, store)
+    points, ref = _check_points(candidates, track if candidates is not track else None)
+    # For a bound of 0 the stored curve is the reference: "exact" means exact as the file can store it.
+    target = _check_points(stored)[1] if exact else ref
+    if not exact:
+        _check_storage(track, stored, points, target, bound)
     # Constant within the bound? Most tracks are not, and a sparse look says so without a full pass.
     first = stored.values[:1]
     constant = bool(
