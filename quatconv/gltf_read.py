@@ -380,15 +380,20 @@ def _decode(values: np.ndarray, normalized: bool) -> np.ndarray:
     return out
 
 
+def _listed(value: Any, table: dict[Any, Any]) -> bool:
+    """value is a key of table; JSON arrays and objects (unhashable) never are, rather than a TypeError."""
+    return isinstance(value, (str, int, float)) and not isinstance(value, bool) and value in table
+
+
 def read_accessor(doc: GltfDocument, index: Any, pointer_from: str) -> np.ndarray:
     """Accessor data as float64 (count, width), normalized integers decoded, sparse values applied."""
     accessor = _object(doc, "accessors", index, pointer_from)
     pointer = f"/accessors/{index}"
     component = accessor.get("componentType")
-    if component not in COMPONENT_DTYPES:
+    if not _listed(component, COMPONENT_DTYPES):
         raise InputDataError(f"{doc.at(pointer)}: unknown componentType {component!r}")
     kind = accessor.get("type")
-    if kind not in TYPE_WIDTHS or kind.startswith("MAT"):
+    if not _listed(kind, TYPE_WIDTHS) or kind.startswith("MAT"):
         raise InputDataError(f"{doc.at(pointer)}: type {kind!r} is not an animation accessor type")
     width = TYPE_WIDTHS[kind]
     count = _integer(doc, accessor, "count", pointer, minimum=1)
@@ -549,7 +554,7 @@ def _read_channel(
         raise InputDataError(
             f"{doc.at(opointer)}: {path} output must be {OUTPUT_TYPES[path]}, got {output_accessor.get('type')!r}"
         )
-    if output_accessor.get("componentType") not in COMPONENT_DTYPES:
+    if not _listed(output_accessor.get("componentType"), COMPONENT_DTYPES):
         raise InputDataError(
             f"{doc.at(opointer)}: unknown componentType {output_accessor.get('componentType')!r}"
         )

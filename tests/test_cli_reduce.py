@@ -12,6 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 from scipy.spatial.transform import Rotation, Slerp
 
 from quatconv.cli import cli
@@ -424,3 +427,45 @@ def test_max_error_zero_keeps_a_spline_as_it_is(tmp_path, allow_issues_of):
     ((t1, v1, i1),) = gltf_readback.animations_by_index(out)[0].values()
     assert (i0, i1) == ("CUBICSPLINE", "CUBICSPLINE") and np.array_equal(t0, t1)
     assert np.allclose(v0, v1, atol=1e-7)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(
+    steps=hnp.arrays(np.float64, st.tuples(st.integers(2, 60), st.just(3)), elements=st.floats(-0.6, 0.6)),
+    gaps=st.lists(st.floats(0.005, 0.5), min_size=59, max_size=59),
+    bound=st.sampled_from([0.0, 0.01, 0.3, 5.0, 90.0]),
+    storage=st.sampled_from(["float", "short", "byte"]),
+    interpolation=st.sampled_from(["LINEAR", "STEP"]),
+    drop=st.booleans(),
+    fps=st.sampled_from([None, 7.0]),
+)
+def test_reduce_and_verify_from_the_library_on_random_tracks(
+    tmp_path_factory, steps, gaps, bound, storage, interpolation, drop, fps
+):
+    # End to end through pipeline.convert: either the file passes --verify (read back from disk), or
+    # the storage cannot meet the bound and says so (exit 2). Nothing else: no other error, no traceback.
+    from quatconv.errors import UsageError
+    from quatconv.pipeline import ConvertOptions, convert
+
+    folder = tmp_path_factory.mktemp("random")
+    quats = Rotation.from_rotvec(np.cumsum(steps, axis=0)).as_quat()
+    times = np.concatenate([[0.0], np.cumsum(gaps[: len(quats) - 1])])
+    src = folder / "in.csv"
+    src.write_text(
+        "time,qx,qy,qz,qw\n"
+        + "".join(
+            f"{float(t)!r},{','.join(repr(float(c)) for c in q)}\n" for t, q in zip(times, quats, strict=True)
+        )
+    )
+    options = ConvertOptions(
+        max_error=bound, rotation_storage=storage, interpolation=interpolation, drop_constant=drop, fps=fps,
+        verify=True, mesh="none",
+    )  # fmt: skip
+    try:
+        report = convert(str(src), str(folder / "out.glb"), options)
+    except UsageError as exc:
+        assert "as the file stores them are already" in str(exc), exc
+        assert not (folder / "out.glb").exists()
+        return
+    assert report.verified is not None
+    assert all(v.error <= v.bound for v in report.verified)

@@ -359,6 +359,8 @@ def gltf_cases() -> dict[str, Case]:
         "gltf-count-bool.gltf": _case(gltf(set_at("accessors/1/count", True)), 3, "/accessors/1: 'count' must be an integer >= 1, got True"),
         "gltf-count-1e400.gltf": _case(gltf(set_at("accessors/1/count", 7)).replace(b'"count":7', b'"count":1e400'), 3, "/accessors/1: 'count' must be an integer >= 1, got inf"),
         "gltf-component-type-unknown.gltf": _case(gltf(set_at("accessors/1/componentType", 5124)), 3, "/accessors/1: unknown componentType 5124"),
+        "gltf-component-type-object.gltf": _case(gltf(set_at("accessors/1/componentType", {"version": "2.0"})), 3, "/accessors/1: unknown componentType {'version': '2.0'}", found_by="fuzz (make fuzz): an object as componentType raised TypeError (unhashable) in the membership test"),
+        "gltf-accessor-type-array.gltf": _case(gltf(set_at("accessors/1/type", ["VEC4"])), 3, "rotation output must be VEC4, got ['VEC4']", found_by="this corpus, after the fuzz case above: an array as type would have raised the same TypeError"),
         "gltf-output-type-mat4.gltf": _case(gltf(set_at("accessors/1/type", "MAT4")), 3, "/accessors/1: rotation output must be VEC4, got 'MAT4'"),
         "gltf-sparse-index-out-of-range.gltf": _case(gltf(b=with_sparse([3])), 3, "/accessors/1/sparse/indices: index 3 is out of range (count 3)"),
         "gltf-sparse-index-65535.gltf": _case(gltf(b=with_sparse([0, 1, 65535])), 3, "/accessors/1/sparse/indices: index 65535 is out of range (count 3)"),
