@@ -233,6 +233,11 @@ def check_references(source: GltfDocument, animations: list[GltfAnimation]) -> N
                 raise InputDataError(
                     f"{source.at(pointer)}: refers to sampler {sampler!r}, the animation has {len(samplers)}"
                 )
+            if not isinstance(samplers[sampler], dict):
+                raise InputDataError(
+                    f"{source.at(f'/animations/{animation.index}/samplers/{sampler}')}: expected a sampler "
+                    f"object, got {type(samplers[sampler]).__name__}"
+                )
             for key in ("input", "output"):
                 ref(
                     samplers[sampler].get(key),

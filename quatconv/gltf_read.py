@@ -371,7 +371,10 @@ def _elements(
 
 
 def _decode(values: np.ndarray, normalized: bool) -> np.ndarray:
-    out = values.astype(np.float64)
+    # A signaling NaN in float32 data raises numpy's "invalid value" on the cast; NaN is reported later,
+    # with its place, by the checks of times and values.
+    with np.errstate(invalid="ignore"):
+        out = values.astype(np.float64)
     if normalized:
         info = np.iinfo(values.dtype)
         out /= info.max

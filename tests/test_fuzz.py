@@ -153,7 +153,9 @@ def mutated_glb(draw) -> bytes:
             other, other_key = draw(st.sampled_from(slots))
             container[key] = json.loads(json.dumps(other[other_key]))
         else:
-            container[key] = draw(st.sampled_from(HOSTILE_JSON))
+            # A copy: later mutations may edit it in place, and HOSTILE_JSON's lists and objects are shared
+            # by every example (editing them made hypothesis's generation inconsistent, at 20,000 examples).
+            container[key] = json.loads(json.dumps(draw(st.sampled_from(HOSTILE_JSON))))
     text = json.dumps(doc).encode()
     binary = bytes(bin_chunk) if draw(st.booleans()) else _byte_mutations(draw, bytes(bin_chunk))
     packed = glb_container(text, binary or None)

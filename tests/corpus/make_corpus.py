@@ -303,6 +303,7 @@ def gltf_cases() -> dict[str, Case]:
         # GLB container
         "glb-wrong-magic.glb": _case(b"glTX" + good_glb[4:], 3, "neither GLB (no 'glTF' magic) nor glTF JSON"),
         "glb-version-1.glb": _case(patched(good_glb, 4, 1), 4, "GLB version 1; quatconv reads glTF 2.0"),
+        "glb-signaling-nan-time.glb": _case(patched(good_glb, good_glb.index(b"BIN\x00") + 4, 0x7F810000), 3, "/accessors/0: element 0 is NaN or infinite", found_by="fuzz (make fuzz, 20,000 examples): a float32 signaling NaN made numpy warn 'invalid value encountered in cast' (an internal error under -W error)"),
         "glb-version-3.glb": _case(patched(good_glb, 4, 3), 4, "GLB version 3; quatconv reads glTF 2.0"),
         "glb-length-past-the-end.glb": _case(patched(good_glb, 8, len(good_glb) + 4096), 3, f"truncated GLB: the header says {len(good_glb) + 4096} bytes, the file has {len(good_glb)}"),
         "glb-length-short.glb": _case(patched(good_glb, 8, len(good_glb) - 8), 3, f"GLB length mismatch: the header says {len(good_glb) - 8} bytes"),
@@ -359,6 +360,7 @@ def gltf_cases() -> dict[str, Case]:
         "gltf-count-bool.gltf": _case(gltf(set_at("accessors/1/count", True)), 3, "/accessors/1: 'count' must be an integer >= 1, got True"),
         "gltf-count-1e400.gltf": _case(gltf(set_at("accessors/1/count", 7)).replace(b'"count":7', b'"count":1e400'), 3, "/accessors/1: 'count' must be an integer >= 1, got inf"),
         "gltf-component-type-unknown.gltf": _case(gltf(set_at("accessors/1/componentType", 5124)), 3, "/accessors/1: unknown componentType 5124"),
+        "gltf-pointer-channel-sampler-string.gltf": _case(gltf(lambda d: (d["animations"][0]["channels"][0]["target"].pop("node"), d["animations"][0]["samplers"].__setitem__(0, "2.0"))), 3, "/animations/0/samplers/0: expected a sampler object, got str", found_by="fuzz (make fuzz, 20,000 examples): a node-less (passed-through) channel's sampler that is not an object raised AttributeError"),
         "gltf-component-type-object.gltf": _case(gltf(set_at("accessors/1/componentType", {"version": "2.0"})), 3, "/accessors/1: unknown componentType {'version': '2.0'}", found_by="fuzz (make fuzz): an object as componentType raised TypeError (unhashable) in the membership test"),
         "gltf-accessor-type-array.gltf": _case(gltf(set_at("accessors/1/type", ["VEC4"])), 3, "rotation output must be VEC4, got ['VEC4']", found_by="this corpus, after the fuzz case above: an array as type would have raised the same TypeError"),
         "gltf-output-type-mat4.gltf": _case(gltf(set_at("accessors/1/type", "MAT4")), 3, "/accessors/1: rotation output must be VEC4, got 'MAT4'"),
