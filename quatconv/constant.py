@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .model import Clip, Track
-from .rotations import angle_between
+from .reduce import channel_error
 
 
 @dataclass
@@ -28,29 +28,22 @@ class ConstantDrops:
     kept: list[Track] = field(default_factory=list)  # constant, but dropping would change another clip
 
 
-def _distance(path: str, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    if path == "rotation":
-        return angle_between(a, b, degrees=True)
-    return np.abs(np.asarray(a) - np.asarray(b)).reshape(np.shape(a)[0], -1).max(axis=1)
-
-
 def _at_rest(source: Track, rest: np.ndarray, bound: float) -> bool:
     values = source.values
-    return bool(_distance(source.path, values, np.broadcast_to(rest, values.shape)).max() <= bound)
+    return bool(channel_error(source.path, values, np.broadcast_to(rest, values.shape)).max() <= bound)
 
 
-def is_constant(track: Track, bound: float | None) -> bool:
-    """All keys within bound of the first (identical when bound is None); CUBICSPLINE never counts.
+def is_constant(track: Track) -> bool:
+    """One value throughout: the reduction leaves a channel that is constant within its bound as one key
+    (the whole curve judged, midpoints included), so keys merely near each other do not count. A
+    CUBICSPLINE or weights track never counts.
 
-    >>> is_constant(Track("n", "scale", [0.0, 1.0], [[1, 1, 1], [1, 1, 1.001]]), 0.01)
-    True
+    >>> is_constant(Track("n", "scale", [0.0, 1.0], [[1, 1, 1], [1, 1, 1.001]]))
+    False
     """
     if track.interpolation == "CUBICSPLINE" or track.path == "weights":
         return False
-    values = track.values
-    if bound is None:
-        return bool((values == values[0]).all())
-    return bool(_distance(track.path, values, np.broadcast_to(values[0], values.shape)).max() <= bound)
+    return bool((track.values == track.values[0]).all())
 
 
 def drop_constant_tracks(
@@ -75,9 +68,7 @@ def drop_constant_tracks(
     remaining: list[Track] = []
     for track, source in zip(clip.tracks, sources or clip.tracks, strict=True):
         bound = bound_of(track.path)
-        # Constant means one value: the reduction collapses a channel within its bound to one key (the
-        # whole curve judged, midpoints included); keys merely within the bound of each other are not.
-        if not is_constant(track, None):
+        if not is_constant(track):
             remaining.append(track)
             continue
         value = track.values[0]

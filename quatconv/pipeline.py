@@ -631,7 +631,7 @@ def _convert_gltf(
     # none of them sees the change) and no other animation wants to drop it too.
     animated = _animated_by(animations)
     constant = Counter(
-        (t.target, t.path) for clip, _ in reduced.values() for t in clip.tracks if is_constant(t, None)
+        (t.target, t.path) for clip, _ in reduced.values() for t in clip.tracks if is_constant(t)
     )
     rest_of = _rest_of_node(doc)
     replacements = {}

@@ -136,11 +136,16 @@ def _fast_errors(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
     return np.degrees(4.0 * np.arcsin(np.minimum(chord / 2.0, 1.0)))
 
 
-def _errors(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """Error per point in the bound's unit: degrees for rotation, max |component difference| otherwise."""
+def channel_error(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Error per row in the bound's unit: degrees of the relative rotation for rotation, the largest
+    |component difference| otherwise (translation, scale, weights).
+
+    >>> channel_error("scale", np.array([[1.0, 2, 3]]), np.array([[1.0, 2.5, 3]])).tolist()
+    [0.5]
+    """
     if path == "rotation":
         return angle_between(ref, got, degrees=True)
-    return np.abs(got - ref).max(axis=1)
+    return np.abs(got - ref).reshape(got.shape[0], -1).max(axis=1)
 
 
 class _Checker:
@@ -402,7 +407,6 @@ def _walk(
         a = np.flatnonzero(active)
         doubling = np.minimum(np.maximum(cur[a] + step[a], lo[a] + 1), hi[a] - 1)
         cand = np.where(expo[a], doubling, (lo[a] + hi[a]) // 2)
-        guessed = np.zeros(a.size, dtype=bool)
         if ratio is not None:
             # Interpolation search: a smooth curve's chord error grows with the square of the segment's
             # length, so the last good segment's error says about where the bound is reached. At most
@@ -511,7 +515,7 @@ def _spline_as_linear(track: Track, bound: float, store: Store | None) -> Track:
             values = make_continuous(values)
         dense = Track.trusted(track.node, track.path, grid, values, "LINEAR", track.target)
         points, ref = _check_points(dense, track)
-        worst = float(_errors(track.path, sample(_stored(dense, store), points), ref).max())
+        worst = float(channel_error(track.path, sample(_stored(dense, store), points), ref).max())
         if worst <= bound:
             return dense
         if m >= MAX_SPLINE_SUBDIVISIONS:
@@ -573,7 +577,7 @@ def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _P
     # Constant within the bound? Most tracks are not, and a sparse look says so without a full pass.
     first = stored.values[:1]
     constant = bool(
-        _errors(track.path, np.broadcast_to(first, target[::64].shape), target[::64]).max() <= bound
+        channel_error(track.path, np.broadcast_to(first, target[::64].shape), target[::64]).max() <= bound
     )
     if constant:
         constant = bool(_fast_errors(track.path, np.broadcast_to(first, target.shape), target).max() <= bound)
@@ -592,7 +596,7 @@ def _select(prepared: list[_Prepared], max_step_deg: float) -> list[tuple[np.nda
             keep = np.zeros(p.candidates.key_count, dtype=bool)
             keep[0] = True
             first = np.broadcast_to(p.stored.values[:1], p.ref.shape)
-            out[i] = keep, _errors(p.track.path, first, p.ref)
+            out[i] = keep, channel_error(p.track.path, first, p.ref)
         else:
             groups.setdefault((p.track.path, p.stored.interpolation), []).append(i)
     for (path, interpolation), members in groups.items():
@@ -631,16 +635,16 @@ def _finish(p: _Prepared, keep: np.ndarray) -> Track:
     )
 
 
-def _reduce(
-    track: Track, bound: float, exact: bool, max_step_deg: float, store: Store | None
-) -> tuple[Track, np.ndarray]:
-    prepared = _prepare(track, bound, exact, store)
-    keep, errors = _select([prepared], max_step_deg)[0]
-    return _finish(prepared, keep), errors
-
-
-def _reducible(track: Track, bound: float | None) -> bool:
-    return bound is not None and track.key_count >= 2 and track.path != "weights"
+def _prepared_for(track: Track, bounds: dict[str, float | None], store: Store | None) -> _Prepared | None:
+    """The track made ready for the walk, or None when it stays as it is: no bound for its path, fewer
+    than two keys, weights, or a spline under a bound of 0 (no LINEAR track is an exact copy of one)."""
+    bound = _bound_for(track, bounds["rotation"], bounds["translation"], bounds["scale"])
+    if bound is None or track.key_count < 2 or track.path == "weights":
+        return None
+    exact = bounds[track.path] == 0
+    if exact and track.interpolation == "CUBICSPLINE":
+        return None
+    return _prepare(track, bound, exact, store)
 
 
 def reduce_track(
@@ -666,15 +670,11 @@ def reduce_track(
     >>> reduce_track(t, max_error_translation=0).times
     array([0., 2., 3.])
     """
-    bound = _bound_for(track, max_error_deg, max_error_translation, max_error_scale)
-    if not _reducible(track, bound):
+    bounds = {"rotation": max_error_deg, "translation": max_error_translation, "scale": max_error_scale}
+    prepared = _prepared_for(track, bounds, store)
+    if prepared is None:
         return track
-    exact = {"rotation": max_error_deg, "translation": max_error_translation, "scale": max_error_scale}[
-        track.path
-    ] == 0
-    if exact and track.interpolation == "CUBICSPLINE":
-        return track  # lossless keeps a spline as it is
-    return _reduce(track, bound, exact, max_step_deg, store)[0]  # type: ignore[arg-type]
+    return _finish(prepared, _select([prepared], max_step_deg)[0][0])
 
 
 def reduce_clip_with_stats(
@@ -699,11 +699,9 @@ def reduce_clip_with_stats(
     bounds = {"rotation": max_error_deg, "translation": max_error_translation, "scale": max_error_scale}
     prepared: dict[int, _Prepared] = {}
     for i, track in enumerate(clip.tracks):
-        bound = _bound_for(track, max_error_deg, max_error_translation, max_error_scale)
-        exact = bounds.get(track.path) == 0
-        # Lossless (a bound of 0) keeps a spline as it is: no LINEAR track is an exact copy of one.
-        if _reducible(track, bound) and not (exact and track.interpolation == "CUBICSPLINE"):
-            prepared[i] = _prepare(track, bound, exact, store)  # type: ignore[arg-type]
+        ready = _prepared_for(track, bounds, store)
+        if ready is not None:
+            prepared[i] = ready
     selected = dict(zip(prepared, _select(list(prepared.values()), max_step_deg), strict=True))
     tracks: list[Track] = []
     stats: list[ReductionStats] = []

@@ -16,7 +16,7 @@ import numpy as np
 from .errors import VerifyError
 from .interpolate import sample
 from .model import Clip, Track
-from .rotations import angle_between
+from .reduce import channel_error
 
 REST_VALUES = {"rotation": [0.0, 0.0, 0.0, 1.0], "translation": [0.0, 0.0, 0.0], "scale": [1.0, 1.0, 1.0]}
 UNITS = {"rotation": "deg", "translation": "units", "scale": "(factor)", "weights": "(weight)"}
@@ -49,12 +49,6 @@ def _stored_times(track: Track) -> Track:
 def _check_times(track: Track) -> np.ndarray:
     t = track.times
     return np.concatenate([t, 0.5 * (t[:-1] + t[1:])])
-
-
-def _difference(path: str, got: np.ndarray, want: np.ndarray) -> np.ndarray:
-    if path == "rotation":
-        return angle_between(want, got, degrees=True)
-    return np.abs(got - want).reshape(got.shape[0], -1).max(axis=1)
 
 
 def verify_file(
@@ -95,7 +89,7 @@ def verify_file(
                 if "matrix" in nodes[node] and track.path in REST_VALUES:
                     static = decompose_matrix(nodes[node]["matrix"], doc.at(f"/nodes/{node}"))[track.path]
                 got = np.broadcast_to(np.asarray(static, dtype=np.float64), want.shape)
-            error = _difference(track.path, got, want)
+            error = channel_error(track.path, got, want)
             worst = int(np.argmax(error))
             results.append(
                 VerifiedChannel(

@@ -163,3 +163,17 @@ def _validate_written_gltf(
 @pytest.fixture
 def fixtures_dir() -> Path:
     return ROOT / "fixtures"
+
+
+@pytest.fixture
+def rigged_model(tmp_path, allow_issues_of):
+    """RiggedSimple (COLLADA2GLTF) with node names added: meshes, a skin, and a root node with a matrix."""
+    doc = json.loads((ROOT / "tests" / "data" / "real-gltf" / "khronos" / "RiggedSimple.gltf").read_text())
+    for index, name in enumerate(["Root", "Mesh", "Bone1", "Bone2", "Armature"]):
+        doc["nodes"][index]["name"] = name
+    doc["animations"][0]["name"] = "Wave"
+    path = tmp_path / "model" / "rigged.gltf"
+    path.parent.mkdir()
+    path.write_text(json.dumps(doc))
+    allow_issues_of(path)  # its own warning (NODE_SKINNED_MESH_NON_ROOT) comes from COLLADA2GLTF
+    return path

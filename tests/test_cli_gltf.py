@@ -283,20 +283,6 @@ def test_rotation_storage_refuses_cubicspline_without_resampling(tmp_path, allow
 # --- attaching a CSV clip to a model ---------------------------------------------------------------------
 
 
-@pytest.fixture
-def rigged_model(tmp_path, allow_issues_of):
-    """RiggedSimple (COLLADA2GLTF) with node names added: meshes, a skin, and a root node with a matrix."""
-    doc = json.loads((REAL / "khronos" / "RiggedSimple.gltf").read_text())
-    for index, name in enumerate(["Root", "Mesh", "Bone1", "Bone2", "Armature"]):
-        doc["nodes"][index]["name"] = name
-    doc["animations"][0]["name"] = "Wave"
-    path = tmp_path / "model" / "rigged.gltf"
-    path.parent.mkdir()
-    path.write_text(json.dumps(doc))
-    allow_issues_of(path)  # its own warning (NODE_SKINNED_MESH_NON_ROOT) comes from COLLADA2GLTF
-    return path
-
-
 def _csv(tmp_path: Path, text: str) -> Path:
     path = tmp_path / "walk.csv"
     path.write_text(text)

@@ -386,15 +386,9 @@ def test_verify_holds_integer_storage_to_the_stored_curve(tmp_path):
             assert result.exit_code == 0, result.output
 
 
-def test_drop_constant_and_verify_on_a_model_node_with_a_matrix(tmp_path, allow_issues_of):
-    doc = json.loads((REAL / "khronos" / "RiggedSimple.gltf").read_text())
-    for index, name in enumerate(["Root", "Mesh", "Bone1", "Bone2", "Armature"]):
-        doc["nodes"][index]["name"] = name
-    model = tmp_path / "model" / "rigged.gltf"
-    model.parent.mkdir()
-    model.write_text(json.dumps(doc))
-    allow_issues_of(model)
-    assert "matrix" in doc["nodes"][0]
+def test_drop_constant_and_verify_on_a_model_node_with_a_matrix(tmp_path, rigged_model):
+    model = rigged_model
+    assert "matrix" in json.loads(model.read_text())["nodes"][0]
     # Root's rotation held at its matrix's own rotation (-90 degrees about x): dropped, the matrix stays.
     csv = tmp_path / "pose.csv"
     rows = ["node,time,qx,qy,qz,qw"]
