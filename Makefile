@@ -14,15 +14,16 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
-# Stamp files: reinstall when pyproject.toml changes.
+# Stamp files: reinstall when pyproject.toml, setup.py or the C walk (quatconv/_walk.c, built into
+# quatconv/_walk*.so by the install: gcc and the Python headers are needed) change.
 # compileall: an editable install has no bytecode, and environments that set PYTHONDONTWRITEBYTECODE
 # would recompile quatconv on every run (about 80 ms of a small conversion here).
-$(VENV)/.installed: pyproject.toml | $(BIN)/python
+$(VENV)/.installed: pyproject.toml setup.py quatconv/_walk.c | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e .
 	$(BIN)/python -m compileall -q quatconv
 	touch $@
 
-$(VENV)/.installed-test: pyproject.toml | $(BIN)/python
+$(VENV)/.installed-test: pyproject.toml setup.py quatconv/_walk.c | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	$(BIN)/python -m compileall -q quatconv
 	touch $@ $(VENV)/.installed
@@ -71,4 +72,4 @@ bench: $(VENV)/.installed-test $(VALIDATOR) $(GLTFPACK)
 	$(BIN)/python bench/run.py
 
 clean:
-	rm -rf build .pytest_cache .hypothesis
+	rm -rf build .pytest_cache .hypothesis quatconv/_walk*.so

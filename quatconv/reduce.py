@@ -6,25 +6,24 @@ way the track declares: slerp for LINEAR rotation, linear for LINEAR translation
 STEP. Errors: rotation, the angle of the relative rotation in degrees; translation and scale, the largest
 absolute component difference, in the file's units.
 
-Method: a greedy forward walk: from each kept key, the furthest end whose segment meets the bound, every
-candidate checked vectorized against all source points inside it. The walk runs in blocks of BLOCK_KEYS
-keys, all blocks of all tracks of one kind advanced together in one numpy batch per step (Python overhead
-per step, not per key). Per block: the whole block is probed first (a straight stretch is one check); a
-skip table says where every key must stay (runs of noise cost no steps); the end of each segment is found
-by interpolation search on the error (chord error grows with the square of a smooth segment's length),
-doubling and bisection; long candidates are prescreened at every 8th point, so failing probes are cheap.
-A second greedy walk over the kept keys then drops the forced block ends wherever the segment over them
-still meets the bound, so a straight million-key track comes out as its two end keys.
+Method: a greedy forward walk: from each kept key, the furthest end whose segment meets the bound, each
+candidate checked against every source point inside it (stopping at the first one over the bound). The
+end is searched from a guess (the previous segment's length), galloping away from it, then bisecting:
+O(L log L) point checks for a segment of L keys, one three-point check for a key that must stay. The walk
+and the final per-point errors run in C (quatconv/_walk.c: a point costs a few nanoseconds there, about
+100 in numpy); the tracks of a large clip are reduced in parallel threads.
 """
 
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from . import _walk
 from .errors import UsageError
 from .interpolate import NLERP_ANGLE, sample, slerp
 from .model import Clip, Track
@@ -47,20 +46,12 @@ MAX_KEY_ANGLE_DEG = 179.99
 """Consecutive kept rotations stay below this: at 180 degrees slerp's short arc is undefined, and near it
 float32 storage could flip which way a player turns."""
 
-PRESCREEN_STRIDE = 8
-"""Long candidate segments are first checked at every 8th point inside them (see _Checker.__call__)."""
 
-PRESCREEN_MIN_KEYS = 16
-"""Average candidate length (keys) from which the prescreen pays for itself."""
+REDUCE_THREADS = 4
+"""Threads that reduce a clip's tracks side by side (at most one per usable CPU)."""
 
-GUESSES = 4
-"""Interpolation-search guesses per segment end before the walk bisects (see _walk)."""
-
-GUESS_MARGIN = 0.97
-"""Guesses aim at this fraction of the bound, so most land just inside it."""
-
-BLOCK_KEYS = 1024
-"""Keys per block of the batched greedy walk: few numpy calls per block step, yet many blocks per batch."""
+PARALLEL_MIN_KEYS = 100_000
+"""Clips with fewer keys than this are reduced in the calling thread: starting threads would cost more."""
 
 
 @dataclass(frozen=True)
@@ -115,7 +106,7 @@ def _check_points(track: Track, source: Track | None = None) -> tuple[np.ndarray
         if track.interpolation == "STEP":
             ref[1::2] = values[:-1]
         elif track.interpolation == "LINEAR" and track.path == "rotation":
-            ref[1::2] = slerp(values[:-1], values[1:], 0.5)
+            ref[1::2] = _slerp_halfway(values[:-1], values[1:])
         elif track.interpolation == "LINEAR":
             ref[1::2] = 0.5 * (values[:-1] + values[1:])
         else:
@@ -123,6 +114,21 @@ def _check_points(track: Track, source: Track | None = None) -> tuple[np.ndarray
     else:
         ref = sample(source, points)
     return points, ref
+
+
+def _slerp_halfway(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """slerp(q0, q1, 0.5) as (q0 + q1) / |q0 + q1| with q1 in q0's hemisphere: the same point (the
+    weights sin(phi / 2) / sin(phi) are equal), in a few passes instead of slerp's trigonometry."""
+    sign = np.where(np.einsum("ij,ij->i", q0, q1) < 0, -1.0, 1.0)
+    mid = q1 * sign[:, None]
+    mid += q0
+    norm = np.sqrt(np.einsum("ij,ij->i", mid, mid))
+    # Near a half turn the sum vanishes; slerp decides those few rows.
+    near = norm < 1e-3
+    mid /= np.where(near, 1.0, norm)[:, None]
+    if near.any():
+        mid[near] = slerp(q0[near], q1[near], 0.5)
+    return mid
 
 
 def _fast_errors(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
@@ -146,345 +152,6 @@ def channel_error(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
     if path == "rotation":
         return angle_between(ref, got, degrees=True)
     return np.abs(got - ref).reshape(got.shape[0], -1).max(axis=1)
-
-
-class _Checker:
-    """Batched test of candidate segments [s, e] of one track against the source points strictly inside."""
-
-    def __init__(
-        self, track: Track, points: np.ndarray, ref: np.ndarray, bound: np.ndarray, max_step_deg: float
-    ) -> None:
-        """track: the candidate keys (several tracks' keys may be concatenated: segments never cross one's
-        end); points/ref: key k at 2k, the midpoint after it at 2k + 1; bound: per key, for segments
-        starting there."""
-        self.times = track.times
-        self.values = track.values
-        self.rotation = track.path == "rotation"
-        self.step = track.interpolation == "STEP"
-        self.points = points
-        self.ref = ref
-        if self.rotation:
-            # For sign-aligned unit quaternions the chord |a - b| is 2 sin(angle / 4): exact for tiny angles,
-            # where comparing 1 - |dot| against cos(bound / 2) would drown in round-off.
-            self.limit = 2.0 * np.sin(np.radians(bound) / 4.0)
-            self.min_dot = math.cos(math.radians(min(max_step_deg, MAX_KEY_ANGLE_DEG)) / 2.0)
-        else:
-            self.limit = np.asarray(bound, dtype=np.float64)
-
-    def _slerp(self, s: np.ndarray, e: np.ndarray, seg: np.ndarray, u: np.ndarray) -> np.ndarray:
-        # interpolate.slerp's arithmetic, but the angle and weights' denominators once per segment rather
-        # than once per point: the check runs over every point several times, so this is most of the cost.
-        # Segments too short to divide by sin(phi) take normalized lerp, as interpolate.slerp does, without
-        # sending the whole batch down the slower general path.
-        q0, q1 = self.values[s], self.values[e]
-        q1 = q1 * np.where(np.einsum("ij,ij->i", q0, q1) < 0, -1.0, 1.0)[:, None]
-        phi = 2.0 * np.arctan2(np.linalg.norm(q1 - q0, axis=1), np.linalg.norm(q1 + q0, axis=1))
-        small = phi < NLERP_ANGLE
-        any_small = bool(small.any())
-        if any_small:
-            phi = np.where(small, 0.0, phi)
-            inv = np.where(small, 1.0, 1.0 / np.sin(np.where(small, 1.0, phi)))
-        else:
-            inv = 1.0 / np.sin(phi)
-        phi_p = phi[seg]
-        inv_p = inv[seg]
-        a = np.sin((1.0 - u) * phi_p) * inv_p
-        b = np.sin(u * phi_p) * inv_p
-        if any_small:
-            lerp = small[seg]
-            a = np.where(lerp, 1.0 - u, a)
-            b = np.where(lerp, u, b)
-        got = a[:, None] * q0[seg] + b[:, None] * q1[seg]
-        if any_small:
-            rows = np.flatnonzero(lerp)
-            got[rows] /= np.linalg.norm(got[rows], axis=1, keepdims=True)
-        return got
-
-    def _long(self, s: int, e: int) -> bool:
-        """One long rotation segment checked on slices of the source points (no index gathers)."""
-        q0, q1 = self.values[s], self.values[e]
-        if q0 @ q1 < 0:
-            q1 = -q1
-        if not abs(q0 @ q1) > self.min_dot:
-            return False
-        sl = slice(2 * s + 1, 2 * e)
-        t0 = self.times[s]
-        u = (self.points[sl] - t0) / (self.times[e] - t0)
-        ref = self.ref[sl]
-        phi = 2.0 * math.atan2(float(np.linalg.norm(q1 - q0)), float(np.linalg.norm(q1 + q0)))
-        if phi < NLERP_ANGLE:
-            got = slerp(np.broadcast_to(q0, (u.size, 4)), np.broadcast_to(q1, (u.size, 4)), u)
-        else:
-            inv = 1.0 / math.sin(phi)
-            a = np.sin((1.0 - u) * phi)
-            a *= inv
-            b = np.sin(u * phi)
-            b *= inv
-            got = np.multiply.outer(a, q0)
-            got += np.multiply.outer(b, q1)
-        sign = np.where(np.einsum("ij,ij->i", got, ref) < 0, -1.0, 1.0)
-        got *= sign[:, None]
-        got -= ref
-        return math.sqrt(float(np.einsum("ij,ij->i", got, got).max())) <= self.limit[s]
-
-    def __call__(self, s: np.ndarray, e: np.ndarray) -> np.ndarray:
-        """Which segments [s, e] meet the bound; self.ratio then holds each one's worst error over the
-        bound (exact where met, at least 1 where not; NaN when not measured), for the walk's guesses."""
-        if self.rotation and not self.step and s.size <= 64 and int((e - s).min()) >= 4096:
-            self.ratio = np.full(s.size, np.nan)
-            return np.array([self._long(int(a), int(b)) for a, b in zip(s, e, strict=True)], dtype=bool)
-        if int((e - s).sum()) < PRESCREEN_MIN_KEYS * s.size:
-            ok, self.ratio = self._within(s, e, 1)
-            return ok
-        # Long candidates fail far more often than they pass (the binary search probes past the answer):
-        # every PRESCREEN_STRIDE-th point rejects most of them at a fraction of the cost, and only the
-        # survivors are checked at every point.
-        ok, ratio = self._within(s, e, PRESCREEN_STRIDE)
-        survivors = np.flatnonzero(ok)
-        if survivors.size:
-            ok[survivors], ratio[survivors] = self._within(s[survivors], e[survivors], 1)
-        self.ratio = ratio
-        return ok
-
-    def middle_key_fits(self, j: np.ndarray) -> np.ndarray:
-        """Whether [j, j + 2] meets the bound at key j + 1 (the point it most often fails at): a superset of
-        the segments that meet it everywhere, for _next_free, in one gather-free pass."""
-        v0, v2 = self.values[j], self.values[j + 2]
-        ref = self.ref[2 * j + 2]
-        t0 = self.times[j]
-        u = (self.times[j + 1] - t0) / (self.times[j + 2] - t0)
-        if self.step:
-            got = v0
-        elif self.rotation:
-            got = slerp(v0, v2, u)
-        else:
-            got = v0 + u[:, None] * (v2 - v0)
-        if self.rotation:
-            got = got * np.where(np.einsum("ij,ij->i", got, ref) < 0, -1.0, 1.0)[:, None]
-            diff = got - ref
-            return np.sqrt(np.einsum("ij,ij->i", diff, diff)) <= self.limit[j]
-        return np.abs(got - ref).max(axis=1) <= self.limit[j]
-
-    def _within(self, s: np.ndarray, e: np.ndarray, stride: int) -> tuple[np.ndarray, np.ndarray]:
-        """Which segments meet the bound at every stride-th point strictly inside them, and their worst
-        error there over the bound (inf for a turn past the step limit)."""
-        err, offsets = self._inside(s, e, stride, self.ref)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.maximum.reduceat(err, offsets) / self.limit[s]
-        ok = ratio <= 1.0
-        if self.rotation and not self.step:
-            turn = np.abs(np.einsum("ij,ij->i", self.values[s], self.values[e])) > self.min_dot
-            ratio[~turn] = np.inf
-            ok &= turn
-        return ok, ratio
-
-    def _inside(
-        self, s: np.ndarray, e: np.ndarray, stride: int, ref_all: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Error (chord for rotations, largest |component difference| otherwise) at every stride-th point
-        strictly inside each segment, segment after segment, and where each segment's points start."""
-        counts = (2 * (e - s) - 2) // stride + 1  # of the 2(e - s) - 1 midpoints and keys inside
-        offsets = np.cumsum(counts) - counts
-        idx = (np.arange(int(counts.sum())) - np.repeat(offsets, counts)) * stride + np.repeat(
-            2 * s + 1, counts
-        )
-        seg = np.repeat(np.arange(s.size), counts)
-        ref = ref_all[idx]
-        if self.step:
-            got = self.values[s][seg]
-        else:
-            t0 = self.times[s][seg]
-            u = (self.points[idx] - t0) / (self.times[e][seg] - t0)
-            if self.rotation:
-                got = self._slerp(s, e, seg, u)
-            else:
-                v0, v1 = self.values[s][seg], self.values[e][seg]
-                got = v0 + u[:, None] * (v1 - v0)
-        if self.rotation:
-            sign = np.where(np.einsum("ij,ij->i", got, ref) < 0, -1.0, 1.0)
-            diff = got - sign[:, None] * ref
-            return np.sqrt(np.einsum("ij,ij->i", diff, diff)), offsets
-        return np.abs(got - ref).max(axis=1), offsets
-
-    def errors(self, keep: np.ndarray, starts: np.ndarray, ref: np.ndarray) -> np.ndarray:
-        """Error at every point (key 2k, midpoint 2k + 1) of the kept keys interpolated, in degrees or
-        units; starts: each laid-end-to-end track's first key, where no segment crosses."""
-        kept = np.flatnonzero(keep)
-        s, e = kept[:-1], kept[1:]
-        inside = ~np.isin(e, starts)
-        s, e = s[inside], e[inside]
-        err = np.zeros(self.points.size)
-        if s.size:
-            chord, _ = self._inside(s, e, 1, ref)
-            counts = 2 * (e - s) - 1
-            idx = (
-                np.arange(int(counts.sum()))
-                - np.repeat(np.cumsum(counts) - counts, counts)
-                + np.repeat(2 * s + 1, counts)
-            )
-            err[idx] = chord
-        key_ref = ref[2 * kept]
-        if self.rotation:
-            sign = np.where(np.einsum("ij,ij->i", self.values[kept], key_ref) < 0, -1.0, 1.0)
-            diff = self.values[kept] - sign[:, None] * key_ref
-            err[2 * kept] = np.sqrt(np.einsum("ij,ij->i", diff, diff))
-            # chord c between unit quaternions <-> rotation angle 4 asin(c / 2)
-            return np.degrees(4.0 * np.arcsin(np.minimum(err / 2.0, 1.0)))
-        err[2 * kept] = np.abs(self.values[kept] - key_ref).max(axis=1)
-        return err
-
-
-def _mark_ranges(keep: np.ndarray, first: np.ndarray, last: np.ndarray) -> None:
-    lengths = last - first + 1
-    if lengths.size:
-        keep[np.arange(int(lengths.sum())) - np.repeat(np.cumsum(lengths) - lengths - first, lengths)] = True
-
-
-def _walk(
-    keep: np.ndarray,
-    cur: np.ndarray,
-    limit: np.ndarray,
-    check,
-    next_free: np.ndarray | None = None,
-    whole_first: bool = False,
-) -> None:
-    """Greedy walk of each run [cur, limit] (indices into keep), all runs advanced in one batch per step.
-
-    check(s, e) tells which candidate segments between indices s and e meet the bound; kept indices are
-    set in keep (run ends always). next_free[i]: the first j >= i whose [j, j + 2] meets the bound; the
-    walk would keep every key from i to there one check at a time, so it jumps (the same keys kept).
-    whole_first: probe each run's end first: a straight run is then one check instead of a doubling
-    search (twice the points), and a failing probe costs only its prescreen."""
-    cur = cur.copy()
-    if next_free is not None:
-        jump = np.minimum(next_free[cur], limit)
-        _mark_ranges(keep, cur, jump)
-        cur = jump
-    keep[cur] = True
-    keep[limit] = True
-    lo = cur + 1  # [i, i + 1] reproduces the source exactly: always a valid segment
-    hi = limit + 1  # smallest end known to fail; limit + 1 while none is known
-    step = np.full(cur.size, 2)
-    expo = np.ones(cur.size, dtype=bool)
-    active = cur < limit
-    # How far the last good segment of each run was from the bound: a guess for the next probe (below).
-    ratio = np.full(cur.size, np.nan) if isinstance(check, _Checker) else None
-    tries = np.zeros(cur.size, dtype=np.int64)
-    if whole_first and active.any():
-        a = np.flatnonzero(active)
-        ok = check(cur[a], limit[a])
-        lo[a[ok]] = limit[a[ok]]
-        hi[a[~ok]] = limit[a[~ok]]
-    while True:
-        # Finish segments whose end is decided; a chain can finish several in a row only at its run end.
-        decided = active & ((lo == limit) | (hi - lo == 1))
-        while decided.any():
-            cur[decided] = lo[decided]
-            keep[cur[decided]] = True
-            ended = decided & (cur == limit)
-            active &= ~ended
-            restart = decided & ~ended
-            if next_free is not None:
-                r = np.flatnonzero(restart)
-                jump = np.minimum(next_free[cur[r]], limit[r])
-                moved = jump > cur[r]
-                if moved.any():
-                    _mark_ranges(keep, cur[r[moved]], jump[moved])
-                    cur[r] = jump
-                    done = r[cur[r] == limit[r]]
-                    active[done] = False
-                    restart[done] = False
-            lo[restart] = cur[restart] + 1
-            hi[restart] = limit[restart] + 1
-            step[restart] = 2
-            expo[restart] = True
-            if ratio is not None:
-                ratio[restart] = np.nan
-                tries[restart] = 0
-            decided = active & (lo == limit)
-        if not active.any():
-            return
-        a = np.flatnonzero(active)
-        doubling = np.minimum(np.maximum(cur[a] + step[a], lo[a] + 1), hi[a] - 1)
-        cand = np.where(expo[a], doubling, (lo[a] + hi[a]) // 2)
-        if ratio is not None:
-            # Interpolation search: a smooth curve's chord error grows with the square of the segment's
-            # length, so the last good segment's error says about where the bound is reached. At most
-            # GUESSES guesses per segment, each inside (lo, hi) so every probe narrows it; then bisection,
-            # so the worst case stays logarithmic.
-            r = ratio[a]
-            guessed = np.isfinite(r) & (r > 0) & (tries[a] < GUESSES)
-            span = (lo[a] - cur[a]).astype(np.float64)
-            # The first guess aims just inside the bound, the next just outside it, so the two bracket
-            # the end closely; later guesses aim at the bound itself.
-            aim = np.choose(np.minimum(tries[a], 2), [GUESS_MARGIN, 2.0 - GUESS_MARGIN, 1.0])
-            with np.errstate(divide="ignore", invalid="ignore"):
-                reach = np.nan_to_num(np.minimum(span * np.sqrt(aim / r), 1e12))
-            guess = np.minimum(np.clip(cur[a] + reach.astype(np.int64), lo[a] + 1, hi[a] - 1), limit[a])
-            cand = np.where(guessed, guess, cand)
-            tries[a[guessed]] += 1
-        ok = check(cur[a], cand)
-        if ratio is not None:
-            ratio[a[ok]] = check.ratio[ok]
-        lo[a[ok]] = cand[ok]
-        hi[a[~ok]] = cand[~ok]
-        grow = a[ok & expo[a]]
-        step[grow] *= 2
-        expo[a[~ok]] = False
-
-
-def _next_free(
-    n: int, starts: np.ndarray, limits: np.ndarray, check: _Checker, chunk: int = 262144
-) -> np.ndarray:
-    """next_free for _walk over the runs [starts, limits] of n keys: for each key the first key j at or
-    after it whose [j, j + 2] may meet the bound (its middle key fits; the walk checks the rest, so a false
-    "may" only shortens a jump, never changes what is kept). A run's last two keys count as free: the walk
-    decides there without a check. One gather-free pass over the runs' keys, in chunks to bound memory."""
-    free = np.ones(n + 1, dtype=bool)  # free[n]: a sentinel
-    lengths = np.maximum(limits - starts - 1, 0)  # j from start to limit - 2
-    j = np.arange(int(lengths.sum())) - np.repeat(np.cumsum(lengths) - lengths - starts, lengths)
-    for a in range(0, j.size, chunk):
-        part = j[a : a + chunk]
-        free[part] = check.middle_key_fits(part)
-    # The first free index at or after each i: a running minimum from the end.
-    index = np.where(free, np.arange(n + 1), n)
-    return np.minimum.accumulate(index[::-1])[::-1][:n]
-
-
-def _greedy_blocks(sizes: list[int], check: _Checker, block: int) -> np.ndarray:
-    """Kept-key mask over tracks of these key counts laid end to end: a greedy walk per block of keys
-    (every block of every track advanced in one batch per step), then a greedy walk over the forced block
-    ends.
-
-    The second walk runs over the kept keys, where only block ends may be dropped: a kept key that is no
-    block end (a track's ends among them) splits it into independent runs (batched as the blocks are), so a
-    straight track is one run searched exponentially (O(N) points), a noisy one many runs of one check each."""
-    offsets = np.concatenate([[0], np.cumsum(sizes)])
-    keep = np.zeros(int(offsets[-1]), dtype=bool)
-    starts = np.concatenate(
-        [o + np.arange(0, n - 1, block) for o, n in zip(offsets[:-1], sizes, strict=True)]
-    )
-    ends = np.repeat(offsets[1:] - 1, [len(range(0, n - 1, block)) for n in sizes])
-    limits = np.minimum(starts + block, ends)
-    # A whole block that meets the bound (a straight stretch) is settled by one check; the others get the
-    # skip table and the walk.
-    whole = check(starts, limits)
-    keep[starts] = keep[limits] = True
-    rest = np.flatnonzero(~whole)
-    if rest.size:
-        s, e = starts[rest], limits[rest]
-        _walk(keep, s, e, check, _next_free(keep.size, s, e, check))
-    kept = np.flatnonzero(keep)
-    seams = np.setdiff1d(starts, offsets[:-1])  # block starts inside a track: always kept, maybe needless
-    seam = np.zeros(kept.size, dtype=bool)
-    seam[np.searchsorted(kept, seams)] = True
-    fixed = np.flatnonzero(~seam)
-    runs = np.flatnonzero(np.diff(fixed) > 1)
-    if runs.size:
-        sub = ~seam
-        _walk(sub, fixed[runs], fixed[runs + 1], lambda s, e: check(kept[s], kept[e]), whole_first=True)
-        keep[kept[~sub]] = False
-    return keep
 
 
 def _stored(track: Track, store: Store | None) -> Track:
@@ -584,46 +251,62 @@ def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _P
     return _Prepared(track, candidates, stored, points, ref, target, bound, constant)
 
 
-def _select(prepared: list[_Prepared], max_step_deg: float) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(kept-key mask, error at every check point as stored) per prepared track. Tracks of one kind (path
-    and interpolation) are walked together, their keys laid end to end, so a clip of many short tracks
-    costs as few numpy steps as one long track."""
-    out: list[tuple[np.ndarray, np.ndarray]] = [(np.zeros(0, dtype=bool), np.zeros(0))] * len(prepared)
-    groups: dict[tuple[str, str], list[int]] = {}
-    for i, p in enumerate(prepared):
-        if p.constant:
-            # Constant within the bound: glTF allows a one-key sampler, and the writer handles it.
-            keep = np.zeros(p.candidates.key_count, dtype=bool)
-            keep[0] = True
-            first = np.broadcast_to(p.stored.values[:1], p.ref.shape)
-            out[i] = keep, channel_error(p.track.path, first, p.ref)
+def _reduce_all(
+    tracks: list[Track], bounds: dict[str, float | None], store: Store | None, max_step_deg: float
+) -> list[tuple[Track, ReductionStats]]:
+    """Each track reduced, with its statistics, in order. Tracks are independent and the walk releases the
+    GIL, so a clip with many keys is spread over up to REDUCE_THREADS threads (the result is the same)."""
+    min_dot = math.cos(math.radians(min(max_step_deg, MAX_KEY_ANGLE_DEG)) / 2.0)
+
+    def one(track: Track) -> tuple[Track, ReductionStats]:
+        ready = _prepared_for(track, bounds, store)
+        if ready is None:
+            out, worst, rms = track, 0.0, 0.0
         else:
-            groups.setdefault((p.track.path, p.stored.interpolation), []).append(i)
-    for (path, interpolation), members in groups.items():
-        parts = [prepared[i] for i in members]
-        sizes = [p.candidates.key_count for p in parts]
-        # Between two tracks' keys sits one unused point (never inside a segment), so key k stays at 2k.
-        filler = np.zeros((1, parts[0].target.shape[1]))
-        points = np.concatenate([x for p in parts for x in (p.points, np.zeros(1))][:-1])
-        target = np.concatenate([x for p in parts for x in (p.target, filler)][:-1])
-        laid = Track.trusted(
-            "", path, np.concatenate([p.candidates.times for p in parts]),
-            np.concatenate([p.stored.values for p in parts]), interpolation,
-        )  # fmt: skip
-        bound = np.repeat([p.bound for p in parts], sizes)
-        check = _Checker(laid, points, target, bound, max_step_deg)
-        keep = _greedy_blocks(sizes, check, BLOCK_KEYS)
-        ref = (
-            target
-            if all(p.target is p.ref for p in parts)
-            else np.concatenate([x for p in parts for x in (p.ref, filler)][:-1])
-        )
-        offsets = np.concatenate([[0], np.cumsum(sizes)])
-        errors = check.errors(keep, offsets[1:-1], ref)
-        for k, i in enumerate(members):
-            a, b = offsets[k], offsets[k + 1]
-            out[i] = keep[a:b], errors[2 * a : 2 * b - 1]
-    return out
+            keep, err = _select_one(ready, min_dot)
+            out = _finish(ready, keep)
+            worst, rms = float(err.max()), float(np.sqrt(np.mean(err * err)))
+        return out, ReductionStats(track.node, track.path, track.key_count, out.key_count, worst, rms)
+
+    threads = min(
+        REDUCE_THREADS,
+        len(tracks),
+        len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1,
+    )
+    if threads < 2 or sum(t.key_count for t in tracks) < PARALLEL_MIN_KEYS:
+        return [one(t) for t in tracks]
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(threads) as pool:
+        return list(pool.map(one, tracks))
+
+
+def _select_one(p: _Prepared, min_dot: float) -> tuple[np.ndarray, np.ndarray]:
+    rotation = p.track.path == "rotation"
+    step = p.stored.interpolation == "STEP"
+    n = p.candidates.key_count
+    keep = np.zeros(n, dtype=np.uint8)
+    if p.constant:
+        # Constant within the bound: glTF allows a one-key sampler, and the writer handles it.
+        keep[0] = 1
+        first = np.broadcast_to(p.stored.values[:1], p.ref.shape)
+        return keep.view(bool), channel_error(p.track.path, first, p.ref)
+    times = np.ascontiguousarray(p.candidates.times, dtype=np.float64)
+    values = np.ascontiguousarray(p.stored.values, dtype=np.float64)
+    points = np.ascontiguousarray(p.points, dtype=np.float64)
+    # For sign-aligned unit quaternions the chord |a - b| is 2 sin(angle / 4): exact for tiny angles, where
+    # comparing 1 - |dot| against cos(bound / 2) would drown in round-off.
+    limit = 2.0 * math.sin(math.radians(p.bound) / 4.0) if rotation else p.bound
+    _walk.walk(times, values, points, np.ascontiguousarray(p.target, dtype=np.float64), keep,
+               rotation, step, limit, min_dot, NLERP_ANGLE)  # fmt: skip
+    err = np.empty(points.size)
+    kept = np.flatnonzero(keep).astype(np.int64)
+    ref = np.ascontiguousarray(p.ref, dtype=np.float64)
+    _walk.errors(times, values, points, ref, kept, err, rotation, step, NLERP_ANGLE)
+    if rotation:
+        # chord c between unit quaternions <-> rotation angle 4 asin(c / 2)
+        err = np.degrees(4.0 * np.arcsin(np.minimum(err / 2.0, 1.0)))
+    return keep.view(bool), err
 
 
 def _finish(p: _Prepared, keep: np.ndarray) -> Track:
@@ -671,10 +354,7 @@ def reduce_track(
     array([0., 2., 3.])
     """
     bounds = {"rotation": max_error_deg, "translation": max_error_translation, "scale": max_error_scale}
-    prepared = _prepared_for(track, bounds, store)
-    if prepared is None:
-        return track
-    return _finish(prepared, _select([prepared], max_step_deg)[0][0])
+    return _reduce_all([track], bounds, store, max_step_deg)[0][0]
 
 
 def reduce_clip_with_stats(
@@ -697,23 +377,9 @@ def reduce_clip_with_stats(
     (3, 2, True)
     """
     bounds = {"rotation": max_error_deg, "translation": max_error_translation, "scale": max_error_scale}
-    prepared: dict[int, _Prepared] = {}
-    for i, track in enumerate(clip.tracks):
-        ready = _prepared_for(track, bounds, store)
-        if ready is not None:
-            prepared[i] = ready
-    selected = dict(zip(prepared, _select(list(prepared.values()), max_step_deg), strict=True))
-    tracks: list[Track] = []
-    stats: list[ReductionStats] = []
-    for i, track in enumerate(clip.tracks):
-        if i in prepared:
-            keep, err = selected[i]
-            out = _finish(prepared[i], keep)
-            worst, rms = float(err.max()), float(np.sqrt(np.mean(err * err)))
-        else:
-            out, worst, rms = track, 0.0, 0.0
-        tracks.append(out)
-        stats.append(ReductionStats(track.node, track.path, track.key_count, out.key_count, worst, rms))
+    reduced = _reduce_all(list(clip.tracks), bounds, store, max_step_deg)
+    tracks = [out for out, _ in reduced]
+    stats = [stat for _, stat in reduced]
     _keep_clip_span(clip, tracks, stats)
     return Clip(clip.name, tracks), stats
 

@@ -9,6 +9,8 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from scipy.spatial.transform import Rotation, Slerp
 
+from quatconv import _walk as walk
+from quatconv import reduce as reduce_module
 from quatconv.errors import UsageError
 from quatconv.model import Clip, Track
 from quatconv.reduce import reduce_clip, reduce_clip_with_stats, reduce_track
@@ -264,3 +266,82 @@ def test_million_key_constant_velocity_track_keeps_its_ends():
     n = 1_000_000
     source = rotation_track(np.outer(np.linspace(0, np.radians(170), n), [0, 0, 1]), fps=1000.0)
     assert reduce_track(source, max_error_deg=0.05).key_count == 2
+
+
+def test_million_key_smooth_track_reduces_within_the_bound():
+    n = 1_000_000
+    t = np.arange(n) / 1000.0
+    source = rotation_track(
+        np.stack([0.4 * np.sin(0.6 * t), 0.3 * np.sin(0.5 * t + 1), 0.25 * np.sin(0.8 * t + 2)], 1),
+        fps=1000.0,
+    )
+    reduced = reduce_track(source, max_error_deg=0.05)
+    assert reduced.key_count * 100 <= n
+    assert_reduction_ok(source, reduced, 0.05)
+
+
+def test_a_large_clip_reduced_in_threads_matches_its_tracks_reduced_one_by_one():
+    # Above PARALLEL_MIN_KEYS the tracks go to a thread pool: the result must not depend on it.
+    rng = np.random.default_rng(5)
+    n = 9_000
+    t = np.arange(n) / 120.0
+    tracks = []
+    for k in range(6):
+        tracks.append(
+            Track(
+                f"r{k}",
+                "rotation",
+                t,
+                make_continuous(
+                    from_rotvec(rng.normal(0, 0.02, 3) * t[:, None] + 0.01 * np.sin(t * (k + 1))[:, None])
+                ),
+            )
+        )
+        tracks.append(Track(f"t{k}", "translation", t, np.cumsum(rng.normal(0, 0.01, (n, 3)), axis=0)))
+    tracks.append(Track("s", "scale", t, 1 + 0.1 * np.sin(np.outer(t, [1, 2, 3]))))
+    tracks.append(
+        Track(
+            "step",
+            "rotation",
+            t,
+            np.repeat(make_continuous(from_rotvec(rng.normal(0, 0.5, (n // 300, 3)))), 300, axis=0),
+            "STEP",
+        )
+    )
+    clip = Clip("c", tracks)
+    bounds = {"max_error_deg": 0.05, "max_error_translation": 0.02, "max_error_scale": 1e-3}
+    assert sum(tr.key_count for tr in tracks) >= reduce_module.PARALLEL_MIN_KEYS
+    reduced, stats = reduce_clip_with_stats(clip, **bounds)
+    for source, got, stat in zip(tracks, reduced.tracks, stats, strict=True):
+        alone, (alone_stat,) = reduce_clip_with_stats(Clip("one", [source]), **bounds)
+        np.testing.assert_array_equal(got.times, alone.tracks[0].times)
+        np.testing.assert_array_equal(got.values, alone.tracks[0].values)
+        assert stat == alone_stat
+        assert 1 < got.key_count < source.key_count
+
+
+def test_the_compiled_walk_refuses_arrays_of_the_wrong_shape():
+    times, values = np.arange(4.0), np.tile([0.0, 0, 0, 1], (4, 1))
+    points, keep = np.arange(7.0) / 2, np.zeros(4, dtype=np.uint8)
+    walk.walk(times, values, points, np.tile([0.0, 0, 0, 1], (7, 1)), keep, True, False, 1e-3, 0.0, 1e-6)
+    assert keep.tolist() == [1, 0, 0, 1]
+    with pytest.raises(ValueError, match="2n - 1"):
+        walk.walk(
+            times, values, points[:-1], np.tile([0.0, 0, 0, 1], (6, 1)), keep, True, False, 1e-3, 0.0, 1e-6
+        )
+    with pytest.raises(ValueError, match="one byte per key"):
+        walk.walk(
+            times, values, points, np.tile([0.0, 0, 0, 1], (7, 1)), keep[:3], True, False, 1e-3, 0.0, 1e-6
+        )
+    with pytest.raises(ValueError, match="increasing"):
+        walk.errors(
+            times,
+            values,
+            points,
+            np.tile([0.0, 0, 0, 1], (7, 1)),
+            np.array([0, 3, 2]),
+            np.zeros(7),
+            True,
+            False,
+            1e-6,
+        )
