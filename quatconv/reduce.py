@@ -25,7 +25,7 @@ import numpy as np
 
 from . import _walk
 from .errors import UsageError
-from .interpolate import NLERP_ANGLE, sample, slerp
+from .interpolate import NLERP_ANGLE, sample
 from .model import Clip, Track
 from .rotations import angle_between, make_continuous
 
@@ -99,36 +99,17 @@ def _check_points(track: Track, source: Track | None = None) -> tuple[np.ndarray
     points = np.empty(2 * n - 1)
     points[0::2] = times
     points[1::2] = mids
-    if source is None:
+    if source is None and track.interpolation in ("LINEAR", "STEP"):
         ref = np.empty((2 * n - 1, track.values.shape[1]))
-        values = track.values
-        ref[0::2] = values
-        if track.interpolation == "STEP":
-            ref[1::2] = values[:-1]
-        elif track.interpolation == "LINEAR" and track.path == "rotation":
-            ref[1::2] = _slerp_halfway(values[:-1], values[1:])
-        elif track.interpolation == "LINEAR":
-            ref[1::2] = 0.5 * (values[:-1] + values[1:])
-        else:
-            ref[1::2] = sample(track, mids)
+        values = np.ascontiguousarray(track.values, dtype=np.float64)
+        _walk.check_values(values, ref, n, track.path == "rotation", track.interpolation == "STEP")
+    elif source is None:
+        ref = np.empty((2 * n - 1, track.values.shape[1]))
+        ref[0::2] = track.values
+        ref[1::2] = sample(track, mids)
     else:
         ref = sample(source, points)
     return points, ref
-
-
-def _slerp_halfway(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
-    """slerp(q0, q1, 0.5) as (q0 + q1) / |q0 + q1| with q1 in q0's hemisphere: the same point (the
-    weights sin(phi / 2) / sin(phi) are equal), in a few passes instead of slerp's trigonometry."""
-    sign = np.where(np.einsum("ij,ij->i", q0, q1) < 0, -1.0, 1.0)
-    mid = q1 * sign[:, None]
-    mid += q0
-    norm = np.sqrt(np.einsum("ij,ij->i", mid, mid))
-    # Near a half turn the sum vanishes; slerp decides those few rows.
-    near = norm < 1e-3
-    mid /= np.where(near, 1.0, norm)[:, None]
-    if near.any():
-        mid[near] = slerp(q0[near], q1[near], 0.5)
-    return mid
 
 
 def _fast_errors(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
@@ -209,26 +190,22 @@ class _Prepared:
 
 def _check_storage(track: Track, stored: Track, points: np.ndarray, target: np.ndarray, bound: float) -> None:
     """The walk takes every [i, i + 1] as meeting the bound. As stored it may not: rounding moves the keys
-    (and can tip a step near 180 degrees the other way). Checked at the keys, and at every midpoint unless
-    the keys are well inside the bound and no step is near a half turn (then the midpoints are too: slerp
-    of keys moved by e strays at most e / cos(44.4 deg) = 1.4 e for steps up to 177.7 degrees)."""
-    key_error = _fast_errors(track.path, stored.values, target[0::2])
-    error = np.zeros(points.size)
-    error[0::2] = key_error
-    far = True
-    if 2.0 * key_error.max() <= bound:
-        far = False
-        if track.path == "rotation" and track.interpolation != "STEP" and stored.key_count > 1:
-            far = bool(np.abs(np.einsum("ij,ij->i", stored.values[:-1], stored.values[1:])).min() < 0.02)
-    if far:
-        error = _fast_errors(track.path, _check_points(stored)[1], target)
-    if error.max() > bound:
-        k = int(np.argmax(error))
-        unit = " deg" if track.path == "rotation" else ""
+    (and can tip a step near 180 degrees the other way). Checked at every key and midpoint, in one pass."""
+    rotation = track.path == "rotation"
+    error = np.empty(points.size)
+    values = np.ascontiguousarray(stored.values, dtype=np.float64)
+    target = np.ascontiguousarray(target, dtype=np.float64)
+    # stored is LINEAR or STEP: a CUBICSPLINE source arrives as its LINEAR subdivision.
+    _walk.curve_errors(values, target, error, stored.key_count, rotation, stored.interpolation == "STEP")
+    k = int(np.argmax(error))
+    # chord c between unit quaternions <-> rotation angle 4 asin(c / 2)
+    worst = math.degrees(4.0 * math.asin(min(error[k] / 2.0, 1.0))) if rotation else float(error[k])
+    if worst > bound:
+        unit = " deg" if rotation else ""
         where = f"the key at t={points[k]:.9g} s" if k % 2 == 0 else f"t={points[k]:.9g} s between two keys"
         raise UsageError(
             f"track {track.node!r} {track.path}: the values as the file stores them are already "
-            f"{error[k]:.3g}{unit} off at {where}, over the bound {bound:.3g}{unit}; raise the bound or "
+            f"{worst:.3g}{unit} off at {where}, over the bound {bound:.3g}{unit}; raise the bound or "
             "store finer values (--rotation-storage)"
         )
 
@@ -297,12 +274,18 @@ def _select_one(p: _Prepared, min_dot: float) -> tuple[np.ndarray, np.ndarray]:
     # For sign-aligned unit quaternions the chord |a - b| is 2 sin(angle / 4): exact for tiny angles, where
     # comparing 1 - |dot| against cos(bound / 2) would drown in round-off.
     limit = 2.0 * math.sin(math.radians(p.bound) / 4.0) if rotation else p.bound
-    _walk.walk(times, values, points, np.ascontiguousarray(p.target, dtype=np.float64), keep,
-               rotation, step, limit, min_dot, NLERP_ANGLE)  # fmt: skip
     err = np.empty(points.size)
-    kept = np.flatnonzero(keep).astype(np.int64)
-    ref = np.ascontiguousarray(p.ref, dtype=np.float64)
-    _walk.errors(times, values, points, ref, kept, err, rotation, step, NLERP_ANGLE)
+    if p.target is p.ref:
+        # The walk records the error at every point of the segments it keeps: no second pass.
+        _walk.walk(times, values, points, np.ascontiguousarray(p.ref, dtype=np.float64), keep,
+                   rotation, step, limit, min_dot, NLERP_ANGLE, err)  # fmt: skip
+    else:
+        # A bound of 0 walks against the stored curve; the report's errors are against the source.
+        _walk.walk(times, values, points, np.ascontiguousarray(p.target, dtype=np.float64), keep,
+                   rotation, step, limit, min_dot, NLERP_ANGLE)  # fmt: skip
+        kept = np.flatnonzero(keep).astype(np.int64)
+        ref = np.ascontiguousarray(p.ref, dtype=np.float64)
+        _walk.errors(times, values, points, ref, kept, err, rotation, step, NLERP_ANGLE)
     if rotation:
         # chord c between unit quaternions <-> rotation angle 4 asin(c / 2)
         err = np.degrees(4.0 * np.arcsin(np.minimum(err / 2.0, 1.0)))

@@ -345,3 +345,62 @@ def test_the_compiled_walk_refuses_arrays_of_the_wrong_shape():
             False,
             1e-6,
         )
+
+
+@pytest.mark.parametrize(
+    ("path", "interpolation"), [("rotation", "LINEAR"), ("rotation", "STEP"), ("translation", "LINEAR")]
+)
+def test_the_errors_the_walk_records_are_those_of_the_kept_keys(path, interpolation):
+    rng = np.random.default_rng(3)
+    n = 3_000
+    times = np.cumsum(rng.uniform(0.005, 0.02, n))
+    if path == "rotation":
+        values = make_continuous(
+            from_rotvec(np.cumsum(np.cumsum(rng.normal(0, 3e-4, (n, 3)), axis=0), axis=0))
+        )
+    else:
+        values = np.cumsum(np.cumsum(rng.normal(0, 3e-4, (n, 3)), axis=0), axis=0)
+    if interpolation == "STEP":
+        values = np.repeat(values[::10], 10, axis=0)  # held values: runs of repeats to drop
+    points = np.empty(2 * n - 1)
+    points[0::2], points[1::2] = times, 0.5 * (times[:-1] + times[1:])
+    ref = spec_eval.evaluate_many(times, values, interpolation, path, points)
+    keep, recorded, recomputed = np.zeros(n, dtype=np.uint8), np.full(2 * n - 1, np.nan), np.empty(2 * n - 1)
+    args = (path == "rotation", interpolation == "STEP")
+    kept = walk.walk(times, values, points, ref, keep, *args, 0.004, 0.0, 1e-6, recorded)
+    assert 2 < kept == keep.sum() < n / 2
+    walk.errors(times, values, points, ref, np.flatnonzero(keep), recomputed, *args, 1e-6)
+    np.testing.assert_array_equal(recorded, recomputed)
+    assert recorded.max() <= 0.004
+
+
+@pytest.mark.parametrize(
+    ("path", "interpolation"), [("rotation", "LINEAR"), ("rotation", "STEP"), ("scale", "LINEAR")]
+)
+def test_check_values_and_curve_errors_follow_the_glTF_sampler(path, interpolation):
+    rng = np.random.default_rng(8)
+    n = 200
+    times = np.cumsum(rng.uniform(0.01, 0.1, n))
+    if path == "rotation":
+        values = make_continuous(from_rotvec(rng.normal(0, 1.0, (n, 3))))  # steps up to ~170 degrees
+    else:
+        values = rng.normal(1, 0.2, (n, 3))
+    points = np.empty(2 * n - 1)
+    points[0::2], points[1::2] = times, 0.5 * (times[:-1] + times[1:])
+    oracle = spec_eval.evaluate_many(times, values, interpolation, path, points)
+    got = np.empty_like(oracle)
+    args = (path == "rotation", interpolation == "STEP")
+    walk.check_values(values, got, n, *args)
+    sign = np.where(np.einsum("ij,ij->i", got, oracle) < 0, -1.0, 1.0)[:, None] if path == "rotation" else 1.0
+    np.testing.assert_allclose(got * sign, oracle, atol=1e-12)
+    # The curve's distance from a moved target: exactly how far the target was moved, point by point.
+    moved = oracle.copy()
+    moved[:, 0] += np.linspace(0, 1e-3, 2 * n - 1)
+    errors = np.empty(2 * n - 1)
+    walk.curve_errors(values, moved, errors, n, *args)
+    expected = (
+        np.linalg.norm(got * sign - moved, axis=1) if path == "rotation" else np.abs(got - moved).max(axis=1)
+    )
+    np.testing.assert_allclose(errors, expected, atol=1e-12)
+    with pytest.raises(ValueError, match="2n - 1"):
+        walk.curve_errors(values, moved[:-1], errors, n, *args)
