@@ -73,3 +73,4 @@ bench: $(VENV)/.installed-test $(VALIDATOR) $(GLTFPACK)
 
 clean:
 	rm -rf build .pytest_cache .hypothesis quatconv/_walk*.so
+	rm -f $(VENV)/.installed $(VENV)/.installed-test  # the next make reinstalls, and so rebuilds _walk

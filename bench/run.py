@@ -594,6 +594,19 @@ def reduction_of(work: Path, notes: list[str], motion: str, label: str) -> list[
         f"piecewise + smooth nodes: {'; '.join(split)} (of {keys_in // 2:,} + {keys_in // 2:,}); wall spread "
         f"quatconv {spread([c.wall_s for c in res_q], 's')}, gltf-transform {spread([c.wall_s for c in res_t], 's')}"
     )
+    # A floor for any method whose keys lie at source key times, values anywhere: snapping such a
+    # solution's keys (each within E of the source) onto the source moves its curve by at most E more,
+    # so on-curve keys at 2E need no more keys than it had at E. quatconv's greedy walk at 2E measures it.
+    out_2 = work / f"{motion}_q2.glb"
+    run_child(
+        [QUATCONV, "convert", str(src), "-o", str(out_2), "--max-error", f"{2 * float(bound_text):.6g}", "-q"]
+    )
+    keys_2 = sum(t.times.size for t in glb.read_rotations(out_2).values())
+    notes.append(
+        f"reduce, {label}: at twice the bound ({2 * float(bound_text):.4g} deg) quatconv keeps {keys_2:,} keys "
+        f"({keys_2 / keys_t:.2f}x gltf-transform's): about the fewest any keys at source times can have at "
+        f"{bound_text} deg, even with their values moved off the curve (least squares)"
+    )
     checked = validate([out_q, out_t])
     notes.append(
         f"validator ({label}): quatconv output {counts(checked[out_q])}; gltf-transform output "

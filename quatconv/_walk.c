@@ -61,7 +61,7 @@ static inline void halfway(const double *a, const double *b, int dim, int rotati
         norm = sqrt(norm);
         for (int c = 0; c < 4; c++) mid[c] /= norm;
     } else {
-        for (int c = 0; c < dim; c++) mid[c] = 0.5 * (a[c] + b[c]);
+        for (int c = 0; c < dim; c++) mid[c] = 0.5 * a[c] + 0.5 * b[c]; /* no overflow near DBL_MAX */
     }
 }
 
@@ -378,7 +378,10 @@ done:
 
 static int check_layout(Py_buffer *values, Py_ssize_t n, int rotation, Py_ssize_t out_len, Py_ssize_t row,
                         int *dim) {
-    *dim = n > 1 ? (int)(values->len / (n * (Py_ssize_t)sizeof(double))) : 0;
+    /* n comes from the caller: bound it by the buffer before multiplying with it. */
+    *dim = n > 1 && n <= values->len / (Py_ssize_t)sizeof(double)
+               ? (int)(values->len / (n * (Py_ssize_t)sizeof(double)))
+               : 0;
     if (n < 2 || *dim < 1 || *dim > 4 || (rotation && *dim != 4) ||
         values->len != n * *dim * (Py_ssize_t)sizeof(double) ||
         out_len != (2 * n - 1) * (row ? *dim : 1) * (Py_ssize_t)sizeof(double)) {

@@ -200,7 +200,7 @@ def _check_storage(track: Track, stored: Track, points: np.ndarray, target: np.n
     k = int(np.argmax(error))
     # chord c between unit quaternions <-> rotation angle 4 asin(c / 2)
     worst = math.degrees(4.0 * math.asin(min(error[k] / 2.0, 1.0))) if rotation else float(error[k])
-    if worst > bound:
+    if not worst <= bound:  # NaN too (an overflow) is over any bound
         unit = " deg" if rotation else ""
         where = f"the key at t={points[k]:.9g} s" if k % 2 == 0 else f"t={points[k]:.9g} s between two keys"
         raise UsageError(
@@ -228,6 +228,10 @@ def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _P
     return _Prepared(track, candidates, stored, points, ref, target, bound, constant)
 
 
+def _usable_cpus() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
 def _reduce_all(
     tracks: list[Track], bounds: dict[str, float | None], store: Store | None, max_step_deg: float
 ) -> list[tuple[Track, ReductionStats]]:
@@ -245,11 +249,7 @@ def _reduce_all(
             worst, rms = float(err.max()), float(np.sqrt(np.mean(err * err)))
         return out, ReductionStats(track.node, track.path, track.key_count, out.key_count, worst, rms)
 
-    threads = min(
-        REDUCE_THREADS,
-        len(tracks),
-        len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1,
-    )
+    threads = min(REDUCE_THREADS, len(tracks), _usable_cpus())
     if threads < 2 or sum(t.key_count for t in tracks) < PARALLEL_MIN_KEYS:
         return [one(t) for t in tracks]
     from concurrent.futures import ThreadPoolExecutor

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -280,8 +282,18 @@ def test_million_key_smooth_track_reduces_within_the_bound():
     assert_reduction_ok(source, reduced, 0.05)
 
 
-def test_a_large_clip_reduced_in_threads_matches_its_tracks_reduced_one_by_one():
-    # Above PARALLEL_MIN_KEYS the tracks go to a thread pool: the result must not depend on it.
+def test_a_large_clip_reduced_in_threads_matches_its_tracks_reduced_one_by_one(monkeypatch):
+    # Above PARALLEL_MIN_KEYS the tracks go to a thread pool: the result must not depend on it. Four CPUs
+    # claimed, so a one-CPU runner uses the pool too; the threads that ran a walk are counted.
+    monkeypatch.setattr(reduce_module, "_usable_cpus", lambda: 4)
+    walkers = set()
+    select_one = reduce_module._select_one
+
+    def counted(*args):
+        walkers.add(threading.get_ident())
+        return select_one(*args)
+
+    monkeypatch.setattr(reduce_module, "_select_one", counted)
     rng = np.random.default_rng(5)
     n = 9_000
     t = np.arange(n) / 120.0
@@ -312,12 +324,15 @@ def test_a_large_clip_reduced_in_threads_matches_its_tracks_reduced_one_by_one()
     bounds = {"max_error_deg": 0.05, "max_error_translation": 0.02, "max_error_scale": 1e-3}
     assert sum(tr.key_count for tr in tracks) >= reduce_module.PARALLEL_MIN_KEYS
     reduced, stats = reduce_clip_with_stats(clip, **bounds)
+    assert len(walkers) > 1
+    walkers.clear()
     for source, got, stat in zip(tracks, reduced.tracks, stats, strict=True):
         alone, (alone_stat,) = reduce_clip_with_stats(Clip("one", [source]), **bounds)
         np.testing.assert_array_equal(got.times, alone.tracks[0].times)
         np.testing.assert_array_equal(got.values, alone.tracks[0].values)
         assert stat == alone_stat
         assert 1 < got.key_count < source.key_count
+    assert walkers == {threading.get_ident()}  # one track alone: the calling thread
 
 
 def test_the_compiled_walk_refuses_arrays_of_the_wrong_shape():
