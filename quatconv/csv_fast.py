@@ -1,4 +1,5 @@
-"""The fast path for all-numeric CSV bodies: numpy's C parser on the raw bytes, in two processes when large.
+"""The fast path for CSV bodies of numbers (and at most one node column): numpy's C parser on the raw
+bytes, in two processes when large; the node names are read apart (parse_labels).
 
 It only ever says "here are the numbers" or "not me" (None): any irregularity (comments, quotes, blank
 or short lines, anything numpy refuses) sends the file to csv_io's line-by-line reader, which is the
@@ -26,8 +27,15 @@ import numpy as np
 PARALLEL_MIN_BYTES = 4_000_000
 """Bodies smaller than this are parsed in one process: a fork costs more than it saves."""
 
+LABEL_BYTES = 64
+"""Widest node name (bytes) the fast path reads; numpy would cut a longer one short, so a name this long
+sends the file to the careful reader."""
 
-def _loadtxt(data: bytes, delimiter: str, skip_lines: int, ncols: int) -> np.ndarray | None:
+
+def _loadtxt(
+    data: bytes, delimiter: str, skip_lines: int, ncols: int, usecols: list[int] | None = None
+) -> np.ndarray | None:
+    width = ncols if usecols is None else len(usecols)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # "input contained no data" and the like: the shape check decides
@@ -37,12 +45,13 @@ def _loadtxt(data: bytes, delimiter: str, skip_lines: int, ncols: int) -> np.nda
                 skiprows=skip_lines,
                 dtype=np.float64,
                 ndmin=2,
+                usecols=usecols,
             )
     except ValueError:
         return None
     if values.size == 0:
-        return np.empty((0, ncols))
-    if values.shape[1] != ncols or not np.isfinite(values).all():
+        return np.empty((0, width))
+    if values.shape[1] != width or not np.isfinite(values).all():
         return None
     return values
 
@@ -57,30 +66,38 @@ def _can_fork() -> bool:
 
 
 def parse_numeric(
-    data: bytes, body_start: int, skip_lines: int, delimiter: str, ncols: int
+    data: bytes,
+    body_start: int,
+    skip_lines: int,
+    delimiter: str,
+    ncols: int,
+    usecols: list[int] | None = None,
 ) -> np.ndarray | None:
     """All rows after the header as an (N, ncols) float64 array, or None to leave the file to the careful
     reader. data: the whole file (ASCII); body_start: offset of the first row; skip_lines: lines before it.
+    usecols: only these columns, in this order (the others are parse_labels' business; numpy does not
+    check that a row has no extra cells then, so parse_labels counts the delimiters).
     """
     if data.find(b"#", body_start) >= 0 or data.find(b'"', body_start) >= 0:
         return None
     if data.find(b"\r", body_start) >= 0 and data.count(b"\r", body_start) != data.count(b"\r\n", body_start):
         return None  # lone CR line ends: leave them to the line-by-line reader
     if len(data) - body_start < PARALLEL_MIN_BYTES or not _can_fork():
-        return _loadtxt(data, delimiter, skip_lines, ncols)
-    return _parse_in_two_processes(data, body_start, skip_lines, delimiter, ncols)
+        return _loadtxt(data, delimiter, skip_lines, ncols, usecols)
+    return _parse_in_two_processes(data, body_start, skip_lines, delimiter, ncols, usecols)
 
 
 def _parse_in_two_processes(
-    data: bytes, body_start: int, skip_lines: int, delimiter: str, ncols: int
+    data: bytes, body_start: int, skip_lines: int, delimiter: str, ncols: int, usecols: list[int] | None
 ) -> np.ndarray | None:
     split = data.find(b"\n", body_start + (len(data) - body_start) // 2) + 1
     if split <= 0 or split >= len(data):
-        return _loadtxt(data, delimiter, skip_lines, ncols)
+        return _loadtxt(data, delimiter, skip_lines, ncols, usecols)
     # A row holds at least one character and one separator per column, which bounds the row count;
     # pages of the shared map that are never written cost nothing.
     capacity = (len(data) - split) // (2 * ncols) + 1
-    shared = mmap.mmap(-1, 8 + capacity * ncols * 8)  # anonymous and shared with the child
+    width = ncols if usecols is None else len(usecols)
+    shared = mmap.mmap(-1, 8 + capacity * width * 8)  # anonymous and shared with the child
     with warnings.catch_warnings():
         # Python 3.12+ warns about fork in a process with threads (numpy's BLAS pool); the child only
         # parses numbers and leaves with os._exit, touching no lock another thread could hold.
@@ -90,7 +107,7 @@ def _parse_in_two_processes(
         status = 1
         try:
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
-            part = _loadtxt(data[split:], delimiter, 0, ncols)
+            part = _loadtxt(data[split:], delimiter, 0, ncols, usecols)
             if part is not None and part.shape[0] <= capacity:
                 view = np.frombuffer(shared, dtype=np.float64, count=part.size, offset=8)
                 view[:] = part.reshape(-1)
@@ -100,7 +117,7 @@ def _parse_in_two_processes(
         finally:
             os._exit(status)
     try:
-        first = _loadtxt(data[:split], delimiter, skip_lines, ncols)
+        first = _loadtxt(data[:split], delimiter, skip_lines, ncols, usecols)
         _, status = os.waitpid(pid, 0)
     except BaseException:
         # An interrupt (or an error) in the parent: stop and reap the child rather than orphan it.
@@ -115,9 +132,66 @@ def _parse_in_two_processes(
         if first is None or status != 0:
             return None
         (rows,) = struct.unpack_from("<q", shared, 0)
-        tail = np.frombuffer(shared, dtype=np.float64, count=rows * ncols, offset=8).reshape(rows, ncols)
+        tail = np.frombuffer(shared, dtype=np.float64, count=rows * width, offset=8).reshape(rows, width)
         values = np.concatenate([first, tail])
         del tail
         return values
     finally:
         shared.close()
+
+
+def parse_labels(
+    data: bytes, body_start: int, skip_lines: int, delimiter: str, column: int, ncols: int, rows: int
+) -> tuple[np.ndarray, list[str]] | None:
+    """The text column (node names) of a body whose other columns parse_numeric read as `rows` rows: per
+    row the index of its name, names numbered in first-seen order, and the names (stripped, as the careful
+    reader strips them). None, for the careful reader to say what is wrong, unless every row has exactly
+    ncols cells and every name is non-empty and shorter than LABEL_BYTES."""
+    # numpy ignores cells past the columns asked for; each row needs all ncols (both parses asked for
+    # every column), so exactly ncols - 1 delimiters per row means no row has more.
+    if data.count(delimiter.encode("ascii"), body_start) != rows * (ncols - 1):
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            raw = np.loadtxt(
+                io.BytesIO(data),
+                delimiter=delimiter,
+                skiprows=skip_lines,
+                dtype=f"S{LABEL_BYTES}",
+                ndmin=1,
+                usecols=(column,),
+            )
+    except ValueError:
+        return None
+    if raw.shape != (rows,):
+        return None
+    ids, distinct = first_seen(raw)
+    if any(len(name) >= LABEL_BYTES for name in distinct):
+        return None
+    names = [name.decode("ascii").strip() for name in distinct]
+    if not all(names):
+        return None
+    # Names that differ only in surrounding blanks are one node, as for the careful reader.
+    merged, unique = first_seen(names)
+    return merged[ids], unique
+
+
+def first_seen(labels: list | np.ndarray, chunk: int = 65536) -> tuple[np.ndarray, list]:
+    """Per label its number, labels numbered in the order they first appear; and the distinct labels.
+
+    In chunks, so a million-row array of names never becomes a million Python objects at once; each
+    chunk in C loops only (dict.fromkeys, map): about 0.1 s per million rows.
+
+    >>> first_seen(["b", "a", "b", "c"])
+    (array([0, 1, 0, 2]), ['b', 'a', 'c'])
+    """
+    number: dict = {}
+    ids = np.empty(len(labels), dtype=np.int64)
+    for start in range(0, len(labels), chunk):
+        part = labels[start : start + chunk]
+        part = part.tolist() if isinstance(part, np.ndarray) else part
+        for label in dict.fromkeys(part):
+            number.setdefault(label, len(number))
+        ids[start : start + len(part)] = np.fromiter(map(number.__getitem__, part), np.int64, len(part))
+    return ids, list(number)

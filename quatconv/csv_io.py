@@ -21,7 +21,7 @@ from typing import BinaryIO
 import numpy as np
 
 from . import rotations
-from .csv_fast import parse_numeric
+from .csv_fast import first_seen, parse_labels, parse_numeric
 from .defaults import (
     COLUMN_NAMES,
     MATRIX_TOLERANCE,
@@ -493,13 +493,24 @@ def read_csv(
     ]
     numeric = {n: found[n] for n in numeric_names}
     ncols = len(headers)
-    all_numeric = node_index is None and sorted(numeric.values()) == list(range(ncols))
+    # The fast path takes bodies of numbers, and of numbers and a node column.
+    numeric_cols = sorted(numeric.values())
+    text_cols = [c for c in range(ncols) if c not in numeric_cols]
+    fast = body_start >= 0 and text_cols == ([] if node_index is None else [node_index])
     values = None
-    if all_numeric and body_start >= 0:
-        full = parse_numeric(src.data, body_start, header_index + 1, delimiter, ncols)
+    fast_groups: tuple[np.ndarray, list[str]] | None = None
+    if fast:
+        usecols = None if node_index is None else numeric_cols
+        full = parse_numeric(src.data, body_start, header_index + 1, delimiter, ncols, usecols)
+        if full is not None and node_index is not None:
+            fast_groups = parse_labels(
+                src.data, body_start, header_index + 1, delimiter, node_index, ncols, full.shape[0]
+            )
+            full = full if fast_groups is not None else None
         if full is not None:
-            order = list(numeric.values())
-            values = full if order == list(range(ncols)) else full[:, order]
+            position = {c: k for k, c in enumerate(numeric_cols)}
+            order = [position[c] for c in numeric.values()]
+            values = full if order == list(range(len(order))) else full[:, order]
     line_numbers: np.ndarray | None = None
     node_names: list[str] | None = None
 
@@ -528,14 +539,9 @@ def read_csv(
     group_ids: np.ndarray | None = None
     group_names: list[str] = [node or _default_node(src.name)]
     if node_names is not None:
-        unique, first_seen, inverse = np.unique(
-            np.asarray(node_names), return_index=True, return_inverse=True
-        )
-        by_first = np.argsort(first_seen, kind="stable")
-        rank = np.empty_like(by_first)
-        rank[by_first] = np.arange(by_first.size)
-        group_ids = rank[inverse]
-        group_names = [str(unique[u]) for u in by_first]
+        fast_groups = first_seen(node_names)
+    if fast_groups is not None:
+        group_ids, group_names = fast_groups
     file_line_of = line_of
     origin: np.ndarray | None = None  # row now -> row in the file, once rows are sorted or merged
 
@@ -703,7 +709,7 @@ def read_csv(
     stored: dict[str, np.ndarray] = {}
     for node_name, rows in groups:
         node_times = times[rows]  # increasing: order_rows and resolve_duplicates saw to that
-        _check_float32_times(src, node_times, rows, line_of, node_name if node_names is not None else None)
+        _check_float32_times(src, node_times, rows, line_of, node_name if node_index is not None else None)
         key_times, node_quats = node_times, quats[rows]
         if keep_stored and representation == "quat":
             stored[node_name] = values[rows, 1:5]
@@ -758,7 +764,7 @@ def read_csv(
         degrees=degrees if euler_input or representation in ("axis-angle", "rotvec") else None,
         matrix_deviation=matrix_deviation,
         warnings=collected,
-        parser="careful" if node_names is not None or parsed_carefully else "fast",
+        parser="careful" if parsed_carefully else "fast",
         unwrapped=sorted(motion.unwrapped) if motion is not None else [],
         inserted_keys=motion.inserted if motion is not None else 0,
         ambiguous_steps=len(ambiguous),

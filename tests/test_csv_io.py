@@ -184,6 +184,91 @@ def test_fast_and_careful_parsers_agree(angles, delimiter, newline, add_comment)
     np.testing.assert_array_equal(fast_clip.tracks[0].values, careful_clip.tracks[0].values)
 
 
+node_name = st.sampled_from(["hips", "spine", "arm.L", "Joint 2", "a", "mixamorig:Head"])
+
+
+@settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(
+        st.tuples(node_name, st.sampled_from(["", " ", "  "]), number, number, number),
+        min_size=1,
+        max_size=40,
+    ),
+    st.integers(0, 4),
+    st.sampled_from([",", ";", "\t"]),
+    st.sampled_from(["\n", "\r\n"]),
+)
+def test_fast_and_careful_parsers_agree_with_a_node_column(rows, node_at, delimiter, newline):
+    # Rows of nodes interleaved in any order, names with blanks around them (one node either way), the node
+    # column anywhere: numpy reads the numbers and the names apart; the careful reader must agree.
+    columns = ["time", "rx", "ry", "rz"]
+    columns.insert(node_at, "node")
+    lines = []
+    for k, (name, pad, a, b, c) in enumerate(rows):
+        cells = [f"{k * 0.25!r}", f"{a!r}", f"{b!r}", f"{c!r}"]
+        cells.insert(node_at, pad + name + (pad if delimiter != "\t" else ""))
+        lines.append(delimiter.join(cells))
+    header = delimiter.join(columns)
+    plain = newline.join([header, *lines]) + newline
+    careful = plain + "# end" + newline  # a comment line sends the same data down the careful path
+    fast_clip, fast_info = read(plain, euler="ZYX", degrees=True)
+    careful_clip, careful_info = read(careful, euler="ZYX", degrees=True)
+    assert (fast_info.parser, careful_info.parser) == ("fast", "careful")
+    assert fast_clip.nodes == careful_clip.nodes == list(dict.fromkeys(name for name, *_ in rows))
+    for fast_track, careful_track in zip(fast_clip.tracks, careful_clip.tracks, strict=True):
+        assert fast_track.node == careful_track.node
+        np.testing.assert_array_equal(fast_track.times, careful_track.times)
+        np.testing.assert_array_equal(fast_track.values, careful_track.values)
+
+
+@pytest.mark.parametrize(
+    ("bad_line", "message"),
+    [
+        ("b,0.5,0,0,1,7", r":4: long row: expected 5 cells as in the header, got 6"),
+        ("b,0.5,0,0", r":4: short row: expected 5 cells as in the header, got 4"),
+        (" ,0.5,0,0,1", r":4: column 'node': empty node name"),
+    ],
+)
+def test_node_files_the_fast_path_declines_get_the_careful_readers_message(bad_line, message):
+    # numpy ignores extra cells when it reads some columns: the delimiter count catches them.
+    text = f"node,time,rx,ry,rz\na,0,0,0,1\nb,0,0,0,1\n{bad_line}\na,1,0,0,2\n"
+    with pytest.raises(InputDataError, match=message):
+        read(text, euler="XYZ", degrees=True)
+
+
+def test_a_node_name_too_long_for_the_fast_path_is_read_whole():
+    from quatconv import csv_fast
+
+    long_name = "n" * csv_fast.LABEL_BYTES
+    clip, info = read(f"node,time,qx,qy,qz,qw\n{long_name},0,0,0,0,1\nshort,0,0,0,0,1\n")
+    assert info.parser == "careful"
+    assert clip.nodes == [long_name, "short"]
+    clip, info = read(f"node,time,qx,qy,qz,qw\n{long_name[1:]},0,0,0,0,1\n")
+    assert (info.parser, clip.nodes) == ("fast", [long_name[1:]])
+
+
+def test_two_process_parse_of_a_node_file_equals_one_process_parse(tmp_path, monkeypatch):
+    from quatconv import csv_fast
+
+    rng = np.random.default_rng(4)
+    rows = [
+        f"j{k % 7},{k // 7 / 100:.2f},{a:.6f},{b:.6f},{c:.6f}"
+        for k, (a, b, c) in enumerate(rng.uniform(-1, 1, (7000, 3)))
+    ]
+    path = tmp_path / "nodes.csv"
+    path.write_text("node,time,rvx,rvy,rvz\n" + "\n".join(rows) + "\n")
+    monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 10**12)
+    single, info = read_csv(path, max_step=0, return_info=True)
+    monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 1)
+    assert csv_fast._can_fork(), "this test needs Linux with two usable cores"
+    double = read_csv(path, max_step=0)
+    assert info.parser == "fast" and single.nodes == double.nodes == [f"j{k}" for k in range(7)]
+    for a, b in zip(single.tracks, double.tracks, strict=True):
+        np.testing.assert_array_equal(a.times, b.times)
+        np.testing.assert_array_equal(a.values, b.values)
+        assert a.key_count == 1000
+
+
 def test_large_file_takes_the_fast_path_and_keeps_precision(tmp_path):
     n = 50_000
     t = np.arange(n) / 1000.0 + 1e-7

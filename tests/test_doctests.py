@@ -13,6 +13,7 @@ import pytest
     [
         "quatconv",
         "quatconv.csv_io",
+        "quatconv.csv_fast",
         "quatconv.gltf_write",
         "quatconv.gltf_read",
         "quatconv.gltf_edit",
