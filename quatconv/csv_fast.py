@@ -80,6 +80,10 @@ def parse_numeric(
     """
     if data.find(b"#", body_start) >= 0 or data.find(b'"', body_start) >= 0:
         return None
+    # numpy takes the separators \x1c-\x1f around a number for blanks; float(), and so the careful reader,
+    # refuses such a cell.
+    if any(data.find(bytes([byte]), body_start) >= 0 for byte in range(0x1C, 0x20)):
+        return None
     if data.find(b"\r", body_start) >= 0 and data.count(b"\r", body_start) != data.count(b"\r\n", body_start):
         return None  # lone CR line ends: leave them to the line-by-line reader
     if len(data) - body_start < PARALLEL_MIN_BYTES or not _can_fork():

@@ -152,8 +152,9 @@ SHOWN_HEADERS = 24
 
 
 def _shown(cell: str) -> str:
-    """A cell for a message: quoted, and cut short if long (a 10 MB cell must not become a 10 MB message)."""
-    cell = cell.strip()
+    """A cell for a message: quoted, and cut short if long (a 10 MB cell must not become a 10 MB message).
+    Only the blanks float() ignores are stripped, so a separator byte (\x1c-\x1f) that made it fail shows."""
+    cell = cell.strip(" \t\n\r\x0b\x0c")
     return (
         repr(cell)
         if len(cell) <= SHOWN_CHARS

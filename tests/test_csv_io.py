@@ -190,7 +190,9 @@ node_name = st.sampled_from(["hips", "spine", "arm.L", "Joint 2", "a", "mixamori
 @settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(
     st.lists(
-        st.tuples(node_name, st.sampled_from(["", " ", "  "]), number, number, number),
+        st.tuples(
+            node_name, st.sampled_from(["", " ", "  ", "\x0b", "\x0c", "\x1d"]), number, number, number
+        ),
         min_size=1,
         max_size=40,
     ),
@@ -206,14 +208,16 @@ def test_fast_and_careful_parsers_agree_with_a_node_column(rows, node_at, delimi
     lines = []
     for k, (name, pad, a, b, c) in enumerate(rows):
         cells = [f"{k * 0.25!r}", f"{a!r}", f"{b!r}", f"{c!r}"]
-        cells.insert(node_at, pad + name + (pad if delimiter != "\t" else ""))
+        cells.insert(node_at, pad + name + pad)
         lines.append(delimiter.join(cells))
     header = delimiter.join(columns)
     plain = newline.join([header, *lines]) + newline
     careful = plain + "# end" + newline  # a comment line sends the same data down the careful path
     fast_clip, fast_info = read(plain, euler="ZYX", degrees=True)
     careful_clip, careful_info = read(careful, euler="ZYX", degrees=True)
-    assert (fast_info.parser, careful_info.parser) == ("fast", "careful")
+    # A separator byte (\x1c-\x1f) anywhere sends the file to the careful reader too (see csv_fast).
+    expected = "careful" if any(chr(byte) in plain for byte in range(0x1C, 0x20)) else "fast"
+    assert (fast_info.parser, careful_info.parser) == (expected, "careful")
     assert fast_clip.nodes == careful_clip.nodes == list(dict.fromkeys(name for name, *_ in rows))
     for fast_track, careful_track in zip(fast_clip.tracks, careful_clip.tracks, strict=True):
         assert fast_track.node == careful_track.node
@@ -234,6 +238,17 @@ def test_node_files_the_fast_path_declines_get_the_careful_readers_message(bad_l
     text = f"node,time,rx,ry,rz\na,0,0,0,1\nb,0,0,0,1\n{bad_line}\na,1,0,0,2\n"
     with pytest.raises(InputDataError, match=message):
         read(text, euler="XYZ", degrees=True)
+
+
+@pytest.mark.parametrize("node", ["", "node,"])
+@pytest.mark.parametrize("separator", ["\x1c", "\x1f"])
+def test_a_separator_byte_next_to_a_number_is_refused_on_either_path(node, separator):
+    # numpy would take \x1c-\x1f for blanks around a number; the careful reader refuses the cell.
+    name = "a," if node else ""
+    text = f"{node}time,qx,qy,qz,qw\n{name}0,0,0,0,1{separator}\n{name}1,0,0,0,1\n"
+    shown = re.escape(repr(f"1{separator}"))
+    with pytest.raises(InputDataError, match=rf"^t\.csv:2: column 'qw': {shown} is not a number"):
+        read(text)
 
 
 def test_a_node_name_too_long_for_the_fast_path_is_read_whole():
