@@ -256,40 +256,53 @@ def end_to_end(work: Path, runs: int | None, notes: list[str]) -> list[Row]:
     ]
 
 
-def node_csv(work: Path, notes: list[str]) -> list[Row]:
-    """Part 1b: a 1M-row CSV with a node column (20 nodes, rotation vectors), read in process by
-    read_csv's fast path (numpy for the numbers, then the node names) against its careful line-by-line
-    reader (what every node-column file took before), alternating."""
+def wide_csv(work: Path, notes: list[str]) -> list[Row]:
+    """Part 1b: 1M-row CSVs the fast path took only from 2026-12-13's third session, read in process by
+    read_csv's fast path against its careful line-by-line reader (what they took before), alternating:
+    one with a node column (20 nodes, rotation vectors), one IMU log with six columns quatconv ignores."""
+    rng = np.random.default_rng(SEED + 7)
+    nodes = 20
+    rotvecs = 0.8 * np.sin(rng.uniform(0, 2 * np.pi, 3) + np.outer(np.arange(ROWS) / 1e4, [1.0, 1.3, 1.7]))
+    names = np.array([f"joint{k:02d}" for k in range(nodes)])[np.arange(ROWS) % nodes]
+    node_cells = [names, np.char.mod("%.3f", (np.arange(ROWS) // nodes) / RATE), np.char.mod("%.6f", rotvecs)]
+    quats = rng.normal(size=(ROWS, 4))
+    quats /= np.linalg.norm(quats, axis=1, keepdims=True)
+    imu = np.column_stack([np.arange(ROWS) / RATE, quats, rng.normal(0, 2, (ROWS, 6))])
+
+    def node_rows(f: object, block: slice) -> None:
+        np.savetxt(f, np.column_stack([c[block] for c in node_cells]), fmt="%s", delimiter=",")
+
+    def imu_rows(f: object, block: slice) -> None:
+        np.savetxt(f, imu[block], fmt="%.6f", delimiter=",")
+
+    cases = [
+        ("node CSV", "with a node column", "node,time,rvx,rvy,rvz", node_rows, "node names read apart"),
+        ("IMU CSV", "with 6 ignored columns", "time,qx,qy,qz,qw,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z",
+         imu_rows, "acc/gyro columns skipped"),
+    ]  # fmt: skip
+    rows = []
+    for name, label, header, write_rows, how in cases:
+        path = work / f"{name.split()[0].lower()}.csv"
+        with path.open("w") as f:
+            f.write(header + "\n")
+            for start in range(0, ROWS, 100_000):
+                write_rows(f, slice(start, start + 100_000))
+        rows.append(_fast_against_careful(path, name, label, how, notes))
+    return rows
+
+
+def _fast_against_careful(path: Path, name: str, label: str, how: str, notes: list[str]) -> Row:
     from quatconv import csv_io
     from quatconv.csv_io import read_csv
 
-    nodes = 20
-    rng = np.random.default_rng(SEED + 7)
-    rotvecs = 0.8 * np.sin(rng.uniform(0, 2 * np.pi, 3) + np.outer(np.arange(ROWS) / 1e4, [1.0, 1.3, 1.7]))
-    path = work / "nodes.csv"
-    with path.open("w") as f:
-        f.write("node,time,rvx,rvy,rvz\n")
-        names = np.array([f"joint{k:02d}" for k in range(nodes)])[np.arange(ROWS) % nodes]
-        times = (np.arange(ROWS) // nodes) / RATE
-        for start in range(0, ROWS, 100_000):
-            block = slice(start, start + 100_000)
-            np.savetxt(
-                f,
-                np.column_stack(
-                    [names[block], np.char.mod("%.3f", times[block]), np.char.mod("%.6f", rotvecs[block])]
-                ),
-                fmt="%s",
-                delimiter=",",
-            )
-
     def careful() -> object:
-        # Without parse_labels the fast path declines every node file, as it did before it had one.
-        saved = csv_io.parse_labels
-        csv_io.parse_labels = lambda *args: None
+        # Without the fast parser every file takes the careful reader.
+        saved = csv_io.parse_numeric
+        csv_io.parse_numeric = lambda *args: None
         try:
             return read_csv(path, max_step=0, return_info=True)
         finally:
-            csv_io.parse_labels = saved
+            csv_io.parse_numeric = saved
 
     def fast() -> object:
         return read_csv(path, max_step=0, return_info=True)
@@ -297,28 +310,25 @@ def node_csv(work: Path, notes: list[str]) -> list[Row]:
     a, b = time_pair(fast, careful, 3)
     (fast_clip, fast_info), (careful_clip, careful_info) = fast(), careful()
     if (fast_info.parser, careful_info.parser) != ("fast", "careful"):
-        raise RuntimeError(
-            f"node CSV: parsers {fast_info.parser}/{careful_info.parser}, expected fast/careful"
-        )
+        raise RuntimeError(f"{name}: parsers {fast_info.parser}/{careful_info.parser}, expected fast/careful")
     same = all(
-        np.array_equal(x.times, y.times) and np.array_equal(x.values, y.values)
+        x.node == y.node and np.array_equal(x.times, y.times) and np.array_equal(x.values, y.values)
         for x, y in zip(fast_clip.tracks, careful_clip.tracks, strict=True)
     )
     fast_s, careful_s = statistics.median(a), statistics.median(b)
     notes.append(
-        f"node CSV: {ROWS:,} rows, {nodes} nodes, {path.stat().st_size / 1e6:.1f} MB; read_csv 3 alternating "
-        f"calls each: fast {spread(a, 's')}, careful {spread(b, 's')}; clips identical: {same}"
+        f"{name}: {ROWS:,} rows, {len(fast_clip.nodes)} node(s), {path.stat().st_size / 1e6:.1f} MB ({how}); "
+        f"read_csv 3 alternating calls each: fast {spread(a, 's')}, careful {spread(b, 's')}; clips "
+        f"identical: {same}"
     )
-    return [
-        Row(
-            "read 1M-row CSV with a node column, s (vs careful reader)",
-            f"{fast_s:.2f}",
-            f"{careful_s:.2f}",
-            fmt_ratio(careful_s / fast_s),
-            "identical clips",
-            verdict(same),
-        )
-    ]
+    return Row(
+        f"read 1M-row CSV {label}, s (vs careful reader)",
+        f"{fast_s:.2f}",
+        f"{careful_s:.2f}",
+        fmt_ratio(careful_s / fast_s),
+        "identical clips",
+        verdict(same),
+    )
 
 
 def time_pair(
@@ -800,7 +810,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         rows: list[Row] = []
         if "csv" in parts:
             rows += end_to_end(work, args.runs, notes)
-            rows += node_csv(work, notes)
+            rows += wide_csv(work, notes)
         if "inproc" in parts:
             rows += in_process(notes)
         if "startup" in parts:

@@ -1,5 +1,6 @@
-"""The fast path for CSV bodies of numbers (and at most one node column): numpy's C parser on the raw
-bytes, in two processes when large; the node names are read apart (parse_labels).
+"""The fast path for CSV bodies of numbers (with at most one node column, and columns quatconv ignores):
+numpy's C parser on the raw bytes, in two processes when large; the node names are read apart
+(parse_labels), and rows_are_whole checks what numpy does not when it reads only some columns.
 
 It only ever says "here are the numbers" or "not me" (None): any irregularity (comments, quotes, blank
 or short lines, anything numpy refuses) sends the file to csv_io's line-by-line reader, which is the
@@ -144,17 +145,21 @@ def _parse_in_two_processes(
         shared.close()
 
 
+def rows_are_whole(data: bytes, body_start: int, delimiter: str, ncols: int, rows: int) -> bool:
+    """Whether each of the `rows` rows numpy read has exactly ncols cells, for parses with usecols (numpy
+    ignores cells past the columns asked for). Valid when the last column was among those asked for:
+    numpy then fails a row with fewer cells, so exactly ncols - 1 delimiters per row leaves none with
+    more."""
+    return data.count(delimiter.encode("ascii"), body_start) == rows * (ncols - 1)
+
+
 def parse_labels(
-    data: bytes, body_start: int, skip_lines: int, delimiter: str, column: int, ncols: int, rows: int
+    data: bytes, body_start: int, skip_lines: int, delimiter: str, column: int, rows: int
 ) -> tuple[np.ndarray, list[str]] | None:
-    """The text column (node names) of a body whose other columns parse_numeric read as `rows` rows: per
-    row the index of its name, names numbered in first-seen order, and the names (stripped, as the careful
-    reader strips them). None, for the careful reader to say what is wrong, unless every row has exactly
-    ncols cells and every name is non-empty and shorter than LABEL_BYTES."""
-    # numpy ignores cells past the columns asked for; each row needs all ncols (both parses asked for
-    # every column), so exactly ncols - 1 delimiters per row means no row has more.
-    if data.count(delimiter.encode("ascii"), body_start) != rows * (ncols - 1):
-        return None
+    """The text column (node names) of a body whose numbers parse_numeric read as `rows` whole rows
+    (rows_are_whole): per row the index of its name, names numbered in first-seen order, and the names
+    (stripped, as the careful reader strips them). None, for the careful reader to say what is wrong,
+    unless every name is non-empty and shorter than LABEL_BYTES."""
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

@@ -21,7 +21,7 @@ from typing import BinaryIO
 import numpy as np
 
 from . import rotations
-from .csv_fast import first_seen, parse_labels, parse_numeric
+from .csv_fast import first_seen, parse_labels, parse_numeric, rows_are_whole
 from .defaults import (
     COLUMN_NAMES,
     MATRIX_TOLERANCE,
@@ -494,24 +494,32 @@ def read_csv(
     ]
     numeric = {n: found[n] for n in numeric_names}
     ncols = len(headers)
-    # The fast path takes bodies of numbers, and of numbers and a node column.
+    # The fast path reads the numbers with numpy, the node column apart, and skips the columns quatconv
+    # does not know (but the last, read as numbers so that numpy fails a row without it: see
+    # rows_are_whole; a text column there sends the file to the careful reader).
     numeric_cols = sorted(numeric.values())
-    text_cols = [c for c in range(ncols) if c not in numeric_cols]
-    fast = body_start >= 0 and text_cols == ([] if node_index is None else [node_index])
+    ignored = [c for c in range(ncols) if c not in numeric_cols and c != node_index]
     values = None
     fast_groups: tuple[np.ndarray, list[str]] | None = None
-    if fast:
-        usecols = None if node_index is None else numeric_cols
+    if body_start >= 0:
+        usecols = None
+        if node_index is not None or ignored:
+            usecols = sorted({*numeric_cols, *([ncols - 1] if ncols - 1 in ignored else [])})
         full = parse_numeric(src.data, body_start, header_index + 1, delimiter, ncols, usecols)
-        if full is not None and node_index is not None:
-            fast_groups = parse_labels(
-                src.data, body_start, header_index + 1, delimiter, node_index, ncols, full.shape[0]
-            )
-            full = full if fast_groups is not None else None
+        if full is not None and usecols is not None:
+            if not rows_are_whole(src.data, body_start, delimiter, ncols, full.shape[0]):
+                full = None
+            elif node_index is not None:
+                fast_groups = parse_labels(
+                    src.data, body_start, header_index + 1, delimiter, node_index, full.shape[0]
+                )
+                full = full if fast_groups is not None else None
         if full is not None:
-            position = {c: k for k, c in enumerate(numeric_cols)}
+            position = {c: k for k, c in enumerate(usecols or range(ncols))}
             order = [position[c] for c in numeric.values()]
-            values = full if order == list(range(len(order))) else full[:, order]
+            # C order, as the careful reader builds it: full[:, order] is Fortran-ordered, and the row norms
+            # downstream would then round differently in the last bit.
+            values = full if order == list(range(full.shape[1])) else np.ascontiguousarray(full[:, order])
     line_numbers: np.ndarray | None = None
     node_names: list[str] | None = None
 

@@ -225,6 +225,54 @@ def test_fast_and_careful_parsers_agree_with_a_node_column(rows, node_at, delimi
         np.testing.assert_array_equal(fast_track.values, careful_track.values)
 
 
+extra_cell = st.one_of(number.map(repr), st.sampled_from(["ok", "status 3", "", "-", "1e5"]))
+
+
+@settings(max_examples=80, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(st.tuples(node_name, number, number, number, extra_cell, extra_cell), min_size=1, max_size=30),
+    st.permutations(["time", "qx", "qy", "qz", "qw", "extra", "more", "node"]),
+    st.booleans(),
+    st.sampled_from([",", ";", "\t"]),
+)
+def test_fast_and_careful_parsers_agree_with_columns_quatconv_ignores(rows, columns, with_node, delimiter):
+    # Columns quatconv does not know (IMU extras, frame counters, status text) anywhere, the last one
+    # included; with or without a node column. Either both readers give the same clip or both refuse.
+    columns = [c for c in columns if with_node or c != "node"]
+    lines = []
+    for k, (name, a, b, c, extra, more) in enumerate(rows):
+        norm = max(abs(a) + abs(b) + abs(c), 1.0)
+        cells = {"time": f"{k * 0.5!r}", "qx": repr(a / norm), "qy": repr(b / norm), "qz": repr(c / norm)}
+        cells |= {"qw": "1.0", "extra": extra, "more": more, "node": name}
+        lines.append(delimiter.join(cells[col] for col in columns))
+    plain = "\n".join([delimiter.join(columns), *lines]) + "\n"
+    outcomes = []
+    for text in (plain, plain + "# end\n"):  # the comment line sends the second down the careful path
+        try:
+            clip, info = read(text)
+            outcomes.append(
+                (info.parser, [(t.node, t.times.tolist(), t.values.tolist()) for t in clip.tracks])
+            )
+        except InputDataError as exc:
+            outcomes.append(("error", str(exc)))
+    (fast_parser, fast), (careful_parser, careful) = outcomes
+    assert careful_parser in ("careful", "error")
+    assert fast == careful
+    # The fast path reads the last column as numbers when quatconv ignores it (so numpy sees whole rows):
+    # text there, or an empty cell, is for the careful reader.
+    last_cells = [line.split(delimiter)[-1] for line in lines]
+    last_numeric = columns[-1] not in ("extra", "more") or all(_is_number(cell) for cell in last_cells)
+    if careful_parser == "careful":
+        assert fast_parser == ("fast" if last_numeric else "careful")
+
+
+def _is_number(cell: str) -> bool:
+    try:
+        return np.isfinite(float(cell))
+    except ValueError:
+        return False
+
+
 @pytest.mark.parametrize(
     ("bad_line", "message"),
     [
@@ -249,6 +297,23 @@ def test_a_separator_byte_next_to_a_number_is_refused_on_either_path(node, separ
     shown = re.escape(repr(f"1{separator}"))
     with pytest.raises(InputDataError, match=rf"^t\.csv:2: column 'qw': {shown} is not a number"):
         read(text)
+
+
+@pytest.mark.parametrize(
+    ("bad_line", "message"),
+    [
+        ("0.5,0,0,1,7,8", r":4: long row: expected 5 cells as in the header, got 6"),
+        ("0.5,0,0,1", r":4: short row: expected 5 cells as in the header, got 4"),
+    ],
+)
+def test_rows_of_the_wrong_width_are_found_when_an_ignored_column_is_skipped(bad_line, message):
+    # quatconv ignores 'gyro'; the fast path reads it (the last column) only so that numpy fails a row
+    # without it, and counts the delimiters for a row with a cell too many.
+    text = f"time,rx,ry,rz,gyro\n0,0,0,1,5\n0.25,0,0,1,5\n{bad_line}\n1,0,0,2,5\n"
+    with pytest.raises(InputDataError, match=message):
+        read(text, euler="XYZ", degrees=True)
+    _, info = read("time,rx,ry,rz,gyro\n0,0,0,1,5\n1,0,0,2,5\n", euler="XYZ", degrees=True)
+    assert info.parser == "fast"
 
 
 def test_a_node_name_too_long_for_the_fast_path_is_read_whole():
