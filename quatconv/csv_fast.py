@@ -76,8 +76,8 @@ def parse_numeric(
 ) -> np.ndarray | None:
     """All rows after the header as an (N, ncols) float64 array, or None to leave the file to the careful
     reader. data: the whole file (ASCII); body_start: offset of the first row; skip_lines: lines before it.
-    usecols: only these columns, in this order (the others are parse_labels' business; numpy does not
-    check that a row has no extra cells then, so parse_labels counts the delimiters).
+    usecols: only these columns, in this order (numpy does not check that a row has no extra cells
+    then: rows_are_whole does).
     """
     if data.find(b"#", body_start) >= 0 or data.find(b'"', body_start) >= 0:
         return None
@@ -98,9 +98,9 @@ def _parse_in_two_processes(
     split = data.find(b"\n", body_start + (len(data) - body_start) // 2) + 1
     if split <= 0 or split >= len(data):
         return _loadtxt(data, delimiter, skip_lines, ncols, usecols)
-    # A row holds at least one character and one separator per column, which bounds the row count;
-    # pages of the shared map that are never written cost nothing.
-    capacity = (len(data) - split) // (2 * ncols) + 1
+    # A row holds at least its ncols - 1 separators and a line end (cells of ignored columns may be
+    # empty), which bounds the row count; pages of the shared map that are never written cost nothing.
+    capacity = (len(data) - split) // ncols + 1
     width = ncols if usecols is None else len(usecols)
     shared = mmap.mmap(-1, 8 + capacity * width * 8)  # anonymous and shared with the child
     with warnings.catch_warnings():

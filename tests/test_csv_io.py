@@ -316,6 +316,21 @@ def test_rows_of_the_wrong_width_are_found_when_an_ignored_column_is_skipped(bad
     assert info.parser == "fast"
 
 
+def test_two_process_parse_takes_rows_of_empty_ignored_cells(tmp_path, monkeypatch):
+    # Rows shorter than two bytes a column (empty cells in columns quatconv ignores) must still fit the
+    # child's share of the buffer, or the whole file would drop to the careful reader.
+    from quatconv import csv_fast
+
+    extra = ",".join(f"x{k}" for k in range(12))
+    path = tmp_path / "sparse.csv"
+    path.write_text(
+        f"time,qx,qy,qz,qw,{extra},last\n" + "".join(f"{k},0,0,0,1{',' * 12},5\n" for k in range(2000))
+    )
+    monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 1)
+    clip, info = read_csv(path, max_step=0, return_info=True)
+    assert (info.parser, clip.tracks[0].key_count) == ("fast", 2000)
+
+
 def test_a_node_name_too_long_for_the_fast_path_is_read_whole():
     from quatconv import csv_fast
 
