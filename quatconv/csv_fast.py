@@ -22,6 +22,7 @@ import signal
 import struct
 import sys
 import warnings
+from typing import Any
 
 import numpy as np
 
@@ -33,22 +34,27 @@ LABEL_BYTES = 64
 sends the file to the careful reader."""
 
 
+def _numpy_loadtxt(
+    data: bytes, delimiter: str, skip_lines: int, usecols: list[int] | None, dtype: Any, ndmin: int
+) -> np.ndarray | None:
+    """numpy's parser on the bytes, or None where it refuses them."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "input contained no data" and the like: the shape check decides
+            return np.loadtxt(
+                io.BytesIO(data), delimiter=delimiter, skiprows=skip_lines, dtype=dtype, ndmin=ndmin,
+                usecols=usecols,
+            )  # fmt: skip
+    except ValueError:
+        return None
+
+
 def _loadtxt(
     data: bytes, delimiter: str, skip_lines: int, ncols: int, usecols: list[int] | None = None
 ) -> np.ndarray | None:
     width = ncols if usecols is None else len(usecols)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # "input contained no data" and the like: the shape check decides
-            values = np.loadtxt(
-                io.BytesIO(data),
-                delimiter=delimiter,
-                skiprows=skip_lines,
-                dtype=np.float64,
-                ndmin=2,
-                usecols=usecols,
-            )
-    except ValueError:
+    values = _numpy_loadtxt(data, delimiter, skip_lines, usecols, np.float64, 2)
+    if values is None:
         return None
     if values.size == 0:
         return np.empty((0, width))
@@ -160,20 +166,8 @@ def parse_labels(
     (rows_are_whole): per row the index of its name, names numbered in first-seen order, and the names
     (stripped, as the careful reader strips them). None, for the careful reader to say what is wrong,
     unless every name is non-empty and shorter than LABEL_BYTES."""
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            raw = np.loadtxt(
-                io.BytesIO(data),
-                delimiter=delimiter,
-                skiprows=skip_lines,
-                dtype=f"S{LABEL_BYTES}",
-                ndmin=1,
-                usecols=(column,),
-            )
-    except ValueError:
-        return None
-    if raw.shape != (rows,):
+    raw = _numpy_loadtxt(data, delimiter, skip_lines, [column], f"S{LABEL_BYTES}", 1)
+    if raw is None or raw.shape != (rows,):
         return None
     ids, distinct = first_seen(raw)
     if any(len(name) >= LABEL_BYTES for name in distinct):

@@ -112,6 +112,11 @@ def _check_points(track: Track, source: Track | None = None) -> tuple[np.ndarray
     return points, ref
 
 
+def _chord_deg(chord: np.ndarray) -> np.ndarray:
+    """The rotation angle in degrees of a chord c between sign-aligned unit quaternions: 4 asin(c / 2)."""
+    return np.degrees(4.0 * np.arcsin(np.minimum(chord / 2.0, 1.0)))
+
+
 def _fast_errors(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
     """_errors through the chord between sign-aligned unit quaternions (a few passes, not a product):
     the same angles to rounding, for the O(N) checks over every point."""
@@ -120,7 +125,7 @@ def _fast_errors(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
     dot = np.einsum("ij,ij->i", got, ref)
     diff = got - np.where(dot < 0, -1.0, 1.0)[:, None] * ref
     chord = np.sqrt(np.einsum("ij,ij->i", diff, diff))
-    return np.degrees(4.0 * np.arcsin(np.minimum(chord / 2.0, 1.0)))
+    return _chord_deg(chord)
 
 
 def channel_error(path: str, got: np.ndarray, ref: np.ndarray) -> np.ndarray:
@@ -198,8 +203,7 @@ def _check_storage(track: Track, stored: Track, points: np.ndarray, target: np.n
     # stored is LINEAR or STEP: a CUBICSPLINE source arrives as its LINEAR subdivision.
     _walk.curve_errors(values, target, error, stored.key_count, rotation, stored.interpolation == "STEP")
     k = int(np.argmax(error))
-    # chord c between unit quaternions <-> rotation angle 4 asin(c / 2)
-    worst = math.degrees(4.0 * math.asin(min(error[k] / 2.0, 1.0))) if rotation else float(error[k])
+    worst = float(_chord_deg(error[k])) if rotation else float(error[k])
     if not worst <= bound:  # NaN too (an overflow) is over any bound
         unit = " deg" if rotation else ""
         where = f"the key at t={points[k]:.9g} s" if k % 2 == 0 else f"t={points[k]:.9g} s between two keys"
@@ -287,8 +291,7 @@ def _select_one(p: _Prepared, min_dot: float) -> tuple[np.ndarray, np.ndarray]:
         ref = np.ascontiguousarray(p.ref, dtype=np.float64)
         _walk.errors(times, values, points, ref, kept, err, rotation, step, NLERP_ANGLE)
     if rotation:
-        # chord c between unit quaternions <-> rotation angle 4 asin(c / 2)
-        err = np.degrees(4.0 * np.arcsin(np.minimum(err / 2.0, 1.0)))
+        err = _chord_deg(err)
     return keep.view(bool), err
 
 

@@ -267,3 +267,14 @@ class GltfBuilder:
         """A .gltf with its buffer in a base64 data: URI."""
         path.write_bytes(self.json_bytes(self.data_uri()))
         return path
+
+
+def door_builder() -> GltfBuilder:
+    """One node, one LINEAR rotation channel: accessor 0 = 3 times, accessor 1 = 3 rotation keys (the
+    valid starting point that error, limit and corpus cases break one thing in)."""
+    b = GltfBuilder()
+    node = b.add_node("door")
+    times = b.add_times([0.0, 0.5, 1.0])
+    keys = b.add_values([[0, 0, 0, 1], [0, 0, 0.38268343, 0.9238795], [0, 0, 0.70710677, 0.70710677]])
+    b.add_animation([(node, "rotation", times, keys, "LINEAR")], name="open")
+    return b

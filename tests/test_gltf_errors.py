@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.gltf_builder import FLOAT, UNSIGNED_SHORT, GltfBuilder, glb_container
+from tests.gltf_builder import FLOAT, UNSIGNED_SHORT, GltfBuilder, door_builder, glb_container
 
 # Inputs here are broken on purpose; the few tests that convert successfully validate their output themselves.
 pytestmark = pytest.mark.no_validate
@@ -89,16 +89,6 @@ def assert_error(
     return line
 
 
-def valid_builder() -> GltfBuilder:
-    """One node, one LINEAR rotation channel: accessor 0 = 3 times, accessor 1 = 3 rotation keys."""
-    b = GltfBuilder()
-    node = b.add_node("door")
-    times = b.add_times([0.0, 0.5, 1.0])
-    keys = b.add_values([[0, 0, 0, 1], [0, 0, 0.38268343, 0.9238795], [0, 0, 0.70710677, 0.70710677]])
-    b.add_animation([(node, "rotation", times, keys, "LINEAR")], name="open")
-    return b
-
-
 def glb_json(path: Path) -> bytes:
     data = path.read_bytes()
     return data[20 : 20 + struct.unpack_from("<I", data, 12)[0]]
@@ -117,7 +107,7 @@ def embedded(tmp_path: Path, b: GltfBuilder, name: str = "in.gltf") -> Path:
 
 def test_a_valid_file_converts(tmp_path, validator):
     """The base file of every case below is fine: each failure comes from the one thing a test breaks."""
-    src = embedded(tmp_path, valid_builder())
+    src = embedded(tmp_path, door_builder())
     out = tmp_path / "ok.glb"
     proc, _ = run_convert(src, out)
     assert proc.returncode == 0, proc.stderr
@@ -149,7 +139,7 @@ def bad_uri(case: str, target: Path, folder: Path) -> str:
 
 @pytest.mark.parametrize("case", URI_CASES)
 def test_buffer_uri_leaving_the_folder_is_refused(tmp_path, case):
-    b = valid_builder()
+    b = door_builder()
     outside = tmp_path / "outside"
     outside.mkdir()
     target = outside / "secret.bin"
@@ -163,7 +153,7 @@ def test_buffer_uri_leaving_the_folder_is_refused(tmp_path, case):
 
 @pytest.mark.parametrize("case", URI_CASES)
 def test_image_uri_leaving_the_folder_is_refused(tmp_path, case):
-    b = valid_builder()
+    b = door_builder()
     outside = tmp_path / "outside"
     outside.mkdir()
     target = outside / "secret.png"
@@ -179,7 +169,7 @@ def test_image_uri_leaving_the_folder_is_refused(tmp_path, case):
 
 def test_buffer_uri_inside_the_folder_through_a_symlink_is_fine(tmp_path, validator):
     """The symlink rule is about where a link leads, not about links: one staying inside is read."""
-    b = valid_builder()
+    b = door_builder()
     folder = tmp_path / "in"
     (folder / "data").mkdir(parents=True)
     (folder / "data" / "real.bin").write_bytes(bytes(b.blob))
@@ -196,7 +186,7 @@ def test_buffer_uri_inside_the_folder_through_a_symlink_is_fine(tmp_path, valida
 
 def billion_key_file(tmp_path: Path, which: str, count: int, with_view: bool) -> tuple[Path, int]:
     """A small .gltf whose input (accessor 0) or output (accessor 1) claims count elements."""
-    b = valid_builder()
+    b = door_builder()
     index = 0 if which == "input" else 1
     accessor = b.json["accessors"][index]
     accessor["count"] = count
@@ -229,31 +219,31 @@ def test_sparse_accessor_without_view_claiming_a_billion_elements_fails_fast(tmp
 
 
 def test_accessor_offset_past_its_view(tmp_path):
-    b = valid_builder()
+    b = door_builder()
     b.json["accessors"][1]["byteOffset"] = 16  # 3 VEC4 floats need 48 bytes; the view has 48
     assert_error(embedded(tmp_path, b), tmp_path, pointer="/accessors/1", says=("bufferView",))
 
 
 def test_accessor_stride_overflowing_its_view(tmp_path):
-    b = valid_builder()
+    b = door_builder()
     b.json["bufferViews"][1]["byteStride"] = 32  # 3 elements 32 bytes apart need 80 bytes; the view has 48
     assert_error(embedded(tmp_path, b), tmp_path, pointer="/accessors/1", says=("80",))
 
 
 def test_accessor_offset_not_aligned_to_its_components(tmp_path):
-    b = valid_builder()
+    b = door_builder()
     b.json["accessors"][1]["byteOffset"] = 2
     assert_error(embedded(tmp_path, b), tmp_path, pointer="/accessors/1", says=("aligned",))
 
 
 def test_buffer_view_overflowing_its_buffer(tmp_path):
-    b = valid_builder()
+    b = door_builder()
     b.json["bufferViews"][1]["byteLength"] = 4096
     assert_error(embedded(tmp_path, b), tmp_path, pointer="/bufferViews/1", says=("overflow",))
 
 
 def test_buffer_longer_than_its_data(tmp_path):
-    b = valid_builder()
+    b = door_builder()
     src = embedded(tmp_path, b)
     doc = json.loads(src.read_text())
     doc["buffers"][0]["byteLength"] = 10**9
@@ -284,14 +274,14 @@ def test_valid_json_that_is_not_gltf(tmp_path, text):
 
 
 def test_gltf_1_asset_version_is_unsupported(tmp_path):
-    b = valid_builder()
+    b = door_builder()
     b.json["asset"]["version"] = "1.0"
     assert_error(embedded(tmp_path, b), tmp_path, code=4, pointer="/asset/version")
 
 
 @pytest.mark.parametrize("keep", [8, 40, -1])
 def test_truncated_glb(tmp_path, keep):
-    data = valid_builder().glb_bytes()
+    data = door_builder().glb_bytes()
     src = tmp_path / "in.glb"
     src.write_bytes(data[:keep])
     line = assert_error(src, tmp_path, existing=data if keep == 40 else None)
@@ -300,7 +290,7 @@ def test_truncated_glb(tmp_path, keep):
 
 
 def test_wrong_glb_magic(tmp_path):
-    data = bytearray(valid_builder().glb_bytes())
+    data = bytearray(door_builder().glb_bytes())
     data[:4] = b"glTX"
     src = tmp_path / "in.glb"
     src.write_bytes(bytes(data))
@@ -310,7 +300,7 @@ def test_wrong_glb_magic(tmp_path):
 @pytest.mark.parametrize("version", [1])
 def test_wrong_glb_version(tmp_path, version):
     """GLB version 1 is glTF 1.0's binary container: a real format quatconv does not read (exit 4)."""
-    data = bytearray(valid_builder().glb_bytes())
+    data = bytearray(door_builder().glb_bytes())
     struct.pack_into("<I", data, 4, version)
     src = tmp_path / "in.glb"
     src.write_bytes(bytes(data))
@@ -319,7 +309,7 @@ def test_wrong_glb_version(tmp_path, version):
 
 @pytest.mark.parametrize("chunk", ["json", "bin"])
 def test_glb_chunk_length_past_the_end(tmp_path, chunk):
-    b = valid_builder()
+    b = door_builder()
     data = bytearray(b.glb_bytes())
     json_length = struct.unpack_from("<I", data, 12)[0]
     at = 12 if chunk == "json" else 20 + json_length
@@ -330,7 +320,7 @@ def test_glb_chunk_length_past_the_end(tmp_path, chunk):
 
 
 def test_glb_header_length_differs_from_the_file(tmp_path):
-    data = bytearray(valid_builder().glb_bytes())
+    data = bytearray(door_builder().glb_bytes())
     struct.pack_into("<I", data, 8, len(data) + 4096)
     src = tmp_path / "in.glb"
     src.write_bytes(bytes(data))
@@ -338,14 +328,14 @@ def test_glb_header_length_differs_from_the_file(tmp_path):
 
 
 def test_glb_without_the_bin_chunk_its_buffer_needs(tmp_path):
-    b = valid_builder()
+    b = door_builder()
     src = tmp_path / "in.glb"
     src.write_bytes(glb_container(b.json_bytes(None)))
     assert_error(src, tmp_path, pointer="/buffers/0", says=("BIN",))
 
 
 def test_missing_external_buffer_file(tmp_path):
-    b = valid_builder()
+    b = door_builder()
     folder = tmp_path / "in"
     folder.mkdir()
     src = folder / "model.gltf"
@@ -355,7 +345,7 @@ def test_missing_external_buffer_file(tmp_path):
 
 @pytest.mark.parametrize("payload", ["@@@@", "AAAA=AAA"])
 def test_bad_base64_in_a_data_uri(tmp_path, payload):
-    b = valid_builder()
+    b = door_builder()
     folder = tmp_path / "in"
     folder.mkdir()
     src = folder / "model.gltf"
@@ -364,7 +354,7 @@ def test_bad_base64_in_a_data_uri(tmp_path, payload):
 
 
 def test_data_uri_of_the_wrong_media_type(tmp_path):
-    b = valid_builder()
+    b = door_builder()
     src = tmp_path / "in.gltf"
     src.write_bytes(b.json_bytes(b.data_uri().replace("application/octet-stream", "text/plain")))
     assert_error(src, tmp_path, pointer="/buffers/0", says=("text/plain",))
@@ -374,14 +364,14 @@ def test_data_uri_of_the_wrong_media_type(tmp_path):
 
 
 def test_unknown_interpolation(tmp_path):
-    b = valid_builder()
+    b = door_builder()
     b.json["animations"][0]["samplers"][0]["interpolation"] = "SMOOTH"
     assert_error(embedded(tmp_path, b), tmp_path, pointer="/animations/0/samplers/0", says=("SMOOTH",))
 
 
 @pytest.mark.parametrize("interpolation", ["LINEAR", "CUBICSPLINE"])
 def test_output_count_does_not_match_the_input(tmp_path, interpolation):
-    b = valid_builder()
+    b = door_builder()
     b.json["animations"][0]["samplers"][0]["interpolation"] = interpolation  # CUBICSPLINE needs 9
     b.json["accessors"][1]["count"] = 2
     assert_error(embedded(tmp_path, b), tmp_path, pointer="/accessors/1")
@@ -433,7 +423,7 @@ def test_nan_or_infinity_in_float_data(tmp_path, where, bad):
 
 
 def sparse_file(tmp_path: Path, indices: list[int]) -> Path:
-    b = valid_builder()
+    b = door_builder()
     index_view = b.add_view(np.array(indices, "<u2").tobytes())
     value_view = b.add_view(np.tile(np.array([0, 0, 0, 1], "<f4"), len(indices)).tobytes())
     b.json["accessors"][1]["sparse"] = b.sparse(len(indices), index_view, UNSIGNED_SHORT, value_view)
@@ -457,7 +447,7 @@ def test_sparse_count_above_the_accessor_count(tmp_path):
 
 @pytest.mark.parametrize("index", [1])
 def test_normalized_flag_on_float(tmp_path, index):
-    b = valid_builder()
+    b = door_builder()
     b.json["accessors"][index]["normalized"] = True
     assert_error(embedded(tmp_path, b), tmp_path, pointer=f"/accessors/{index}", says=("normalized",))
 
@@ -481,7 +471,7 @@ def test_integer_rotation_without_normalized(tmp_path):
     ],
 )
 def test_reference_to_a_missing_object(tmp_path, field, value, pointer):
-    b = valid_builder()
+    b = door_builder()
     animation = b.json["animations"][0]
     if field == "node":
         animation["channels"][0]["target"]["node"] = value
@@ -493,7 +483,7 @@ def test_reference_to_a_missing_object(tmp_path, field, value, pointer):
 
 
 def test_the_same_node_path_twice_in_one_animation(tmp_path):
-    b = valid_builder()
+    b = door_builder()
     channels = b.json["animations"][0]["channels"]
     channels.append(json.loads(json.dumps(channels[0])))
     assert_error(embedded(tmp_path, b), tmp_path, pointer="/animations/0/channels/1", says=("twice",))
@@ -510,7 +500,7 @@ def test_no_animations(tmp_path):
 
 @pytest.mark.parametrize("extension", ["EXT_meshopt_compression"])
 def test_unknown_required_extension_is_unsupported(tmp_path, extension):
-    b = valid_builder()
+    b = door_builder()
     b.json["extensionsUsed"] = [extension]
     b.json["extensionsRequired"] = [extension]
     src = embedded(tmp_path, b)
@@ -520,7 +510,7 @@ def test_unknown_required_extension_is_unsupported(tmp_path, extension):
 
 
 def test_known_extension_in_extensions_required_is_fine(tmp_path, validator):
-    b = valid_builder()
+    b = door_builder()
     b.json["extensionsUsed"] = ["KHR_mesh_quantization"]
     b.json["extensionsRequired"] = ["KHR_mesh_quantization"]
     src = embedded(tmp_path, b)

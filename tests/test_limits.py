@@ -11,21 +11,11 @@ import numpy as np
 import pytest
 
 from quatconv import defaults
-from tests.gltf_builder import GltfBuilder
+from tests.gltf_builder import GltfBuilder, door_builder
 from tests.processes import run_quatconv
 
 ROWS = 3_000_000
 BASELINE_MB = 130  # Python, numpy and click, plus the input's bytes: far below what parsing them needs
-
-
-def valid_builder() -> GltfBuilder:
-    """One node, one LINEAR rotation channel: accessor 0 = 3 times, accessor 1 = 3 rotation keys."""
-    b = GltfBuilder()
-    node = b.add_node("door")
-    times = b.add_times([0.0, 0.5, 1.0])
-    keys = b.add_values([[0, 0, 0, 1], [0, 0, 0.38268343, 0.9238795], [0, 0, 0.70710677, 0.70710677]])
-    b.add_animation([(node, "rotation", times, keys, "LINEAR")], name="open")
-    return b
 
 
 def _assert_refused(run, fragment: str, folder: Path) -> str:
@@ -69,7 +59,7 @@ def test_max_keys_counts_rows_not_comments_or_blank_lines(tmp_path):
 def test_max_keys_refuses_a_gltf_channel_before_reading_it(tmp_path):
     folder = tmp_path / "in"
     folder.mkdir()
-    src = valid_builder().write_glb(folder / "three.glb")  # 3 keys on accessor 0
+    src = door_builder().write_glb(folder / "three.glb")  # 3 keys on accessor 0
     error = _assert_refused(
         run_quatconv(["convert", src, "-o", tmp_path / "o.glb", "--max-keys", "2"]),
         "/accessors/0: count 3 is more than the limit of 2 keys (raise it with --max-keys N)",

@@ -65,6 +65,13 @@ def oracle_error_deg(source: Track, reduced: Track) -> np.ndarray:
     return np.degrees((ref.inv() * got).magnitude())
 
 
+def keys_and_midpoints(times: np.ndarray) -> np.ndarray:
+    """The compiled walk's check points: key k at 2k, the midpoint after it at 2k + 1."""
+    points = np.empty(2 * times.size - 1)
+    points[0::2], points[1::2] = times, 0.5 * (times[:-1] + times[1:])
+    return points
+
+
 def kept_angles_deg(track: Track) -> np.ndarray:
     r = Rotation.from_quat(track.values)
     return np.degrees((r[:-1].inv() * r[1:]).magnitude())
@@ -377,8 +384,7 @@ def test_the_errors_the_walk_records_are_those_of_the_kept_keys(path, interpolat
         values = np.cumsum(np.cumsum(rng.normal(0, 3e-4, (n, 3)), axis=0), axis=0)
     if interpolation == "STEP":
         values = np.repeat(values[::10], 10, axis=0)  # held values: runs of repeats to drop
-    points = np.empty(2 * n - 1)
-    points[0::2], points[1::2] = times, 0.5 * (times[:-1] + times[1:])
+    points = keys_and_midpoints(times)
     ref = spec_eval.evaluate_many(times, values, interpolation, path, points)
     keep, recorded, recomputed = np.zeros(n, dtype=np.uint8), np.full(2 * n - 1, np.nan), np.empty(2 * n - 1)
     args = (path == "rotation", interpolation == "STEP")
@@ -400,8 +406,7 @@ def test_check_values_and_curve_errors_follow_the_glTF_sampler(path, interpolati
         values = make_continuous(from_rotvec(rng.normal(0, 1.0, (n, 3))))  # steps up to ~170 degrees
     else:
         values = rng.normal(1, 0.2, (n, 3))
-    points = np.empty(2 * n - 1)
-    points[0::2], points[1::2] = times, 0.5 * (times[:-1] + times[1:])
+    points = keys_and_midpoints(times)
     oracle = spec_eval.evaluate_many(times, values, interpolation, path, points)
     got = np.empty_like(oracle)
     args = (path == "rotation", interpolation == "STEP")

@@ -34,6 +34,7 @@ from tests.gltf_builder import (  # noqa: E402
     UNSIGNED_INT,
     UNSIGNED_SHORT,
     GltfBuilder,
+    door_builder,
     glb_container,
 )
 
@@ -137,22 +138,12 @@ def make_recipe(recipe: str) -> bytes:
 # glTF and GLB ------------------------------------------------------------------------------------------
 
 
-def base() -> GltfBuilder:
-    """One node, one LINEAR rotation channel: accessor 0 = 3 times, accessor 1 = 3 rotation keys."""
-    b = GltfBuilder()
-    node = b.add_node("door")
-    times = b.add_times([0.0, 0.5, 1.0])
-    keys = b.add_values([[0, 0, 0, 1], [0, 0, 0.38268343, 0.9238795], [0, 0, 0.70710677, 0.70710677]])
-    b.add_animation([(node, "rotation", times, keys, "LINEAR")], name="open")
-    return b
-
-
 Edit = Callable[[dict[str, Any]], Any]
 
 
 def gltf(edit: Edit | None = None, b: GltfBuilder | None = None, uri: str | None = None) -> bytes:
     """A .gltf (buffer as a data: URI, or uri) with edit applied to the finished JSON document."""
-    b = b or base()
+    b = b or door_builder()
     doc = b.document(uri if uri is not None else b.data_uri())
     if edit:
         edit(doc)
@@ -160,7 +151,7 @@ def gltf(edit: Edit | None = None, b: GltfBuilder | None = None, uri: str | None
 
 
 def glb(edit: Edit | None = None, b: GltfBuilder | None = None, **container: Any) -> bytes:
-    b = b or base()
+    b = b or door_builder()
     doc = b.document(None)
     if edit:
         edit(doc)
@@ -192,7 +183,7 @@ def delete_at(path: str) -> Edit:
 
 
 def with_sparse(indices: list[int], count: int | None = None) -> GltfBuilder:
-    b = base()
+    b = door_builder()
     index_view = b.add_view(np.array(indices, "<u2").tobytes())
     value_view = b.add_view(np.tile(np.array([0, 0, 0, 1], "<f4"), len(indices)).tobytes())
     b.json["accessors"][1]["sparse"] = b.sparse(count or len(indices), index_view, UNSIGNED_SHORT, value_view)
@@ -244,7 +235,7 @@ def short_translation() -> GltfBuilder:
 
 
 def glb_with_chunks(order: str) -> bytes:
-    b = base()
+    b = door_builder()
     text = json.dumps(b.document(None), separators=(",", ":")).encode()
     text += b" " * (-len(text) % 4)
     blob = bytes(b.blob)
@@ -272,7 +263,7 @@ def patched(data: bytes, offset: int, value: int) -> bytes:
 def gltf_cases() -> dict[str, Case]:
     good_glb = glb()
     json_length = struct.unpack_from("<I", good_glb, 12)[0]
-    b = base()
+    b = door_builder()
     data_uri = b.data_uri()
     outside = "bad/../../secret.bin"
 
@@ -316,7 +307,7 @@ def gltf_cases() -> dict[str, Case]:
         "glb-truncated-8.glb": _case(good_glb[:8], 3, "truncated GLB: 8 bytes, shorter than the 12-byte header"),
         "glb-truncated-40.glb": _case(good_glb[:40], 3, "truncated GLB: the header says"),
         "glb-chunk-header-cut.glb": _case(struct.pack("<III", 0x46546C67, 2, 16) + b"\x00" * 4, 3, "truncated GLB: chunk header at byte 12 runs past the end"),
-        "glb-missing-bin-chunk.glb": _case(glb_container(json.dumps(base().document(None)).encode()), 3, "/buffers/0: refers to the GLB BIN chunk, which the file lacks"),
+        "glb-missing-bin-chunk.glb": _case(glb_container(json.dumps(door_builder().document(None)).encode()), 3, "/buffers/0: refers to the GLB BIN chunk, which the file lacks"),
         "glb-invalid-json.glb": _case(glb_container(b'{"asset": {"version": "2.0"}'), 3, "invalid JSON at line 1"),
         # Buffers and URIs
         "gltf-uri-dotdot.gltf": uri_case("../secret.bin"),
