@@ -14,16 +14,16 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
-# Stamp files: reinstall when pyproject.toml, setup.py or the C walk (quatconv/_walk.c, built into
+# Stamp files: reinstall when pyproject.toml, setup.py or the C walk (quatconv/core/_walk.c, built into
 # quatconv/_walk*.so by the install: gcc and the Python headers are needed) change.
 # compileall: an editable install has no bytecode, and environments that set PYTHONDONTWRITEBYTECODE
 # would recompile quatconv on every run (about 80 ms of a small conversion here).
-$(VENV)/.installed: pyproject.toml setup.py quatconv/_walk.c | $(BIN)/python
+$(VENV)/.installed: pyproject.toml setup.py quatconv/core/_walk.c | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e .
 	$(BIN)/python -m compileall -q quatconv
 	touch $@
 
-$(VENV)/.installed-test: pyproject.toml setup.py quatconv/_walk.c | $(BIN)/python
+$(VENV)/.installed-test: pyproject.toml setup.py quatconv/core/_walk.c | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	$(BIN)/python -m compileall -q quatconv
 	touch $@ $(VENV)/.installed
@@ -51,7 +51,7 @@ test: $(VENV)/.installed-test $(VALIDATOR) $(THREE)
 	$(BIN)/python -m pytest
 
 # README's picture: the arm fixture against its conversion resampled at 3 fps (`make docs/plot.png`).
-docs/plot.png: fixtures/arm_quat.csv quatconv/plotting.py quatconv/curves.py | $(VENV)/.installed-test
+docs/plot.png: fixtures/arm_quat.csv quatconv/convert/plotting.py quatconv/core/curves.py | $(VENV)/.installed-test
 	@mkdir -p build docs
 	$(BIN)/quatconv convert fixtures/arm_quat.csv -o build/arm3.glb --fps 3 -q
 	$(BIN)/quatconv plot fixtures/arm_quat.csv --compare build/arm3.glb --only elbow -o $@

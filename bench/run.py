@@ -22,7 +22,7 @@ What is measured, and how:
    Both outputs are read back (bench/glb.py's own reader; gltfpack stores rotations as normalized SHORT,
    uncompressed as it runs without -c) and every output key is compared, channel by node name, with the
    input's exact LINEAR curve (slerp) at that key's time: the worst angle in degrees. In process,
-   quatconv.gltf_read.read_gltf and pygltflib's GLTF2().load alternate on the same file.
+   quatconv.io.gltf.reader.read_gltf and pygltflib's GLTF2().load alternate on the same file.
 5. Keyframe reduction: GLBs like part 4's, half the nodes piecewise constant-velocity and half smooth
    (part 4's fast motion, then a slow sway). gltf-transform resample (npm @gltf-transform/cli, default
    tolerance) runs first; its worst angular error E (glTF slerp at every source key and midpoint) becomes
@@ -292,8 +292,8 @@ def wide_csv(work: Path, notes: list[str]) -> list[Row]:
 
 
 def _fast_against_careful(path: Path, name: str, label: str, how: str, notes: list[str]) -> Row:
-    from quatconv import csv_io
-    from quatconv.csv_io import read_csv
+    from quatconv.io.csv import reader as csv_io
+    from quatconv.io.csv.reader import read_csv
 
     def careful() -> object:
         # Without the fast parser every file takes the careful reader.
@@ -354,7 +354,7 @@ def in_process(notes: list[str]) -> list[Row]:
     from scipy.spatial.transform import Rotation, Slerp
 
     import quatconv
-    from quatconv import interpolate, rotations
+    from quatconv.core import interpolate, rotations
 
     n = N_KEYS
     angles = euler_walk(n, SEED + 1)
@@ -564,7 +564,7 @@ def gltf_in(work: Path, notes: list[str]) -> list[Row]:
 
     import pygltflib
 
-    from quatconv import gltf_read
+    from quatconv.io.gltf import reader as gltf_read
 
     a, b = time_pair(
         lambda: gltf_read.read_gltf(src), lambda: pygltflib.GLTF2().load(str(src)), GLB_READ_REPEATS

@@ -25,8 +25,8 @@ _EXPORTS = {
         "UnsupportedError",
         "UsageError",
     ),
-    "model": ("Clip", "Track"),
-    "rotations": (
+    "core.model": ("Clip", "Track"),
+    "core.rotations": (
         "EULER_SEQUENCES",
         "angle_between",
         "as_axis_angle",
@@ -46,32 +46,20 @@ _EXPORTS = {
         "orthonormality_deviation",
         "rotate_vectors",
     ),
-    "interpolate": ("frame_times", "resample", "resample_clip", "sample", "slerp"),
-    "csv_io": ("read_csv",),
-    "gltf_read": ("load_gltf", "read_gltf"),
-    "gltf_write": ("write_gltf",),
-    "pipeline": ("ConvertOptions", "convert"),
+    "core.interpolate": ("frame_times", "resample", "resample_clip", "sample", "slerp"),
+    "io.csv.reader": ("read_csv",),
+    "io.gltf.reader": ("load_gltf", "read_gltf"),
+    "io.gltf.writer": ("write_gltf",),
+    "convert.flow": ("ConvertOptions", "convert"),
 }
 _MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
 __all__ = sorted(_MODULE_OF) + ["__version__"]
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports on demand
-    from .csv_io import read_csv
-    from .errors import (
-        InputDataError,
-        OutputError,
-        QuatconvError,
-        QuatconvWarning,
-        RotationValueError,
-        UnsupportedError,
-        UsageError,
-    )
-    from .gltf_read import load_gltf, read_gltf
-    from .gltf_write import write_gltf
-    from .interpolate import frame_times, resample, resample_clip, sample, slerp
-    from .model import Clip, Track
-    from .pipeline import ConvertOptions, convert
-    from .rotations import (
+    from quatconv.convert.flow import ConvertOptions, convert
+    from quatconv.core.interpolate import frame_times, resample, resample_clip, sample, slerp
+    from quatconv.core.model import Clip, Track
+    from quatconv.core.rotations import (
         EULER_SEQUENCES,
         angle_between,
         as_axis_angle,
@@ -91,6 +79,18 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports
         orthonormality_deviation,
         rotate_vectors,
     )
+    from quatconv.errors import (
+        InputDataError,
+        OutputError,
+        QuatconvError,
+        QuatconvWarning,
+        RotationValueError,
+        UnsupportedError,
+        UsageError,
+    )
+    from quatconv.io.csv.reader import read_csv
+    from quatconv.io.gltf.reader import load_gltf, read_gltf
+    from quatconv.io.gltf.writer import write_gltf
 
 
 def __getattr__(name: str) -> Any:

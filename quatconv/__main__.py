@@ -1,5 +1,5 @@
 """python -m quatconv"""
 
-from .cli import main
+from quatconv.cli.main import main
 
 main()

@@ -1,8 +1,8 @@
 """three.js as a real consumer: play a glTF file in three's GLTFLoader + AnimationMixer (tests/consumers/
 play.js, one Node process per session) and compare every animated node with quatconv's own sampler.
 
-quatconv's side reads the same file with quatconv.gltf_read.read_gltf and samples each track with
-quatconv.interpolate.sample. Both are asked for the same times: every key time (as the file stores it, in
+quatconv's side reads the same file with quatconv.io.gltf.reader.read_gltf and samples each track with
+quatconv.core.interpolate.sample. Both are asked for the same times: every key time (as the file stores it, in
 float32), the midpoint of each pair of neighbouring keys, a third of the way along, and times before the
 first key and after the last (both clamp). How three.js treats them: a time exactly on a key gives that
 key's value (its Interpolant takes t_k <= t < t_k+1, so alpha is 0 there, and slerpFlat returns the first
@@ -158,8 +158,8 @@ def compare_with_three(player: ThreePlayer, path: Path, *, against: Path | None 
     Fails (AssertionError) on any track three.js plays that quatconv does not, or the other way round, and
     on any difference over ROTATION_DEG / VECTOR_RTOL.
     """
-    from quatconv.gltf_read import read_gltf
-    from quatconv.interpolate import sample
+    from quatconv.core.interpolate import sample
+    from quatconv.io.gltf.reader import read_gltf
 
     _, doc, animations = read_gltf(against or path, return_document=True)
     stored = _output_component_types(doc.json)

@@ -1,4 +1,4 @@
-"""glTF 2.0 Appendix C, written out literally: an evaluator independent of quatconv.interpolate.
+"""glTF 2.0 Appendix C, written out literally: an evaluator independent of quatconv.core.interpolate.
 
 Takes the arrays as a file stores them (times; outputs with CUBICSPLINE's [in-tangent, value,
 out-tangent] triplets) and evaluates one time at a time, the way the specification text reads.

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from quatconv.depfile import dependency_rules, escape_make_path
+from quatconv.io.depfile import dependency_rules, escape_make_path
 
 ROOT = Path(__file__).resolve().parent.parent
 FIXTURES = ROOT / "fixtures"

@@ -12,7 +12,7 @@ import pytest
 from click.testing import CliRunner
 from scipy.spatial.transform import Rotation
 
-from quatconv.cli import cli
+from quatconv.cli.main import cli
 from tests import gltf_readback, oracle
 
 ROOT = Path(__file__).resolve().parent.parent

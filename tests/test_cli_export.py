@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from quatconv.cli import cli
-from quatconv.csv_io import read_csv
-from quatconv.gltf_read import read_gltf
-from quatconv.gltf_write import write_gltf
-from quatconv.interpolate import sample
-from quatconv.model import Clip, Track
-from quatconv.rotations import angle_between, from_axis_angle
+from quatconv.cli.main import cli
+from quatconv.core.interpolate import sample
+from quatconv.core.model import Clip, Track
+from quatconv.core.rotations import angle_between, from_axis_angle
+from quatconv.io.csv.reader import read_csv
+from quatconv.io.gltf.reader import read_gltf
+from quatconv.io.gltf.writer import write_gltf
 
 ROOT = Path(__file__).resolve().parent.parent
 REAL = ROOT / "tests" / "data" / "real-gltf"

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from quatconv.cli import cli
+from quatconv.cli.main import cli
 from tests import gltf_readback, spec_eval
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from quatconv.cli import cli
-from quatconv.health import PROBLEMS
+from quatconv.cli.main import cli
+from quatconv.core.health import PROBLEMS
 from tests.gltf_builder import SHORT, GltfBuilder
 
 FIXTURES = Path(__file__).resolve().parent.parent / "fixtures"

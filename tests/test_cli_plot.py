@@ -14,7 +14,7 @@ import pytest
 from click.testing import CliRunner
 from scipy.spatial.transform import Rotation
 
-from quatconv.cli import cli
+from quatconv.cli.main import cli
 from tests.gltf_builder import GltfBuilder
 
 pytest.importorskip("matplotlib")  # the test extra installs it; only a bare environment skips
@@ -165,7 +165,7 @@ def test_usage_and_data_errors(tmp_path):
 
 BLOCK_MATPLOTLIB = (
     "import sys; sys.modules['matplotlib'] = None; "  # a None entry makes `import matplotlib` fail
-    "from quatconv.cli import main; sys.argv = ['quatconv', *sys.argv[1:]]; main()"
+    "from quatconv.cli.main import main; sys.argv = ['quatconv', *sys.argv[1:]]; main()"
 )
 
 

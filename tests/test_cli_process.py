@@ -58,7 +58,7 @@ def test_signal_stops_cleanly_with_nothing_written(tmp_path, sig, code, message)
 
 _IMPORTS = """
 import sys
-from quatconv.cli import main
+from quatconv.cli.main import main
 sys.argv = ["quatconv", *sys.argv[1:]]
 try:
     main()

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from scipy.spatial.transform import Rotation, Slerp
 
-from quatconv.cli import cli
+from quatconv.cli.main import cli
 from tests import gltf_readback, spec_eval
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -276,7 +276,7 @@ def test_many_channels_give_one_summary_line(tmp_path):
 CORRUPT_AFTER_WRITE = """
 import sys
 import numpy as np
-import quatconv.gltf_write as gw
+import quatconv.io.gltf.writer as gw
 
 original = gw.write_document
 
@@ -297,9 +297,9 @@ def write_then_corrupt(doc, blob, output, **kw):
     return result
 
 gw.write_document = write_then_corrupt
-import quatconv.pipeline
-quatconv.pipeline.write_document = write_then_corrupt
-from quatconv.cli import main
+import quatconv.convert.flow
+quatconv.convert.flow.write_document = write_then_corrupt
+from quatconv.cli.main import main
 sys.argv = ["quatconv", *sys.argv[1:]]
 main()
 """
@@ -438,8 +438,8 @@ def test_reduce_and_verify_from_the_library_on_random_tracks(
 ):
     # End to end through pipeline.convert: either the file passes --verify (read back from disk), or
     # the storage cannot meet the bound and says so (exit 2). Nothing else: no other error, no traceback.
+    from quatconv.convert.flow import ConvertOptions, convert
     from quatconv.errors import UsageError
-    from quatconv.pipeline import ConvertOptions, convert
 
     folder = tmp_path_factory.mktemp("random")
     quats = Rotation.from_rotvec(np.cumsum(steps, axis=0)).as_quat()

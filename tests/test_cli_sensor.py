@@ -18,10 +18,10 @@ import pytest
 from click.testing import CliRunner
 from scipy.spatial.transform import Rotation
 
-from quatconv.cli import cli
-from quatconv.frames import FRAME_PRESETS, change_basis_rotations, change_basis_vectors
-from quatconv.interpolate import sample
-from quatconv.model import Track
+from quatconv.cli.main import cli
+from quatconv.core.basis import FRAME_PRESETS, change_basis_rotations, change_basis_vectors
+from quatconv.core.interpolate import sample
+from quatconv.core.model import Track
 from tests import gltf_readback, oracle
 
 QUATCONV = [sys.executable, "-m", "quatconv"]

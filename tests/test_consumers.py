@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from quatconv.pipeline import ConvertOptions, convert
+from quatconv.convert.flow import ConvertOptions, convert
 from tests.consumer import ROTATION_DEG, compare_with_three
 
 ROOT = Path(__file__).resolve().parent.parent

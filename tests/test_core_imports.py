@@ -14,18 +14,18 @@ import pytest
 CORE_MODULES = [
     "quatconv",
     "quatconv.errors",
-    "quatconv.model",
-    "quatconv.rotations",
-    "quatconv.interpolate",
-    "quatconv.motion",
-    "quatconv.timebase",
-    "quatconv.frames",
-    "quatconv.clip_ops",
-    "quatconv.dropouts",
-    "quatconv.reduce",
+    "quatconv.core.model",
+    "quatconv.core.rotations",
+    "quatconv.core.interpolate",
+    "quatconv.core.motion",
+    "quatconv.core.timebase",
+    "quatconv.core.basis",
+    "quatconv.core.clip_ops",
+    "quatconv.core.dropouts",
+    "quatconv.core.reduce",
 ]
 HEAVY = ("click", "pygltflib", "trimesh", "scipy", "pandas")
-IO_MODULES = ("quatconv.csv_io", "quatconv.gltf_write", "quatconv.cli")
+IO_MODULES = ("quatconv.io.csv.reader", "quatconv.io.gltf.writer", "quatconv.cli.main")
 
 
 def run_python(code: str) -> str:
@@ -62,11 +62,11 @@ def test_import_quatconv_does_not_load_the_io_modules_or_the_cli():
 @pytest.mark.parametrize(
     "module",
     [
-        "quatconv.csv_io",
-        "quatconv.gltf_read",
-        "quatconv.gltf_write",
-        "quatconv.gltf_edit",
-        "quatconv.pipeline",
+        "quatconv.io.csv.reader",
+        "quatconv.io.gltf.reader",
+        "quatconv.io.gltf.writer",
+        "quatconv.io.gltf.edit",
+        "quatconv.convert.flow",
     ],
 )
 def test_readers_and_writers_need_numpy_only(module):

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from quatconv import InputDataError, QuatconvWarning, UsageError, read_csv
-from quatconv.csv_io import CsvInfo
+from quatconv.io.csv.reader import CsvInfo
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -319,7 +319,7 @@ def test_rows_of_the_wrong_width_are_found_when_an_ignored_column_is_skipped(bad
 def test_two_process_parse_takes_rows_of_empty_ignored_cells(tmp_path, monkeypatch):
     # Rows shorter than two bytes a column (empty cells in columns quatconv ignores) must still fit the
     # child's share of the buffer, or the whole file would drop to the careful reader.
-    from quatconv import csv_fast
+    from quatconv.io.csv import fast as csv_fast
 
     extra = ",".join(f"x{k}" for k in range(12))
     path = tmp_path / "sparse.csv"
@@ -332,7 +332,7 @@ def test_two_process_parse_takes_rows_of_empty_ignored_cells(tmp_path, monkeypat
 
 
 def test_a_node_name_too_long_for_the_fast_path_is_read_whole():
-    from quatconv import csv_fast
+    from quatconv.io.csv import fast as csv_fast
 
     long_name = "n" * csv_fast.LABEL_BYTES
     clip, info = read(f"node,time,qx,qy,qz,qw\n{long_name},0,0,0,0,1\nshort,0,0,0,0,1\n")
@@ -343,7 +343,7 @@ def test_a_node_name_too_long_for_the_fast_path_is_read_whole():
 
 
 def test_two_process_parse_of_a_node_file_equals_one_process_parse(tmp_path, monkeypatch):
-    from quatconv import csv_fast
+    from quatconv.io.csv import fast as csv_fast
 
     rng = np.random.default_rng(4)
     rows = [
@@ -380,7 +380,7 @@ def test_large_file_takes_the_fast_path_and_keeps_precision(tmp_path):
 
 @pytest.mark.parametrize("newline", ["\n", "\r\n"])
 def test_two_process_parse_equals_one_process_parse(tmp_path, monkeypatch, newline):
-    from quatconv import csv_fast
+    from quatconv.io.csv import fast as csv_fast
 
     rng = np.random.default_rng(3)
     rows = [
@@ -402,7 +402,7 @@ def test_two_process_parse_equals_one_process_parse(tmp_path, monkeypatch, newli
 
 @pytest.mark.parametrize("bad_row", [10, 3900])
 def test_two_process_parse_leaves_bad_rows_to_the_careful_reader(tmp_path, monkeypatch, bad_row):
-    from quatconv import csv_fast
+    from quatconv.io.csv import fast as csv_fast
 
     monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 1)
     rows = [f"{k / 100:.2f},0,0,{k % 90}" for k in range(4000)]
@@ -416,7 +416,7 @@ def test_two_process_parse_leaves_bad_rows_to_the_careful_reader(tmp_path, monke
 
 
 def test_threaded_conversion_reports_the_first_bad_row(tmp_path):
-    from quatconv import csv_io
+    from quatconv.io.csv import reader as csv_io
 
     n = csv_io.THREADED_ROWS + 50_000
     q = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))

@@ -11,18 +11,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from quatconv.csv_io import read_csv
-from quatconv.csv_write import format_csv, format_numbers, rotation_columns, tabulate
-from quatconv.errors import UnsupportedError
-from quatconv.interpolate import sample
-from quatconv.model import Clip, Track
-from quatconv.rotations import (
+from quatconv.core.interpolate import sample
+from quatconv.core.model import Clip, Track
+from quatconv.core.rotations import (
     EULER_SEQUENCES,
     angle_between,
     as_euler_continuous,
     from_axis_angle,
     from_euler,
 )
+from quatconv.errors import UnsupportedError
+from quatconv.io.csv.reader import read_csv
+from quatconv.io.csv.writer import format_csv, format_numbers, rotation_columns, tabulate
 
 ROUND_TRIP_DEG = 1e-6
 """Bound on the angle between a written and a read-back rotation (float64 text); measured ~1e-12."""

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation, Slerp
 
-from quatconv import curves
-from quatconv.curves import angular_error, rotation_curve, sample_times
-from quatconv.model import Track
+from quatconv.core import curves
+from quatconv.core.curves import angular_error, rotation_curve, sample_times
+from quatconv.core.model import Track
 
 
 def test_docstring_examples():
@@ -21,12 +21,12 @@ def test_docstring_examples():
     assert result.attempted > 0 and result.failed == 0
 
 
-@pytest.mark.parametrize("module", ["quatconv.health", "quatconv.curves"])
+@pytest.mark.parametrize("module", ["quatconv.core.health", "quatconv.core.curves"])
 def test_core_module_loads_no_cli_io_or_plotting(module):
     code = (
         f"import {module}, sys, json; "
-        "print(json.dumps(sorted(m for m in ('click', 'matplotlib', 'scipy', 'quatconv.csv_io', "
-        "'quatconv.gltf_read', 'quatconv.cli') if m in sys.modules)))"
+        "print(json.dumps(sorted(m for m in ('click', 'matplotlib', 'scipy', 'quatconv.io.csv.reader', "
+        "'quatconv.io.gltf.reader', 'quatconv.cli.main') if m in sys.modules)))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr

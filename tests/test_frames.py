@@ -1,4 +1,4 @@
-"""quatconv.frames: axis maps and the change of basis to glTF's frame, against scipy and plain matrix algebra.
+"""quatconv.core.basis: axis maps and the change of basis to glTF's frame, against scipy and plain matrix algebra.
 
 The oracle for rotations is the matrix identity R' = B R B^T, with R from scipy.spatial.transform.Rotation.
 The 48 signed permutations are generated here independently of the module.
@@ -16,9 +16,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-import quatconv.frames as frames
-from quatconv.errors import UsageError
-from quatconv.frames import (
+import quatconv.core.basis as frames
+from quatconv.core.basis import (
     FRAME_PRESETS,
     axis_map,
     change_basis_rotations,
@@ -28,7 +27,8 @@ from quatconv.frames import (
     is_mirror,
     parse_axes,
 )
-from quatconv.rotations import conjugate, from_matrix, make_continuous, multiply, rotate_vectors
+from quatconv.core.rotations import conjugate, from_matrix, make_continuous, multiply, rotate_vectors
+from quatconv.errors import UsageError
 
 
 def _signed_permutations() -> list[np.ndarray]:
@@ -386,7 +386,7 @@ def test_docstring_examples():
 
 def test_frames_is_core_and_loads_no_heavy_library():
     heavy = ("click", "pygltflib", "trimesh", "scipy", "pandas")
-    code = f"import json, sys, quatconv.frames; print(json.dumps(sorted(m for m in {heavy!r} if m in sys.modules)))"
+    code = f"import json, sys, quatconv.core.basis; print(json.dumps(sorted(m for m in {heavy!r} if m in sys.modules)))"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout) == []

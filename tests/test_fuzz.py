@@ -27,8 +27,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from quatconv.convert.flow import ConvertOptions, convert
 from quatconv.errors import QuatconvError
-from quatconv.pipeline import ConvertOptions, convert
 from tests.gltf_builder import SHORT, GltfBuilder, glb_container
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -1,4 +1,4 @@
-"""quatconv.gltf_read on files built by hand (tests/gltf_builder.py) and on the real corpus.
+"""quatconv.io.gltf.reader on files built by hand (tests/gltf_builder.py) and on the real corpus.
 
 Oracles written here from the spec, not taken from quatconv: the decode formulas of glTF 2.0 section 3.11
 (BYTE max(c/127, -1), UNSIGNED_BYTE c/255, SHORT max(c/32767, -1), UNSIGNED_SHORT c/65535), an accessor
@@ -22,9 +22,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation, Slerp
 
+from quatconv.core.interpolate import sample
 from quatconv.errors import InputDataError
-from quatconv.gltf_read import load_gltf, read_accessor, read_gltf
-from quatconv.interpolate import sample
+from quatconv.io.gltf.reader import load_gltf, read_accessor, read_gltf
 from tests.gltf_builder import (
     ARRAY_BUFFER,
     BYTE,

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from quatconv import Clip, InputDataError, OutputError, Track, UnsupportedError, write_gltf
-from quatconv.gltf_write import build_document, output_format
-from quatconv.output import write_files_atomically
+from quatconv.io.atomic import write_files_atomically
+from quatconv.io.gltf.writer import build_document, output_format
 from tests import gltf_readback
 
 
@@ -167,7 +167,7 @@ def test_quantized_rotations_stay_within_the_validator_length_limit(storage, tmp
     q = np.concatenate(
         [[[0.5, 0.5, 0.5, 0.5], [0.5, -0.5, 0.5, 0.5]], q / np.linalg.norm(q, axis=1, keepdims=True)]
     )
-    from quatconv.gltf_write import quantize_rotations
+    from quatconv.io.gltf.writer import quantize_rotations
 
     codes, error = quantize_rotations(q, storage)
     scale = 127 if storage == "byte" else 32767

@@ -11,15 +11,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from quatconv import health, inspection
-from quatconv.health import (
+from quatconv.convert import inspection
+from quatconv.core import health
+from quatconv.core.health import (
     HALF_TURN_MARGIN_DEG,
     NON_UNIT_TOLERANCE,
     key_timing,
     rotation_health,
     track_health,
 )
-from quatconv.model import Track
+from quatconv.core.model import Track
 
 
 @pytest.mark.parametrize("module", [health, inspection])

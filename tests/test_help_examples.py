@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from quatconv.cli import cli
+from quatconv.cli.main import cli
 
 ROOT = Path(__file__).resolve().parent.parent
 # The order matters: later examples use what earlier ones wrote (door.glb, arm.glb, anim/).

@@ -1,4 +1,4 @@
-"""quatconv.interpolate: slerp, sample() with glTF semantics, frame_times, resample.
+"""quatconv.core.interpolate: slerp, sample() with glTF semantics, frame_times, resample.
 
 Oracles: scipy's Slerp for LINEAR rotation, numpy's interp for LINEAR translation, and a Hermite spline
 written here from the formula of glTF 2.0 Appendix C (tangents scaled by the segment duration).
@@ -15,10 +15,10 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, Slerp
 
-import quatconv.interpolate as interpolate
-from quatconv.interpolate import GRID_MARGIN_FRAMES, frame_times, resample, resample_clip, sample, slerp
-from quatconv.model import Clip, Track
-from quatconv.rotations import angle_between
+import quatconv.core.interpolate as interpolate
+from quatconv.core.interpolate import GRID_MARGIN_FRAMES, frame_times, resample, resample_clip, sample, slerp
+from quatconv.core.model import Clip, Track
+from quatconv.core.rotations import angle_between
 
 PROPERTY = settings(max_examples=200, deadline=None, derandomize=True, database=None)
 

@@ -1,4 +1,4 @@
-"""quatconv.model: Track and Clip are checked when built and refuse bad data with InputDataError."""
+"""quatconv.core.model: Track and Clip are checked when built and refuse bad data with InputDataError."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import doctest
 import numpy as np
 import pytest
 
-import quatconv.model as model
+import quatconv.core.model as model
+from quatconv.core.model import Clip, Track
 from quatconv.errors import InputDataError, QuatconvError
-from quatconv.model import Clip, Track
 
 IDENTITY = [0.0, 0.0, 0.0, 1.0]
 

@@ -1,4 +1,4 @@
-"""quatconv.motion: unwrapping wrapped angles, the step bound, densify (with its refine loop), large_steps.
+"""quatconv.core.motion: unwrapping wrapped angles, the step bound, densify (with its refine loop), large_steps.
 
 The oracle for rotations is scipy.spatial.transform.Rotation; unwrapping is checked against hand-written
 expectations and numpy's unwrap on the columns that should change.
@@ -15,8 +15,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-import quatconv.motion as motion
-from quatconv.motion import (
+import quatconv.core.motion as motion
+from quatconv.core.motion import (
     MAX_REFINE_ROUNDS,
     MAX_STEP_DEGREES,
     densify,
@@ -25,7 +25,7 @@ from quatconv.motion import (
     unwrap,
     wrapped_columns,
 )
-from quatconv.rotations import from_euler, from_rotvec
+from quatconv.core.rotations import from_euler, from_rotvec
 
 TAIT_BRYAN = ["xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from click.testing import CliRunner
 
-from quatconv.cli import cli
+from quatconv.cli.main import cli
 
 README = (Path(__file__).resolve().parent.parent / "README.md").read_text()
 

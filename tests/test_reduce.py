@@ -11,12 +11,12 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from scipy.spatial.transform import Rotation, Slerp
 
-from quatconv import _walk as walk
-from quatconv import reduce as reduce_module
+from quatconv.core import _walk as walk
+from quatconv.core import reduce as reduce_module
+from quatconv.core.model import Clip, Track
+from quatconv.core.reduce import reduce_clip, reduce_clip_with_stats, reduce_track
+from quatconv.core.rotations import from_rotvec, make_continuous
 from quatconv.errors import UsageError
-from quatconv.model import Clip, Track
-from quatconv.reduce import reduce_clip, reduce_clip_with_stats, reduce_track
-from quatconv.rotations import from_rotvec, make_continuous
 
 from . import spec_eval
 

@@ -1,4 +1,4 @@
-"""quatconv.rotations against an independent oracle (scipy.spatial.transform.Rotation), plus properties.
+"""quatconv.core.rotations against an independent oracle (scipy.spatial.transform.Rotation), plus properties.
 
 Quaternions are compared as rotations (q and -q are the same one): |dot| = 1 within 1e-12, and the angle of
 the relative rotation (scipy's magnitude, which is accurate near 0) within a tolerance in radians.
@@ -19,9 +19,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-import quatconv.rotations as rotations
-from quatconv.errors import InputDataError, RotationValueError
-from quatconv.rotations import (
+import quatconv.core.rotations as rotations
+from quatconv.core.rotations import (
     EULER_SEQUENCES,
     angle_between,
     as_axis_angle,
@@ -40,6 +39,7 @@ from quatconv.rotations import (
     orthonormality_deviation,
     rotate_vectors,
 )
+from quatconv.errors import InputDataError, RotationValueError
 
 PROPERTY = settings(max_examples=200, deadline=None, derandomize=True, database=None)
 
@@ -404,7 +404,7 @@ def test_from_matrix_with_a_large_tolerance_returns_the_polar_factor():
     """
     code = (
         "import numpy as np\n"
-        "from quatconv.rotations import from_matrix\n"
+        "from quatconv.core.rotations import from_matrix\n"
         "print(from_matrix(np.diag([1.0, 1.0, 1.3]), tolerance=1.0).tolist())\n"
     )
     try:

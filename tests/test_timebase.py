@@ -1,4 +1,4 @@
-"""quatconv.timebase: time units, offsets, row order, duplicate times and the float32 check.
+"""quatconv.core.timebase: time units, offsets, row order, duplicate times and the float32 check.
 
 Expected values are written out by hand or computed independently (Python's exact int / int division,
 a dict-based oracle for duplicates); the epoch-log tests follow issue 4 (1.7e9 s start, 100 Hz, 60 s).
@@ -15,9 +15,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import quatconv.timebase as timebase
-from quatconv.errors import InputDataError, RotationValueError
-from quatconv.timebase import (
+import quatconv.core.timebase as timebase
+from quatconv.core.timebase import (
     TIME_UNITS,
     TimeError,
     apply_offset,
@@ -31,6 +30,7 @@ from quatconv.timebase import (
     resolve_duplicates,
     to_seconds,
 )
+from quatconv.errors import InputDataError, RotationValueError
 
 EPOCH_NS = 1_700_000_000_000_000_000
 KEYS = 6000  # 60 s at 100 Hz
@@ -535,8 +535,8 @@ def test_docstring_examples():
 
 def test_timebase_is_core_and_loads_no_heavy_library():
     code = (
-        "import sys, quatconv.timebase\n"
-        "print(sorted(m for m in ('click', 'pygltflib', 'trimesh', 'scipy', 'pandas', 'quatconv.csv_io')"
+        "import sys, quatconv.core.timebase\n"
+        "print(sorted(m for m in ('click', 'pygltflib', 'trimesh', 'scipy', 'pandas', 'quatconv.io.csv.reader')"
         " if m in sys.modules))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)

@@ -1,0 +1,275 @@
+"""`quatconv convert` around pipeline.convert: one input or many, --check, --error-on, --depfile, -j.
+
+Batch runs go to worker processes and come back as JobResult (exit code, the stderr lines, the JSON
+record), which the CLI prints in input order, so a log reads the same whatever -j is and whichever file
+finished first. A worker never prints: its messages travel with its result.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import time
+import traceback
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from quatconv.errors import CheckError, QuatconvError, UsageError, WarningAsError
+
+WARNING_CODES = (
+    "W-AMBIGUOUS-STEP", "W-CSV-CHANNELS-LEFT-OUT", "W-CSV-INTERPOLATION", "W-CSV-NODES-RENAMED",
+    "W-OPTION-IGNORED", "W-RADIANS-LOOK-LIKE-DEGREES",
+    "I-CONSTANT-KEPT", "I-DUPLICATES-MERGED", "I-INVALID-ROWS", "I-TIME-SHIFTED", "I-UNWRAPPED",
+)  # fmt: skip
+"""Every code on_warning can get (tests check the sources name no other): W- warnings, I- notes."""
+ALL_WARNINGS = "all-warnings"
+"""--error-on all-warnings: every W- code (notes say what quatconv did on purpose, so they stay notes)."""
+
+
+def parse_error_on(value: str | None) -> frozenset[str]:
+    """--error-on CODE,...: known codes only, so a typo cannot silently turn the check off.
+
+    >>> sorted(parse_error_on("w-ambiguous-step, I-UNWRAPPED"))
+    ['I-UNWRAPPED', 'W-AMBIGUOUS-STEP']
+    """
+    codes: set[str] = set()
+    for item in (value or "").split(","):
+        code = item.strip().upper()
+        if not code:
+            continue
+        if code == ALL_WARNINGS.upper():
+            codes.update(c for c in WARNING_CODES if c.startswith("W-"))
+        elif code in WARNING_CODES:
+            codes.add(code)
+        else:
+            raise ValueError(
+                f"{item.strip()!r} is not a warning code; known: {ALL_WARNINGS}, {', '.join(WARNING_CODES)}"
+            )
+    return frozenset(codes)
+
+
+@dataclass(frozen=True)
+class Job:
+    """One conversion of a batch: its input and the output it writes."""
+
+    input: str
+    output: str
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """What every job of one `convert` call shares (sent to the workers, so plain data)."""
+
+    options: Any  # pipeline.ConvertOptions
+    quiet: bool = False
+    verbose: bool = False
+    check: bool = False
+    error_on: frozenset[str] = frozenset()
+
+
+@dataclass
+class JobResult:
+    """A finished job: what the CLI prints and reports for it, in input order."""
+
+    job: Job
+    exit_code: int
+    messages: list[str] = field(default_factory=list)
+    record: dict[str, Any] = field(default_factory=dict)
+    files_read: list[str] = field(default_factory=list)
+    skipped: bool = False
+
+
+def plan_jobs(inputs: Sequence[str], output: str | None, directory: str | None, to: str | None) -> list[Job]:
+    """Each input's output: -o for one input, else DIR/<stem>.<--to, default glb>.
+
+    Everything that would make one job overwrite another's output, or an input, is a usage error here,
+    before any work.
+    """
+    if len(inputs) == 1 and directory is None:
+        return [Job(inputs[0], output or "-")]
+    if output is not None:
+        what = "several inputs" if len(inputs) > 1 else "-d"
+        raise UsageError(f"-o {output}: -o names one output; with {what} each input goes to DIR/<stem>.<ext>")
+    if directory is None:
+        raise UsageError(f"{len(inputs)} inputs: give -d DIR for their outputs (DIR/<stem>.<ext>)")
+    if "-" in inputs:
+        raise UsageError("-: stdin has no name to make an output name from; give it alone, with -o")
+    ext = (to or "glb").lower()
+    jobs: list[Job] = []
+    by_output: dict[str, str] = {}
+    for path in inputs:
+        out = os.path.join(directory, os.path.splitext(os.path.basename(path))[0] + "." + ext)
+        # casefold: on macOS and Windows Walk.csv and walk.csv would write the same file.
+        key = os.path.normcase(os.path.abspath(out)).casefold()
+        if key in by_output:
+            raise UsageError(
+                f"{path}: {by_output[key]} and {path} would both write {out}; rename one, or convert them "
+                "in separate calls"
+            )
+        by_output[key] = path
+        jobs.append(Job(path, out))
+    sources = {os.path.normcase(os.path.abspath(p)).casefold(): p for p in inputs}
+    for job in jobs:
+        clash = sources.get(os.path.normcase(os.path.abspath(job.output)).casefold())
+        if clash is not None:
+            raise UsageError(f"{clash}: its output {job.output} would overwrite the input {clash}")
+    return jobs
+
+
+def run_job(job: Job, settings: RunSettings, emit: Callable[[str], None]) -> Any:
+    """One conversion with --check and --error-on; messages go to emit. Returns the ConvertReport.
+
+    Raises QuatconvError on failure; with --check, CheckError when the file on disk is missing or stale.
+    """
+    from quatconv.convert.flow import convert
+    from quatconv.io.atomic import capture_writes
+
+    def on_warning(code: str, message: str) -> None:
+        if code in settings.error_on:
+            # Raised where the warning happens: nothing after it runs, so nothing is written.
+            raise WarningAsError(f"{message} [{code}, an error with --error-on]")
+        if not settings.quiet:
+            # I- codes are notes: what quatconv did on purpose. W- codes are warnings: check the input.
+            emit(f"{'Note' if code.startswith('I-') else 'Warning'}: {message} [{code}]")
+
+    def on_read(line: str) -> None:
+        if not settings.quiet:
+            emit(line)
+
+    started = time.perf_counter()
+    if settings.check:
+        with capture_writes() as produced:
+            report = convert(job.input, job.output, settings.options, on_warning, on_read)
+        problems = [p for p in (_compare(path, data) for path, data in produced) if p]
+        if problems:
+            raise CheckError("; ".join(problems))
+    else:
+        report = convert(job.input, job.output, settings.options, on_warning, on_read)
+    if settings.quiet:
+        if settings.options.dry_run:  # what a dry run prints is its result
+            emit(report.summary())
+        return report
+    if report.reduction:
+        emit(report.reduction_table(max_rows=sys.maxsize if settings.verbose else 20))
+    if settings.check:
+        paths = ", ".join(path for path, _ in report.files)
+        emit(f"quatconv: {report.input}: {paths} up to date")
+    else:
+        emit(report.summary())
+    if settings.verbose:
+        emit(f"quatconv: {report.input}: read {', '.join(dict.fromkeys(report.files_read)) or 'stdin'}")
+        emit(f"quatconv: {report.input}: {time.perf_counter() - started:.3f} s")
+    return report
+
+
+def _compare(path: str, expected: bytes) -> str:
+    """'' when the file holds exactly expected, else what is wrong, starting with the path."""
+    try:
+        with open(path, "rb") as handle:
+            actual = handle.read()
+    except FileNotFoundError:
+        return f"{path}: missing"
+    except OSError as exc:
+        return f"{path}: cannot read: {exc.strerror or exc}"
+    if actual == expected:
+        return ""
+    first = next(
+        (i for i, (a, b) in enumerate(zip(actual, expected, strict=False)) if a != b),
+        min(len(actual), len(expected)),
+    )
+    return (
+        f"{path}: differs from what quatconv writes (first difference at byte {first}; "
+        f"{len(actual)} bytes on disk, {len(expected)} written now)"
+    )
+
+
+def failure_record(job: Job, exc: QuatconvError) -> dict[str, Any]:
+    """The JSON report of a failed job (README "Reports")."""
+    output = None if job.output == "-" else job.output
+    return {"input": job.input, "output": output, "error": str(exc), "exit_code": exc.exit_code}
+
+
+def success_record(report: Any, settings: RunSettings) -> dict[str, Any]:
+    record = dict(report.to_json())
+    if settings.check:
+        record["check"] = "up to date"
+    return record
+
+
+def work(job: Job, settings: RunSettings) -> JobResult:
+    """Run one job without printing: its messages, exit code and report come back in the JobResult."""
+    messages: list[str] = []
+    result = JobResult(job, 0, messages)
+    try:
+        report = run_job(job, settings, messages.append)
+    except QuatconvError as exc:
+        messages.append(f"Error: {exc}")
+        result.exit_code, result.record = exc.exit_code, failure_record(job, exc)
+    except Exception as exc:  # a bug: the traceback travels with the result, like the CLI prints it
+        from quatconv import __version__
+
+        messages += traceback.format_exc().rstrip("\n").split("\n")
+        messages.append(f"Error: internal error (a bug in quatconv {__version__}, please report it): {exc!r}")
+        result.exit_code = 1
+        result.record = {"input": job.input, "output": job.output, "error": repr(exc), "exit_code": 1}
+    else:
+        result.record = success_record(report, settings)
+        result.files_read = list(report.files_read)
+    return result
+
+
+def worker_count(jobs: int, files: int) -> int:
+    """-j N: N processes (0 = the CPUs this process may use), never more than there are files."""
+    if jobs == 0:
+        jobs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    return max(1, min(jobs, files))
+
+
+def _ignore_sigint() -> None:
+    # Ctrl-C reaches the whole process group: the parent stops the batch; a worker finishes its file
+    # (outputs are atomic) instead of printing its own traceback.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def run_batch(
+    jobs: Sequence[Job], settings: RunSettings, workers: int, fail_fast: bool
+) -> Iterator[JobResult]:
+    """Yield each job's result in input order, running up to `workers` at once.
+
+    With fail_fast, the first failure (in input order) stops the rest: jobs not yet started are yielded
+    as skipped.
+    """
+    if workers <= 1:
+        for index, job in enumerate(jobs):
+            result = work(job, settings)
+            yield result
+            if fail_fast and result.exit_code:
+                yield from (JobResult(j, 0, skipped=True) for j in jobs[index + 1 :])
+                return
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    # Not fork: the parent may already hold numpy and its BLAS threads (the --euler check imports them),
+    # and forking a process with threads can deadlock a child. forkserver forks each worker from a small
+    # single-threaded server that imports quatconv and numpy once, so a worker still starts in
+    # milliseconds; spawn (a new interpreter per worker) where forkserver does not exist (Windows).
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if "forkserver" in methods:
+        context.set_forkserver_preload(["quatconv.cli.batch", "quatconv.convert.flow", "numpy"])
+    with ProcessPoolExecutor(workers, mp_context=context, initializer=_ignore_sigint) as pool:
+        futures = [pool.submit(work, job, settings) for job in jobs]
+        try:
+            for index, future in enumerate(futures):
+                result = future.result()
+                yield result
+                if fail_fast and result.exit_code:
+                    for j, f in zip(jobs[index + 1 :], futures[index + 1 :], strict=True):
+                        # Cancelled if it had not started; one already running finishes and is reported.
+                        yield JobResult(j, 0, skipped=True) if f.cancel() else f.result()
+                    return
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)

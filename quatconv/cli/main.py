@@ -1,0 +1,555 @@
+"""The quatconv command line: thin wrappers over the library, with exact exit codes.
+
+Exit codes: 0 success, 1 unexpected failure (a bug), 2 usage error, 3 bad input data, 4 unsupported
+input, 5 the output cannot be written. Messages go to stderr; stdout carries only data (GLB or CSV) for `-o -`.
+numpy, pygltflib and the readers are imported inside the commands so `quatconv --help` starts fast.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import traceback
+from typing import Any, NoReturn
+
+import click
+
+from quatconv import __version__
+from quatconv.defaults import COLUMN_NAMES, CSV_ROTATIONS, MATRIX_TOLERANCE, MAX_INPUT_SIZE, MAX_KEYS
+from quatconv.errors import ClosedPipeError, QuatconvError, UsageError
+
+DELIMITER_NAMES = {"comma": ",", ",": ",", "semicolon": ";", ";": ";", "tab": "\t", "\\t": "\t", "\t": "\t"}
+
+
+def _fail(message: str, code: int) -> NoReturn:
+    click.echo(f"Error: {message}", err=True)
+    sys.exit(code)
+
+
+class QuatconvGroup(click.Group):
+    """Turns a QuatconvError into one 'Error: ...' line and its exit code; anything else is a bug."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except (click.exceptions.Exit, click.ClickException, click.exceptions.Abort, SystemExit):
+            raise
+        except ClosedPipeError as exc:
+            # The reader of stdout went away (| head): nothing to tell it, and stderr is for errors.
+            sys.exit(exc.exit_code)
+        except UsageError as exc:
+            # Like click's own usage errors: the message, then where to look.
+            click.echo(f"Error: {exc}", err=True)
+            click.echo(f"Try '{ctx.command_path} {ctx.invoked_subcommand} --help' for help.", err=True)
+            sys.exit(exc.exit_code)
+        except QuatconvError as exc:
+            _fail(str(exc), exc.exit_code)
+        except KeyboardInterrupt:
+            _fail("interrupted", 130)
+        except Exception as exc:
+            traceback.print_exc()
+            _fail(f"internal error (a bug in quatconv {__version__}, please report it): {exc!r}", 1)
+
+
+def _check_euler(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is None:
+        return None
+    from quatconv.core.rotations import parse_euler_seq
+    from quatconv.defaults import resolve_euler
+
+    try:
+        parse_euler_seq(resolve_euler(value))
+    except ValueError as exc:
+        from quatconv.defaults import EULER_PRESETS
+
+        presets = "" if ":" in value else f"; or a preset: {', '.join(EULER_PRESETS)}"
+        raise click.BadParameter(f"{exc}{presets}") from None
+    return value
+
+
+def _parse_columns(ctx: click.Context, param: click.Parameter, value: str | None) -> dict[str, str]:
+    mapping: dict[str, str] = {}
+    if not value:
+        return mapping
+    for item in value.split(","):
+        name, sep, header = item.partition("=")
+        name = name.strip().lower()
+        if not sep or not name or not header.strip():
+            raise click.BadParameter(f"{item!r}: expected NAME=HEADER, e.g. time=timestamp")
+        if name not in COLUMN_NAMES:
+            raise click.BadParameter(
+                f"{name!r} is not a column name quatconv knows; known: {' '.join(COLUMN_NAMES)}"
+            )
+        if name in mapping:
+            raise click.BadParameter(f"{name} is given twice")
+        if header.strip().lower() in (h.lower() for h in mapping.values()):
+            other = next(n for n, h in mapping.items() if h.lower() == header.strip().lower())
+            raise click.BadParameter(f"{other} and {name} both map to the column {header.strip()!r}")
+        mapping[name] = header.strip()
+    return mapping
+
+
+def _parse_time_offset(ctx: click.Context, param: click.Parameter, value: str) -> str | float:
+    text = value.strip().lower()
+    if text in ("auto", "none"):
+        return text
+    try:
+        seconds = float(text)
+    except ValueError:
+        raise click.BadParameter(f"{value!r}: expected auto, none or a number of seconds") from None
+    if seconds != seconds or seconds in (float("inf"), float("-inf")):
+        raise click.BadParameter(f"{value!r}: expected a finite number of seconds")
+    return seconds
+
+
+def _non_empty(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is not None and not value.strip():
+        raise click.BadParameter("must not be empty")
+    return value
+
+
+def _check_mesh(ctx: click.Context, param: click.Parameter, value: str) -> str:
+    if value.lower() not in ("triad", "none") and not os.path.isfile(value):
+        raise click.BadParameter(f"{value!r}: no such mesh file (or say triad or none)")
+    return value
+
+
+def _parse_node_map(ctx: click.Context, param: click.Parameter, value: str | None) -> dict[str, str]:
+    mapping: dict[str, str] = {}
+    for item in (value or "").split(","):
+        if not item.strip():
+            continue
+        csv_name, sep, gltf_name = item.partition("=")
+        if not sep or not csv_name.strip() or not gltf_name.strip():
+            raise click.BadParameter(f"{item!r}: expected CSVNAME=GLTFNAME, e.g. hips=Hips")
+        mapping[csv_name.strip()] = gltf_name.strip()
+    return mapping
+
+
+def _parse_delimiter(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is None:
+        return None
+    try:
+        return DELIMITER_NAMES[value.lower()]
+    except KeyError:
+        raise click.BadParameter(f"{value!r}: expected comma, semicolon or tab") from None
+
+
+SIZE_SUFFIXES = {"": 1, "k": 10**3, "m": 10**6, "g": 10**9, "t": 10**12}
+
+
+def _parse_size(ctx: click.Context, param: click.Parameter, value: str | int) -> int:
+    """A byte count: 1000000, or with a decimal suffix 500k, 200M, 2G (a trailing B is allowed)."""
+    text = str(value).strip().lower().removesuffix("b")
+    number, suffix = (text[:-1], text[-1]) if text[-1:] in SIZE_SUFFIXES else (text, "")
+    try:
+        size = int(float(number) * SIZE_SUFFIXES[suffix]) if number.strip() else -1
+    except ValueError:
+        size = -1
+    if size < 1:
+        raise click.BadParameter(f"{value!r}: expected a positive byte count such as 500000000, 500M or 2G")
+    return size
+
+
+def _check_output(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is None:
+        return None
+    lower = value.lower()
+    if value != "-" and not lower.endswith((".glb", ".gltf", ".csv")):
+        raise click.BadParameter(
+            f"{value!r}: the output must end in .glb, .gltf or .csv, or be - for stdout (GLB, or CSV with --to csv)"
+        )
+    return value
+
+
+def _parse_error_on(ctx: click.Context, param: click.Parameter, value: str | None) -> frozenset[str]:
+    from quatconv.cli.batch import parse_error_on
+
+    try:
+        return parse_error_on(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
+INPUT_PATH = click.Path(exists=True, dir_okay=False, allow_dash=True)
+
+# A fixed help width, so --help reads the same in every terminal and README can quote it exactly.
+HELP_SETTINGS = {"help_option_names": ["-h", "--help"], "terminal_width": 100, "max_content_width": 100}
+
+
+@click.group(cls=QuatconvGroup, context_settings=HELP_SETTINGS)
+@click.version_option(__version__, prog_name="quatconv")
+def cli() -> None:
+    """Turn rotation keyframes into correct glTF 2.0 animations.
+
+    \b
+    Example (run from a checkout: the test suite runs every example in every --help):
+      quatconv convert fixtures/door_euler.csv -o door.glb --euler XYZ --degrees --fps 30
+    """
+
+
+@cli.command()
+@click.argument("inputs", metavar="INPUT...", nargs=-1, required=True, type=INPUT_PATH)
+@click.option(
+    "-o",
+    "--output",
+    metavar="PATH",
+    callback=_check_output,
+    help="OUT.glb, OUT.gltf, OUT.csv, or - (stdout: GLB, or CSV with --to csv).",
+)
+@click.option(
+    "-d",
+    "--output-dir",
+    metavar="DIR",
+    type=click.Path(file_okay=False),
+    help="Write each input to DIR/<stem>.<--to> (needed for several inputs); DIR is created.",
+)
+@click.option(
+    "--to",
+    type=click.Choice(["glb", "gltf", "csv"], case_sensitive=False),
+    help="Output format; for a file it must match the extension, for -o - it picks GLB (default) or CSV; "
+    "with -d it names the extension [default: glb].",
+)
+@click.option(
+    "-j",
+    "--jobs",
+    metavar="N",
+    type=click.IntRange(min=0),
+    default=1,
+    show_default=True,
+    help="Convert N files at once in worker processes; 0 = one per CPU. Output order stays input order.",
+)
+@click.option(
+    "--fail-fast", is_flag=True, help="Stop at the first file that fails (default: convert the rest)."
+)
+@click.option(
+    "--check",
+    is_flag=True,
+    help="Write nothing: exit 0 if the output files hold exactly what quatconv would write, 1 if one is "
+    "missing or differs.",
+)
+@click.option(
+    "--depfile",
+    metavar="FILE",
+    help="Write a make rule 'OUTPUT: INPUT FILES-IT-READ' to FILE (all outputs of a batch in one file).",
+)
+@click.option(
+    "--error-on",
+    metavar="CODE,...",
+    callback=_parse_error_on,
+    help="Treat warnings with these codes (or all-warnings) as errors: exit 3, that output not written.",
+)
+@click.option(
+    "--euler",
+    metavar="SEQ",
+    callback=_check_euler,
+    help="Euler sequence of rx ry rz columns: XYZ = intrinsic (rotating axes), xyz = extrinsic (fixed axes), "
+    "or a preset: blender:XYZ (any Blender mode), maya:xyz, ros-rpy, aerospace-ypr. Required for Euler input. "
+    "glTF input to CSV: the output's sequence.",
+)
+@click.option(
+    "--degrees/--radians",
+    "degrees",
+    default=None,
+    help="Unit of Euler and axis-angle angles (required for them); rotation vectors default to radians. "
+    "glTF input to CSV: the output's unit.",
+)
+@click.option(
+    "--matrix-tolerance",
+    metavar="TOL",
+    type=click.FloatRange(min=0, min_open=True),
+    default=MATRIX_TOLERANCE,
+    show_default=True,
+    help="Largest |M^T M - I| element accepted for a matrix before it is refused as not a rotation.",
+)
+@click.option(
+    "--node",
+    metavar="NAME",
+    callback=_non_empty,
+    help="Node name for a file without a node column [default: input stem].",
+)
+@click.option("--name", metavar="NAME", callback=_non_empty, help="Animation name [default: input stem].")
+@click.option(
+    "--columns",
+    metavar="NAME=HEADER,...",
+    callback=_parse_columns,
+    help="Read a column under another header, e.g. time=timestamp,rx=roll,ry=pitch,rz=yaw.",
+)
+@click.option(
+    "--delimiter",
+    metavar="NAME",
+    callback=_parse_delimiter,
+    help="comma, semicolon or tab [default: detected].",
+)
+@click.option(
+    "--fps",
+    metavar="RATE",
+    type=click.FloatRange(min=0, max=100000, min_open=True),
+    help="Resample every track at this rate (slerp for rotations); without it the keys are kept.",
+)
+@click.option(
+    "--interpolation",
+    type=click.Choice(["linear", "step"], case_sensitive=False),
+    default="linear",
+    show_default=True,
+    help="glTF sampler interpolation of the output.",
+)
+@click.option(
+    "--embed", is_flag=True, help="For .gltf output: put the buffer in a data: URI instead of a .bin."
+)
+@click.option(
+    "--mesh",
+    metavar="FILE|triad|none",
+    callback=_check_mesh,
+    default="triad",
+    show_default=True,
+    help="Mesh on each animated node: an axis triad, any mesh file trimesh loads (STL, OBJ, PLY...), or none.",
+)
+@click.option(
+    "--rotation-storage",
+    type=click.Choice(["float", "short", "byte"], case_sensitive=False),
+    default="float",
+    show_default=True,
+    help="Store rotations as float32, or as normalized 16-bit or 8-bit integers (smaller; error reported).",
+)
+@click.option(
+    "--animation",
+    "animations",
+    metavar="NAME",
+    multiple=True,
+    help="glTF input: convert only this animation (repeatable); the others pass through unchanged.",
+)
+@click.option(
+    "--model",
+    metavar="FILE",
+    type=click.Path(exists=True, dir_okay=False),
+    help="CSV input: put the animation into this glTF/GLB model, on its nodes of the same names.",
+)
+@click.option(
+    "--node-map",
+    metavar="CSV=GLTF,...",
+    callback=_parse_node_map,
+    help="With --model: animate node GLTF for CSV node CSV, e.g. hips=mixamorig:Hips.",
+)
+@click.option(
+    "--append",
+    is_flag=True,
+    help="With --model: keep an animation of the same name and add this one beside it.",
+)
+@click.option(
+    "--max-step",
+    metavar="DEG",
+    type=click.FloatRange(min=0),
+    default=90.0,
+    show_default=True,
+    help="Euler, axis-angle and rotvec input: add keys (interpolating the source angles) so no step turns "
+    "more than DEG degrees, keeping turns over 180 degrees; 0 turns it off. Quaternion and matrix input: "
+    "warn about such steps.",
+)
+@click.option(
+    "--unwrap",
+    type=click.Choice(["auto", "always", "never"], case_sensitive=False),
+    default="auto",
+    show_default=True,
+    help="Euler angle columns wrapped at +-180 degrees (179 -> -179): auto unwraps columns that look wrapped.",
+)
+@click.option(
+    "--time-unit",
+    type=click.Choice(["s", "ms", "us", "ns", "frame"], case_sensitive=False),
+    default="s",
+    show_default=True,
+    help="Unit of the time column; frame needs --frame-rate.",
+)
+@click.option(
+    "--frame-rate",
+    metavar="FPS",
+    type=click.FloatRange(min=0, min_open=True),
+    help="Frames per second of a frame-number time column (--time-unit frame).",
+)
+@click.option(
+    "--time-offset",
+    metavar="auto|none|SECONDS",
+    default="auto",
+    show_default=True,
+    callback=_parse_time_offset,
+    help="Seconds subtracted from every time. auto: shift to start at 0 when times are negative or too large "
+    "for float32 to hold the key spacing (epoch logs); none: as written.",
+)
+@click.option(
+    "--sort", is_flag=True, help="Sort rows by time within each node instead of refusing unsorted rows."
+)
+@click.option(
+    "--duplicates",
+    type=click.Choice(["error", "first", "last", "mean"], case_sensitive=False),
+    default="error",
+    show_default=True,
+    help="Rows of one node with the same time: an error, or keep the first, the last, or their mean.",
+)
+@click.option(
+    "--on-invalid",
+    type=click.Choice(["error", "drop", "hold", "interpolate"], case_sensitive=False),
+    default="error",
+    show_default=True,
+    help="Rows whose rotation is blank, NaN, a zero quaternion or a degenerate matrix (sensor dropouts): "
+    "an error naming the line, or drop them, hold the previous rotation, or interpolate.",
+)
+@click.option(
+    "--source-frame",
+    metavar="FRAME",
+    help="Axes of the source: gltf (default), z-up, blender, ros, or a map like x,z,-y naming the source "
+    "axis that becomes glTF's X, Y and Z. Rotations and translations are changed to glTF's +Y-up frame.",
+)
+@click.option("--axes", metavar="MAP", help="Same as --source-frame MAP, e.g. --axes x,z,-y.")
+@click.option(
+    "--allow-mirror", is_flag=True, help="Accept a left-handed axis map (it mirrors every rotation)."
+)
+@click.option(
+    "--relative-to",
+    metavar="first|frame:N|quat:x,y,z,w",
+    help="Rotations relative to a reference pose (q_ref^-1 q), for sensors whose zero is not the rest pose.",
+)
+@click.option("--loop", is_flag=True, help="End the clip on its first pose, one step after its last key.")
+@click.option(
+    "--max-error",
+    metavar="DEG",
+    type=click.FloatRange(min=0),
+    help="Keyframe reduction: drop keys while every rotation stays within DEG degrees of the source "
+    "(checked at every source key and segment midpoint, as stored). 0 drops only exactly reproduced keys.",
+)
+@click.option(
+    "--max-error-translation",
+    metavar="UNITS",
+    type=click.FloatRange(min=0),
+    help="The same for translations: largest component difference, in the file's units (meters in glTF).",
+)
+@click.option(
+    "--max-error-scale",
+    metavar="FACTOR",
+    type=click.FloatRange(min=0),
+    help="The same for scales: largest component difference.",
+)
+@click.option(
+    "--drop-constant",
+    is_flag=True,
+    help="Remove channels that hold one value (within the bound) and set the node's static value instead.",
+)
+@click.option(
+    "--verify",
+    is_flag=True,
+    help="Read the written file back and check it against the source at every source key; exit 1 if off "
+    "by more than the bound (1e-4 deg plus quantization when no bound is given).",
+)
+@click.option(
+    "--report",
+    metavar="json|FILE",
+    help="Write a JSON report (keys, errors, warnings) to stdout (json) or to FILE.",
+)
+@click.option(
+    "--dry-run", is_flag=True, help="Print how the input reads and each node's first key; write nothing."
+)
+@click.option(
+    "--rotation",
+    type=click.Choice(CSV_ROTATIONS, case_sensitive=False),
+    default="quat",
+    show_default=True,
+    help="CSV output: write rotations as quaternions, Euler angles, axis-angle, rotation vectors or matrices.",
+)
+@click.option(
+    "--out-euler",
+    metavar="SEQ",
+    callback=_check_euler,
+    help="CSV output: Euler sequence of the written angles [default: --euler].",
+)
+@click.option(
+    "--out-degrees/--out-radians",
+    "out_degrees",
+    default=None,
+    help="CSV output: unit of the written angles [default: --degrees/--radians; rotvec radians].",
+)
+@click.option(
+    "--max-keys",
+    metavar="N",
+    type=click.IntRange(min=1),
+    default=MAX_KEYS,
+    show_default=True,
+    help="Most keys one track may have (CSV rows, a glTF channel's keys, keys --max-step adds or --fps "
+    "makes), checked before anything is allocated.",
+)
+@click.option(
+    "--max-input-size",
+    metavar="BYTES",
+    type=click.STRING,
+    default=str(MAX_INPUT_SIZE),
+    show_default=True,
+    callback=_parse_size,
+    help="Most bytes read from one input file (the CSV or glTF/GLB, each buffer file), e.g. 2G.",
+)
+@click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
+@click.option(
+    "-v",
+    "--verbose",
+    is_flag=True,
+    help="Also print every reduced channel, the files read and the time taken.",
+)
+def convert(inputs: tuple[str, ...], output: str | None, quiet: bool, mesh: str, **settings: Any) -> None:
+    """Convert rotation keyframes in a CSV or glTF/GLB file (- for stdin) into a glTF animation or a CSV.
+
+    \b
+    Examples:
+      quatconv convert fixtures/door_euler.csv -o door.glb --euler XYZ --degrees
+      quatconv convert fixtures/imu_rotvec.csv -o imu.gltf --fps 60 --columns time=timestamp
+      cat fixtures/door_euler.csv | quatconv convert - -o - --euler XYZ --degrees > door2.glb
+      quatconv convert door.glb -o door30.glb --fps 30 --rotation-storage short
+      quatconv convert fixtures/arm_quat.csv -o arm.glb --fps 60 --max-error 0.05 --verify
+      quatconv convert fixtures/arm_quat.csv --model arm.glb -o arm2.glb --append
+      quatconv convert fixtures/arm_quat.csv fixtures/tumble_matrix.csv -d anim -j 2
+      quatconv convert door.glb -o door.csv --rotation euler --euler ZYX --degrees
+    """
+    directory = settings.pop("output_dir")
+    if output is None and directory is None and len(inputs) == 1 and not settings["dry_run"]:
+        raise click.UsageError("Missing option '-o' / '--output' (only --dry-run goes without it).")
+    gltf_dir = directory is not None and (settings["to"] or "").lower() == "gltf"
+    if settings["embed"] and not (gltf_dir or (output or "").lower().endswith(".gltf")):
+        raise click.BadParameter("--embed applies to .gltf output only", param_hint="'--embed'")
+    axes = settings.pop("axes")
+    if axes and settings["source_frame"]:
+        raise click.BadParameter("give --source-frame or --axes, not both", param_hint="'--axes'")
+    settings["source_frame"] = settings["source_frame"] or axes
+    if settings["time_unit"] == "frame" and settings["frame_rate"] is None:
+        raise click.BadParameter("--time-unit frame needs --frame-rate FPS", param_hint="'--time-unit'")
+    if (settings["node_map"] or settings["append"]) and not settings["model"]:
+        raise click.BadParameter("--node-map and --append go with --model", param_hint="'--model'")
+    from quatconv.convert.flow import ConvertOptions
+
+    settings["interpolation"] = settings["interpolation"].upper()
+    settings["rotation_storage"] = settings["rotation_storage"].lower()
+    settings["unwrap"] = settings["unwrap"].lower()
+    settings["time_unit"] = settings["time_unit"].lower()
+    settings["duplicates"] = settings["duplicates"].lower()
+    settings["on_invalid"] = settings["on_invalid"].lower()
+    settings["rotation"] = settings["rotation"].lower()
+    settings["to"] = settings["to"].lower() if settings["to"] else None
+    report_to = settings.pop("report")
+    if report_to is not None and report_to.lower() == "json" and output == "-":
+        raise click.BadParameter(
+            "stdout carries the output with -o -; write the report to a file", param_hint="'--report'"
+        )
+    run = {key: settings.pop(key) for key in ("jobs", "fail_fast", "check", "depfile", "error_on", "verbose")}
+    if quiet and run["verbose"]:
+        raise click.BadParameter("give -q or -v, not both", param_hint="'-v'")
+    options = ConvertOptions(mesh=mesh, **settings)
+    from quatconv.cli.run import run_convert
+
+    run_convert(inputs, output, directory, options, quiet, report_to, **run)
+
+
+def main() -> None:
+    """Entry point of the quatconv command."""
+    # SIGTERM (make -k, CI cancelling a job) unwinds like an exception, so temporary files are removed.
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
+    cli.main(prog_name="quatconv")
+
+
+# Last: these modules add their commands to `cli` and reuse convert's options.
+from quatconv.cli import inspect, plot  # noqa: E402, F401

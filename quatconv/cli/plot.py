@@ -1,0 +1,137 @@
+"""`quatconv plot`: a PNG or SVG of each node's rotation over time, optionally against a second file.
+
+Registered on the group by cli.py's last import; matplotlib (the extra quatconv[plot]) and numpy are
+imported only when the command runs.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import click
+
+from quatconv.cli.inspect import csv_options, reading_options
+from quatconv.cli.main import cli
+
+MAX_NODES = 12
+"""Rows drawn without --only: a skeleton's 60 bones would make an unreadable picture."""
+
+
+def _check_image(ctx: click.Context, param: click.Parameter, value: str) -> str:
+    if os.path.splitext(value)[1].lower() not in (".png", ".svg"):
+        raise click.BadParameter(f"{value!r}: the output must end in .png or .svg")
+    return value
+
+
+def _parse_nodes(ctx: click.Context, param: click.Parameter, value: str | None) -> list[str]:
+    names = [n.strip() for n in (value or "").split(",") if n.strip()]
+    if value is not None and not names:
+        raise click.BadParameter("expected node names separated by commas")
+    return names
+
+
+@cli.command("plot")
+@click.argument("input", type=click.Path(exists=True, dir_okay=False, allow_dash=True))
+@click.option(
+    "-o", "--output", required=True, metavar="OUT.png|OUT.svg", callback=_check_image, help="Image to write."
+)
+@click.option(
+    "--compare",
+    metavar="OTHER",
+    type=click.Path(exists=True, dir_okay=False),
+    help="Overlay this file's rotations (same node names) and plot the angle between the two.",
+)
+@click.option(
+    "--animation",
+    metavar="NAME",
+    help="glTF input: plot this animation (also in OTHER) [default: the first].",
+)
+@click.option(
+    "--only",
+    metavar="NODE,...",
+    callback=_parse_nodes,
+    help=f"Plot only these nodes [default: every rotated node, at most {MAX_NODES}].",
+)
+def plot_command(
+    input: str, output: str, compare: str | None, animation: str | None, only: list[str], **settings: Any
+) -> None:
+    """Plot each node's quaternion components and angular speed over time, keys marked.
+
+    Rotations are drawn as quatconv reads and a glTF player plays them (CSV Euler, axis-angle and rotvec
+    turns over 90 degrees get keys added, as convert does). With --compare the second file is drawn
+    dashed, and a third column shows the angle between the two over time, sampled at the keys of both and
+    on an even grid. Needs matplotlib: pip install 'quatconv[plot]'.
+
+    \b
+    Examples:
+      quatconv plot door.glb -o door.png
+      quatconv plot fixtures/door_euler.csv -o door.svg --euler XYZ --degrees
+      quatconv plot fixtures/arm_quat.csv --compare arm.glb -o arm.png --only elbow
+    """
+    from quatconv.convert.inspection import read_keyframes
+    from quatconv.convert.plotting import plot_rotations, require_matplotlib, rotation_tracks
+    from quatconv.core.motion import MAX_STEP_DEGREES
+    from quatconv.io.atomic import write_files_atomically
+    from quatconv.io.gltf.writer import format_size
+
+    require_matplotlib()  # before reading anything: say at once what is missing
+    options = csv_options(settings)
+    clip, name = _pick(read_keyframes(input, options, max_step=MAX_STEP_DEGREES), animation)
+    tracks = rotation_tracks(clip, only)
+    if not only and len(tracks) > MAX_NODES:
+        click.echo(
+            f"Note: {name}: plotting the first {MAX_NODES} of {len(tracks)} rotated nodes; choose with --only",
+            err=True,
+        )
+        tracks = tracks[:MAX_NODES]
+    others = []
+    labels = (name, "")
+    if compare:
+        other_clip, other_name = _pick(read_keyframes(compare, options, max_step=MAX_STEP_DEGREES), animation)
+        others = [t for t in other_clip.tracks if t.path == "rotation"]
+        labels = (name, other_name)
+        unmatched = sorted({t.node for t in tracks} - {t.node for t in others})
+        if len(unmatched) == len(tracks):
+            click.echo(
+                f"Note: {other_name}: no rotation channel on the same nodes; nothing to compare", err=True
+            )
+    title = f"{name} vs {labels[1]}" if compare else name
+    image_format = os.path.splitext(output)[1].lower()[1:]
+    result = plot_rotations(tracks, title=title, image_format=image_format, others=others, labels=labels)
+    ((_, size),) = write_files_atomically([(output, [result.data])])
+    compared = ""
+    if result.worst_error is not None:
+        node, time, degrees = result.worst_error
+        compared = f"; largest angle between them {degrees:.3g} deg (node {node!r} at {time:.4g} s)"
+    click.echo(
+        f"quatconv: {name}: plotted {len(result.nodes)} node(s){compared}; wrote {output} "
+        f"({image_format.upper()}, {format_size(size)})",
+        err=True,
+    )
+
+
+def _pick(data: Any, animation: str | None) -> tuple[Any, str]:
+    """The clip to plot: the named animation, or the first; and how to name the file in messages."""
+    from quatconv.errors import InputDataError, UsageError
+
+    if not data.clips:
+        raise InputDataError(f"{data.name}: the file has no animations to plot")
+    if animation is None:
+        if len(data.clips) > 1:
+            click.echo(
+                f"Note: {data.name}: plotting animation {data.clips[0].name!r}, the first of "
+                f"{len(data.clips)}; choose with --animation",
+                err=True,
+            )
+        return data.clips[0], data.name
+    if data.format == "csv":
+        return data.clips[0], data.name
+    for clip in data.clips:
+        if clip.name == animation:
+            return clip, data.name
+    names = ", ".join(repr(c.name) for c in data.clips)
+    raise UsageError(f"{data.name}: no animation named {animation!r}; the file has {names}")
+
+
+plot_command.params.extend(reading_options())

@@ -1,0 +1,174 @@
+"""What `quatconv convert` does once its options are parsed: one input, or a batch in input order.
+
+One input runs in this process and prints as it goes, and a failure propagates to QuatconvGroup (its
+exit code, the "Try --help" line for usage errors). A batch prints each file's messages when its turn
+comes, then one summary line, and exits with the worst exit code.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+import click
+
+from quatconv.cli.batch import (
+    Job,
+    JobResult,
+    RunSettings,
+    failure_record,
+    plan_jobs,
+    run_batch,
+    run_job,
+    success_record,
+    worker_count,
+)
+from quatconv.errors import OutputError, QuatconvError, UsageError
+
+
+def run_convert(
+    inputs: Sequence[str],
+    output: str | None,
+    directory: str | None,
+    options: Any,
+    quiet: bool,
+    report_to: str | None,
+    *,
+    jobs: int,
+    fail_fast: bool,
+    check: bool,
+    depfile: str | None,
+    error_on: frozenset[str],
+    verbose: bool,
+) -> None:
+    """Run convert for the CLI; raises QuatconvError (one input) or exits with the worst code (a batch)."""
+    planned = plan_jobs(inputs, output, directory, options.to)
+    _check_modes(planned, options, check, depfile)
+    settings = RunSettings(options, quiet, verbose, check, error_on)
+    if len(planned) == 1 and directory is None:
+        _run_one(planned[0], settings, report_to, depfile)
+        return
+    if directory is not None and not check and not options.dry_run:
+        try:
+            os.makedirs(directory, exist_ok=True)
+        except OSError as exc:
+            raise OutputError(
+                f"{directory}: cannot create the output folder: {exc.strerror or exc}"
+            ) from None
+    _run_many(planned, settings, report_to, depfile, jobs, fail_fast)
+
+
+def _check_modes(jobs: Sequence[Job], options: Any, check: bool, depfile: str | None) -> None:
+    to_stdout = any(job.output == "-" for job in jobs)
+    if check and options.dry_run:
+        raise UsageError("--check computes the output to compare it; --dry-run computes none")
+    if check and options.verify:
+        raise UsageError("--check writes nothing for --verify to read back")
+    if check and to_stdout:
+        raise UsageError("--check compares with the file at the output path; give -o FILE, not stdout")
+    if depfile is not None:
+        if options.dry_run:
+            raise UsageError("--depfile lists what an output was made from; --dry-run makes none")
+        if to_stdout or any(job.input == "-" for job in jobs):
+            raise UsageError("--depfile names files; stdin and stdout are not files make can check")
+
+
+def _dump(record: dict[str, Any]) -> str:
+    return json.dumps(record, sort_keys=False, allow_nan=False) + "\n"
+
+
+def _write_file(path: str, text: str) -> None:
+    from quatconv.io.atomic import write_files_atomically
+
+    write_files_atomically([(path, [text.encode()])])
+
+
+def _depfile_text(results: Sequence[tuple[str, Sequence[str]]]) -> str:
+    from quatconv.io.depfile import dependency_rules
+
+    try:
+        return dependency_rules(results, base=os.getcwd())
+    except ValueError as exc:
+        raise UsageError(f"--depfile: {exc}") from None
+
+
+def _run_one(job: Job, settings: RunSettings, report_to: str | None, depfile: str | None) -> None:
+    def emit(line: str) -> None:
+        click.echo(line, err=True)
+
+    try:
+        report = run_job(job, settings, emit)
+    except QuatconvError as exc:
+        if report_to is not None:
+            _report(report_to, [_dump(failure_record(job, exc))])
+        raise
+    if depfile is not None and not settings.check:
+        _write_file(depfile, _depfile_text([(job.output, report.files_read)]))
+    if report_to is not None:
+        _report(report_to, [_dump(success_record(report, settings))])
+
+
+def _report(where: str, lines: Sequence[str]) -> None:
+    """JSON Lines: to stdout for "json", else atomically to the file."""
+    if where.lower() == "json":
+        click.echo("".join(lines), nl=False)
+    else:
+        _write_file(where, "".join(lines))
+
+
+def _run_many(
+    jobs: Sequence[Job],
+    settings: RunSettings,
+    report_to: str | None,
+    depfile: str | None,
+    jobs_option: int,
+    fail_fast: bool,
+) -> None:
+    to_stdout = report_to is not None and report_to.lower() == "json"
+    records: list[str] = []
+    results: list[JobResult] = []
+    # A bar only for a person watching: never in pipes, CI logs or files.
+    show_bar = len(jobs) > 1 and not settings.quiet and sys.stderr.isatty()
+    stream = run_batch(jobs, settings, worker_count(jobs_option, len(jobs)), fail_fast)
+    if show_bar:
+        with click.progressbar(length=len(jobs), label="quatconv", file=sys.stderr) as bar:
+            for result in stream:
+                click.echo("\r\x1b[K", nl=False, err=True)  # clear the bar's line before the messages
+                _print_result(result, to_stdout, records)
+                results.append(result)
+                bar.update(1)
+    else:
+        for result in stream:
+            _print_result(result, to_stdout, records)
+            results.append(result)
+    if report_to is not None and not to_stdout:
+        _report(report_to, records)
+    done = [r for r in results if not r.skipped and r.exit_code == 0]
+    if depfile is not None and not settings.check:
+        _write_file(depfile, _depfile_text([(r.job.output, r.files_read) for r in done]))
+    worst = max((r.exit_code for r in results), default=0)
+    failed = [r for r in results if r.exit_code]
+    skipped = sum(r.skipped for r in results)
+    if not settings.quiet or failed:
+        verb = "up to date" if settings.check else "read" if settings.options.dry_run else "converted"
+        summary = f"quatconv: {len(results)} files: {len(done)} {verb}, {len(failed)} failed"
+        if skipped:
+            summary += f", {skipped} skipped (--fail-fast)"
+        click.echo(summary + (f" (exit {worst})" if worst else ""), err=True)
+    if worst:
+        sys.exit(worst)
+
+
+def _print_result(result: JobResult, to_stdout: bool, records: list[str]) -> None:
+    for line in result.messages:
+        click.echo(line, err=True)
+    if result.skipped:
+        return
+    line = _dump(result.record)
+    if to_stdout:
+        click.echo(line, nl=False)
+    else:
+        records.append(line)

@@ -1,0 +1,105 @@
+"""--verify: read the written file back from disk and compare it with the curves it should hold.
+
+The check runs on the bytes on disk (glTF reader, quatconv's sampler), not on the in-memory document, so a
+build step that passes --verify knows the file it ships. Each expected track is compared at its key times
+as stored (float32) and at its segment midpoints: rotations by the angle of the relative rotation in
+degrees, translation, scale and weights by the largest absolute component difference. A channel that is
+missing from the file (dropped as constant) is compared with the node's static value.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from quatconv.core.interpolate import sample
+from quatconv.core.model import Clip, Track
+from quatconv.core.reduce import channel_error
+from quatconv.errors import VerifyError
+
+REST_VALUES = {"rotation": [0.0, 0.0, 0.0, 1.0], "translation": [0.0, 0.0, 0.0], "scale": [1.0, 1.0, 1.0]}
+UNITS = {"rotation": "deg", "translation": "units", "scale": "(factor)", "weights": "(weight)"}
+
+
+@dataclass(frozen=True)
+class VerifiedChannel:
+    """The worst difference found on one channel, where it is, and the bound it was held to."""
+
+    animation: str
+    node: str
+    path: str
+    error: float
+    time: float
+    bound: float
+
+    def describe(self) -> str:
+        unit = UNITS[self.path]
+        return (
+            f"animation {self.animation!r} node {self.node!r} {self.path}: {self.error:.3g} {unit} off at "
+            f"t={self.time:.9g} s (bound {self.bound:.3g} {unit})"
+        )
+
+
+def _stored_times(track: Track) -> Track:
+    times = track.times.astype(np.float32).astype(np.float64)
+    return Track.trusted(track.node, track.path, times, track.values, track.interpolation, track.target)
+
+
+def _check_times(track: Track) -> np.ndarray:
+    t = track.times
+    return np.concatenate([t, 0.5 * (t[:-1] + t[1:])])
+
+
+def verify_file(
+    path: str,
+    expected: list[tuple[int, Clip]],
+    bounds: dict[str, float],
+) -> list[VerifiedChannel]:
+    """Compare the file at path with expected [(animation index in the file, clip)]; raise VerifyError
+    naming the worst channel when any channel is over bounds[track.path]. Returns every channel's worst.
+
+    Expected tracks find their file channel by target node index, or (no target) by node name.
+    """
+    from quatconv.io.gltf.edit import decompose_matrix
+    from quatconv.io.gltf.reader import read_gltf
+
+    _, doc, animations = read_gltf(path, return_document=True)
+    nodes = doc.items("nodes")
+    by_name = {n.get("name"): i for i, n in reversed(list(enumerate(nodes))) if isinstance(n, dict)}
+    by_index = {a.index: a for a in animations}
+    results: list[VerifiedChannel] = []
+    for index, clip in expected:
+        found = by_index.get(index)
+        if found is None:
+            raise VerifyError(f"verify: {path}: animation {index} ({clip.name!r}) is missing from the file")
+        tracks = {(t.target, t.path): t for t in found.clip.tracks}
+        for track in clip.tracks:
+            node = track.target if track.target is not None else by_name.get(track.node)
+            if node is None:
+                raise VerifyError(f"verify: {path}: no node named {track.node!r} in the file")
+            want_track = _stored_times(track)
+            times = _check_times(want_track)
+            want = sample(want_track, times)
+            got_track = tracks.get((node, track.path))
+            if got_track is not None:
+                got = sample(got_track, times)
+            else:
+                static = nodes[node].get(track.path, REST_VALUES.get(track.path))
+                if "matrix" in nodes[node] and track.path in REST_VALUES:
+                    static = decompose_matrix(nodes[node]["matrix"], doc.at(f"/nodes/{node}"))[track.path]
+                got = np.broadcast_to(np.asarray(static, dtype=np.float64), want.shape)
+            error = channel_error(track.path, got, want)
+            worst = int(np.argmax(error))
+            results.append(
+                VerifiedChannel(
+                    clip.name, track.node, track.path, float(error[worst]), float(times[worst]),
+                    bounds[track.path],
+                )
+            )  # fmt: skip
+    over = [r for r in results if r.error > r.bound]
+    if over:
+        worst_channel = max(over, key=lambda r: r.error / r.bound if r.bound else np.inf)
+        more = f" (and {len(over) - 1} more channels)" if len(over) > 1 else ""
+        raise VerifyError(f"verify: {path}: {worst_channel.describe()}{more}")
+    return results

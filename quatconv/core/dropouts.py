@@ -1,0 +1,78 @@
+"""Sensor dropouts: rows whose rotation cannot be one (blank, NaN, zero quaternion, degenerate matrix),
+and the --on-invalid policies that fill them from the valid rows of the same node.
+
+Core module: numpy and the rest of the core only; rows are array indices, the reader names lines.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from quatconv.core import rotations
+from quatconv.core.interpolate import sample
+from quatconv.core.model import Track
+from quatconv.core.motion import unwrap as unwrap_angles
+
+
+def invalid_rotations(representation: str, rep: np.ndarray) -> np.ndarray:
+    """Rows whose rotation parameters cannot make a rotation: NaN (blank cells read as NaN), a zero
+    quaternion, a degenerate matrix, a zero axis with a non-zero angle."""
+    bad = ~np.isfinite(rep).all(axis=1)
+    clean = np.where(bad[:, None], 0.0, rep)
+    if representation == "quat":
+        bad |= np.einsum("ij,ij->i", clean, clean) < 1e-24
+    elif representation == "matrix":
+        bad |= np.abs(np.linalg.det(clean.reshape(-1, 3, 3))) < 1e-6
+    elif representation == "axis-angle":
+        bad |= (np.linalg.norm(clean[:, :3], axis=1) < 1e-12) & (clean[:, 3] != 0)
+    return bad
+
+
+def fill_invalid(
+    representation: str,
+    rep: np.ndarray,
+    times: np.ndarray,
+    group_ids: np.ndarray | None,
+    bad: np.ndarray,
+    policy: str,
+    tolerance: float,
+    half_turn: float = 180.0,
+) -> np.ndarray:
+    """Rotation parameters for the bad rows from the valid ones of the same node: the previous valid row
+    (hold; the first valid one before any), or interpolated by time between valid neighbours.
+
+    Euler angles and rotation vectors interpolate as parameters (the motion model between keys);
+    quaternions and matrices by slerp, through quaternions.
+    """
+    out = rep.copy()
+    ids = group_ids if group_ids is not None else np.zeros(rep.shape[0], dtype=np.int64)
+    for g in np.unique(ids[bad]):
+        rows = np.flatnonzero(ids == g)
+        valid, missing = rows[~bad[rows]], rows[bad[rows]]
+        if valid.size == 0:
+            raise ValueError("a node has no valid rotation at all")
+        if policy == "hold":
+            # Index of the last valid row at or before each missing one (or the first valid row).
+            before = np.searchsorted(valid, missing, side="right") - 1
+            out[missing] = rep[valid[np.maximum(before, 0)]]
+            continue
+        if representation in ("quat", "matrix"):
+            quats = (
+                rotations.from_quat(rep[valid])
+                if representation == "quat"
+                else rotations.from_matrix(rep[valid].reshape(-1, 3, 3), tolerance=tolerance)
+            )
+            track = Track("fill", "rotation", times[valid], rotations.make_continuous(quats))
+            filled = sample(track, times[missing])
+            out[missing] = filled if representation == "quat" else rotations.as_matrix(filled).reshape(-1, 9)
+        else:
+            known = rep[valid]
+            if representation in ("euler", "euler-sequence"):
+                # Interpolate wrapped angle columns unwrapped, so a gap in 179 -> -179 fills at 180, not 0.
+                known, _ = unwrap_angles(known, half_turn, "auto")
+            for c in range(rep.shape[1]):
+                filled = np.interp(times[missing], times[valid], known[:, c])
+                if representation in ("euler", "euler-sequence") and known is not rep[valid]:
+                    filled = (filled + half_turn) % (2 * half_turn) - half_turn
+                out[missing, c] = filled
+    return out

@@ -1,0 +1,197 @@
+"""Interpolation with glTF semantics: slerp, STEP, linear, CUBICSPLINE; sampling and resampling grids.
+
+Sampling follows glTF 2.0 Appendix C: a time exactly on a key gives that key's value, times outside the
+keys clamp to the first or last value, LINEAR rotation is slerp on the short arc, CUBICSPLINE is the
+Hermite spline with tangents scaled by the segment duration (rotations normalized afterwards).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from quatconv.core.model import Clip, Track
+from quatconv.core.rotations import make_continuous
+from quatconv.defaults import MAX_KEYS
+from quatconv.errors import InputDataError
+
+NLERP_ANGLE = 1e-6
+"""Half-angle (radians) below which slerp falls back to normalized lerp: sin(phi) is too small to divide by."""
+
+
+GRID_MARGIN_FRAMES = 1e-3
+"""A grid frame closer than this (in frames) to the exact first or last key time is dropped for it."""
+
+
+def slerp(q0: ArrayLike, q1: ArrayLike, u: ArrayLike) -> np.ndarray:
+    """Spherical linear interpolation on the short arc, u in [0, 1]; q(0) = q0, q(1) = +-q1.
+
+    Inputs are unit quaternions (as Tracks hold them); the result is unit to rounding.
+
+    >>> slerp([0, 0, 0, 1], [0, 0, 1, 0], 0.5).round(4)
+    array([0.    , 0.    , 0.7071, 0.7071])
+    """
+    q0 = np.asarray(q0, dtype=np.float64)
+    q1 = np.asarray(q1, dtype=np.float64)
+    u = np.asarray(u, dtype=np.float64)
+    dot = np.einsum("...i,...i->...", q0, q1)
+    # q and -q are the same rotation: go the short way by flipping q1 into q0's hemisphere.
+    sign = np.where(dot < 0, -1.0, 1.0)
+    q1 = q1 * sign[..., None]
+    # phi from the chord lengths is accurate for tiny and large angles alike, unlike acos(dot).
+    phi = 2.0 * np.arctan2(np.linalg.norm(q1 - q0, axis=-1), np.linalg.norm(q1 + q0, axis=-1))
+    small = phi < NLERP_ANGLE
+    safe = np.where(small, 1.0, np.sin(phi))
+    w0 = np.sin((1.0 - u) * phi) / safe
+    w1 = np.sin(u * phi) / safe
+    # The ends exactly: q(0) = q0 and q(1) = q1, not a rounding away from them.
+    w0, w1 = (
+        np.where(u == 0.0, 1.0, np.where(u == 1.0, 0.0, w0)),
+        np.where(u == 0.0, 0.0, np.where(u == 1.0, 1.0, w1)),
+    )
+    q = w0[..., None] * q0 + w1[..., None] * q1
+    if small.any():
+        # sin(phi) too small to divide by: normalized lerp, which is exact to second order there.
+        lerp = (1.0 - u)[..., None] * q0 + u[..., None] * q1
+        lerp /= np.linalg.norm(lerp, axis=-1, keepdims=True)
+        q = np.where(small[..., None], lerp, q)
+    return q
+
+
+def _segments(key_times: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Segment index k (t_k <= t < t_k+1, clamped to the keys) and the local parameter u in [0, 1]."""
+    k = np.clip(np.searchsorted(key_times, times, side="right") - 1, 0, key_times.size - 2)
+    t0 = key_times[k]
+    u = np.clip((times - t0) / (key_times[k + 1] - t0), 0.0, 1.0)
+    return k, u
+
+
+def sample(track: Track, times: ArrayLike) -> np.ndarray:
+    """Evaluate a track at the given times (seconds) as a glTF player does.
+
+    >>> t = Track("n", "translation", [0.0, 2.0], [[0, 0, 0], [2, 0, 0]])
+    >>> sample(t, [-1.0, 0.5, 3.0])
+    array([[0. , 0. , 0. ],
+           [0.5, 0. , 0. ],
+           [2. , 0. , 0. ]])
+    """
+    times = np.asarray(times, dtype=np.float64)
+    key_times = track.times
+    values = track.key_values
+    if key_times.size == 1:
+        return np.repeat(values, times.size, axis=0).reshape(times.shape + values.shape[1:])
+    if track.interpolation == "STEP":
+        k = np.clip(np.searchsorted(key_times, times, side="right") - 1, 0, key_times.size - 1)
+        return values[k]
+    k, u = _segments(key_times, times)
+    if track.interpolation == "CUBICSPLINE":
+        return _hermite(track, k, u)
+    # Exactly on a key (and clamped outside the keys) the key's own value, not a recomputed one; only
+    # the times strictly between keys are interpolated (all of them, when resampling 60 fps at 30, are on keys).
+    out = np.take(values, k, axis=0)  # a new array even for one scalar time
+    at_next = u == 1.0
+    if at_next.any():
+        out[at_next] = values[k[at_next] + 1]
+    between = (u > 0.0) & ~at_next
+    if between.any():
+        kb, ub = k[between], u[between]
+        v0, v1 = values[kb], values[kb + 1]
+        out[between] = slerp(v0, v1, ub) if track.path == "rotation" else v0 + ub[..., None] * (v1 - v0)
+    return out
+
+
+def _hermite(track: Track, k: np.ndarray, u: np.ndarray) -> np.ndarray:
+    key_times = track.times
+    a, v, b = track.values[:, 0], track.values[:, 1], track.values[:, 2]
+    # Tangents are per second: they scale by the segment duration (glTF issue #1055 is leaving this out).
+    td = (key_times[k + 1] - key_times[k])[..., None]
+    u = u[..., None]
+    u2, u3 = u * u, u * u * u
+    out = (
+        (2 * u3 - 3 * u2 + 1) * v[k]
+        + td * (u3 - 2 * u2 + u) * b[k]
+        + (-2 * u3 + 3 * u2) * v[k + 1]
+        + td * (u3 - u2) * a[k + 1]
+    )
+    if track.path == "rotation":
+        out = out / np.linalg.norm(out, axis=-1, keepdims=True)
+    return out
+
+
+def frame_times(start: float, end: float, fps: float, max_keys: int = MAX_KEYS) -> np.ndarray:
+    """Sampling times for [start, end] at fps: the frames n / fps inside, plus exactly start and end.
+
+    Frames are integer frame numbers divided by the rate in float64, so the grid does not drift with
+    accumulated round-off and tracks of one clip share frames. Frames within GRID_MARGIN_FRAMES of an
+    end are dropped so no two times nearly coincide. More than max_keys frames is an InputDataError.
+
+    >>> frame_times(0.05, 0.2, 10)
+    array([0.05, 0.1 , 0.2 ])
+    """
+    if not (math.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps must be a positive number, got {fps!r}")
+    if not end >= start:
+        raise ValueError(f"end {end!r} is before start {start!r}")
+    frames_needed = (end - start) * fps
+    if not math.isfinite(frames_needed) or frames_needed > max_keys:
+        raise InputDataError(
+            f"resampling {end - start:g} s at {fps:g} fps would make {frames_needed:.3g} keys, more than "
+            f"the limit of {max_keys:,} per track; lower --fps, check the time unit, or raise the limit "
+            "with --max-keys N"
+        )
+    first = math.ceil(start * fps - GRID_MARGIN_FRAMES)
+    last = math.floor(end * fps + GRID_MARGIN_FRAMES)
+    frames = np.arange(first, last + 1, dtype=np.float64) / fps
+    margin = GRID_MARGIN_FRAMES / fps
+    inside = frames[(frames > start + margin) & (frames < end - margin)]
+    if end > start:
+        return np.concatenate([[start], inside, [end]])
+    return np.array([start])
+
+
+def resample(track: Track, fps: float, max_keys: int = MAX_KEYS) -> Track:
+    """Sample a track at fps over its own key range (see frame_times); CUBICSPLINE becomes LINEAR.
+
+    Rotations come out sign-continuous. STEP tracks stay STEP, hold their key values exactly and keep
+    their key times (where the value switches) besides the frames. Interior frames are rounded to float32
+    (glTF's time type) before sampling.
+
+    >>> resample(Track("n", "scale", [0.0, 1.0], [[1, 1, 1], [2, 2, 2]]), 4).times
+    array([0.  , 0.25, 0.5 , 0.75, 1.  ])
+    """
+    # Sample at the times as glTF will store them (float32), so each written key is exactly the curve's
+    # value at its written time; the ends are key times already, which stay as they are.
+    try:
+        times = frame_times(float(track.times[0]), float(track.times[-1]), fps, max_keys)
+    except InputDataError as exc:
+        raise InputDataError(f"track {track.node!r} {track.path}: {exc}") from None
+    inner = times[1:-1].astype(np.float32).astype(np.float64)
+    if track.interpolation == "STEP":
+        # A STEP track changes value at its keys: keep them, or the switches would move to the next frame.
+        margin = GRID_MARGIN_FRAMES / fps
+        # The nearest key of each frame by bisection: a frames x keys distance table would need
+        # gigabytes for a long STEP track.
+        after = np.clip(np.searchsorted(track.times, inner), 1, track.times.size - 1)
+        near = (
+            np.minimum(np.abs(inner - track.times[after - 1]), np.abs(track.times[after] - inner)) <= margin
+        )
+        inner = np.union1d(inner[~near], track.times[1:-1])
+    keep = (inner > times[0]) & (inner < times[-1])
+    times = np.concatenate([times[:1], inner[keep], times[-1:]]) if times.size > 1 else times
+    values = sample(track, times)
+    if track.path == "rotation":
+        values = make_continuous(values)
+    interpolation = "LINEAR" if track.interpolation == "CUBICSPLINE" else track.interpolation
+    return Track(track.node, track.path, times, values, interpolation, track.target)
+
+
+def resample_clip(clip: Clip, fps: float, max_keys: int = MAX_KEYS) -> Clip:
+    """resample() every track of a clip.
+
+    >>> c = Clip("c", [Track("n", "scale", [0.0, 1.0], [[1, 1, 1], [2, 2, 2]])])
+    >>> resample_clip(c, 2).key_count
+    3
+    """
+    return Clip(clip.name, [resample(track, fps, max_keys) for track in clip.tracks])

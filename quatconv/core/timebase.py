@@ -1,0 +1,492 @@
+"""Time columns as sensors and tools write them -> float64 seconds that glTF's float32 times can hold.
+
+The steps, in the order a reader applies them (all vectorized; files may have a million rows):
+
+1. `convert_times` (or `to_seconds` and `choose_offset`): raw column in s/ms/us/ns/frames -> float64 seconds,
+   shifted by the --time-offset policy. A shift is made in the raw unit, before scaling, so an epoch origin
+   cancels exactly instead of taking the low digits of every time with it.
+2. `order_rows`: rows in time order within each node, or the first out-of-order row (unless --sort).
+3. `resolve_duplicates`: equal times within a node are an error, or one row is kept (--duplicates).
+4. `check_float32`: after the cast to float32, glTF's time type, times must be >= 0 and strictly increase.
+
+Precision: the CSV reader parses every number into float64, whose 53-bit significand holds integers exactly
+only up to 2**53 (about 9.0e15). An epoch time in nanoseconds (1.7e18) is therefore already rounded to a
+multiple of 256 ns when parsed, and no later step can restore those digits; to_seconds removes the origin
+exactly from what it is given, and from an int64 column it is exact to the nanosecond.
+
+Errors are `TimeError`: the core knows row indices (into the arrays as passed), not file lines, so it names
+rows and the reader turns them into `file:line`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from quatconv.errors import InputDataError, RotationValueError
+
+TIME_UNITS: dict[str, float] = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
+"""Seconds per unit. `frame` is a unit too, of 1 / --frame-rate seconds."""
+
+UNITS_PER_SECOND: dict[str, float] = {"s": 1.0, "ms": 1e3, "us": 1e6, "ns": 1e9}
+"""What to_seconds divides by: 1e3 is exact in binary and 1e-3 is not, so x / 1e3 is the correctly rounded
+value of x ms in seconds, while x * 1e-3 is off by an ulp for a third of all integers."""
+
+FRAME_UNIT = "frame"
+TIME_UNIT_CHOICES: tuple[str, ...] = (*TIME_UNITS, FRAME_UNIT)
+DEFAULT_TIME_UNIT = "s"
+DEFAULT_TIME_OFFSET = "auto"
+OFFSET_POLICIES: tuple[str, ...] = ("auto", "none")
+DUPLICATE_POLICIES: tuple[str, ...] = ("error", "first", "last", "mean")
+DEFAULT_DUPLICATES = "error"
+
+FLOAT32_STEP_FRACTION = 1 / 8
+"""auto keeps a clip's times when float32's spacing at its largest |time| is at most this fraction of the
+smallest step between distinct times: each time is then rounded by at most 1/16 of a step, so every step
+keeps at least 7/8 of its length and its order."""
+
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+_INT_SAFE = 2**62  # |a|, |b| below this: a - b cannot overflow int64
+
+
+class TimeError(InputDataError):
+    """Some rows have unusable times.
+
+    `rows` lists the offending rows (indices into the arrays as passed; for a pair, the earlier row first)
+    so a reader can name their lines; `reason` says what is wrong without a place.
+
+    >>> str(TimeError("time 1 does not increase", [3, 4]))
+    'rows 3 and 4: time 1 does not increase'
+    """
+
+    def __init__(self, reason: str, rows: list[int]):
+        self.reason = reason
+        self.rows = [int(r) for r in rows]
+        if not self.rows:
+            where = "times"
+        elif len(self.rows) == 1:
+            where = f"row {self.rows[0]}"
+        else:
+            where = f"rows {', '.join(map(str, self.rows[:-1]))} and {self.rows[-1]}"
+        super().__init__(f"{where}: {reason}")
+
+
+# --- units -------------------------------------------------------------------------------------------------
+
+
+def units_per_second(unit: str, frame_rate: float | None = None) -> float:
+    """How many of `unit` make one second (the frame rate for `frame`).
+
+    >>> units_per_second("ms"), units_per_second("frame", 30)
+    (1000.0, 30.0)
+    """
+    if unit == FRAME_UNIT:
+        if frame_rate is None:
+            raise ValueError("the time unit 'frame' needs a frame rate (--frame-rate N)")
+        rate = float(frame_rate)
+        if not (math.isfinite(rate) and rate > 0):
+            raise ValueError(f"the frame rate must be a positive number, got {frame_rate!r}")
+        return rate
+    if unit not in UNITS_PER_SECOND:
+        raise ValueError(f"unknown time unit {unit!r}; expected one of {', '.join(TIME_UNIT_CHOICES)}")
+    return UNITS_PER_SECOND[unit]
+
+
+def to_seconds(
+    raw: ArrayLike,
+    unit: str = DEFAULT_TIME_UNIT,
+    frame_rate: float | None = None,
+    *,
+    origin: float | None = None,
+) -> np.ndarray:
+    """Raw times in `unit` -> float64 seconds, (raw - origin) / units per second.
+
+    origin (in the raw unit) is subtracted before scaling: near an epoch the difference is exact (for
+    float64 input within a factor 2 of origin by Sterbenz's lemma, for integers below 2**62 in int64), while
+    scaling first would round each time to float64's spacing at the epoch (2.4e-7 s at 1.7e9 s).
+    Integer input with an integral origin is subtracted in int64, so nanosecond columns read as int64 keep
+    every digit. Dividing by the exact count per second rounds once, no worse than one multiplication.
+
+    >>> to_seconds([1_700_000_000_000_000_000, 1_700_000_000_010_000_000], "ns",
+    ...            origin=1_700_000_000_000_000_000).tolist()
+    [0.0, 0.01]
+    """
+    per_second = units_per_second(unit, frame_rate)
+    values = np.asarray(raw)
+    if values.dtype.kind not in "iuf":
+        values = values.astype(np.float64)
+    if origin is None:
+        # dtype=float64: float32 input divided by a Python float would stay float32.
+        return np.true_divide(values, per_second, dtype=np.float64)
+    if values.dtype.kind in "iu" and float(origin).is_integer() and values.size:
+        lo, hi, start = int(values.min()), int(values.max()), int(origin)
+        if max(abs(lo), abs(hi), abs(start)) < _INT_SAFE:
+            return np.true_divide(values.astype(np.int64) - np.int64(start), per_second, dtype=np.float64)
+    return (values.astype(np.float64) - float(origin)) / per_second
+
+
+# --- offset ------------------------------------------------------------------------------------------------
+
+
+def parse_time_offset(text: str) -> str | float:
+    """The --time-offset argument: "auto", "none", or a finite number of seconds.
+
+    >>> parse_time_offset("AUTO"), parse_time_offset("1.7e9")
+    ('auto', 1700000000.0)
+    """
+    word = text.strip().lower()
+    if word in OFFSET_POLICIES:
+        return word
+    try:
+        seconds = float(word)
+    except ValueError:
+        seconds = math.nan
+    if not math.isfinite(seconds):
+        raise ValueError(f"--time-offset: expected auto, none or a number of seconds, got {text!r}")
+    return seconds
+
+
+def float32_holds_spacing(times_s: ArrayLike) -> bool:
+    """Whether float32 resolves these times: its spacing at the largest |time| is at most
+    FLOAT32_STEP_FRACTION of the smallest step between distinct times.
+
+    The distinct times of all nodes together count, not each node's own: keys of different nodes
+    that are meant to be 1 ms apart should stay 1 ms apart. One distinct time has no step to keep.
+
+    >>> float32_holds_spacing([2.5, 2.6]), float32_holds_spacing([1.7e9, 1.7e9 + 0.01])
+    (True, False)
+    """
+    t = np.asarray(times_s, dtype=np.float64)
+    if t.size == 0:
+        return True
+    if not np.isfinite(t).all():
+        return False
+    largest = float(np.abs(t).max())
+    if largest > FLOAT32_MAX:
+        return False
+    steps = np.diff(t)
+    if steps.size and (steps > 0).all():
+        smallest_step = float(steps.min())  # one node, in order (the common log): no sort needed
+    else:
+        distinct = np.unique(t)
+        if distinct.size < 2:
+            return True
+        smallest_step = float(np.diff(distinct).min())
+    return float(np.spacing(np.float32(largest))) <= smallest_step * FLOAT32_STEP_FRACTION
+
+
+def choose_offset(times_s: ArrayLike, policy: str | float = DEFAULT_TIME_OFFSET) -> float:
+    """The seconds to subtract from every time (`--time-offset SECONDS` subtracts SECONDS from every time).
+
+    "auto": 0 when all times are >= 0 and float32_holds_spacing(times); otherwise the first (smallest)
+    time, so the clip starts at 0. "none": 0 (negative or colliding times fail later, in check_float32).
+    A number (or its text): that number.
+
+    >>> [choose_offset(t) for t in ([2.5, 2.6], [1.7e9, 1.7e9 + 0.01], [-1.0, 0.0])], choose_offset([5.0], 2)
+    ([0.0, 1700000000.0, -1.0], 2.0)
+    """
+    if isinstance(policy, str):
+        policy = parse_time_offset(policy)
+    if policy == "none":
+        return 0.0
+    if policy != "auto":
+        if isinstance(policy, bool) or not isinstance(policy, (int, float, np.integer, np.floating)):
+            raise ValueError(f"time offset policy must be auto, none or a number, got {policy!r}")
+        if not math.isfinite(float(policy)):
+            raise ValueError(f"time offset must be finite, got {policy!r}")
+        return float(policy)
+    t = np.asarray(times_s, dtype=np.float64)
+    if t.size == 0:
+        return 0.0
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise TimeError(f"time {float(t[bad[0]])!r} is not a finite number", [int(bad[0])])
+    start = float(t.min())
+    if start >= 0 and float32_holds_spacing(t):
+        return 0.0
+    # + 0.0 turns -0.0 into 0.0, so "subtracted 0 s" is never printed as "-0".
+    return start + 0.0
+
+
+def apply_offset(times_s: ArrayLike, offset: float) -> np.ndarray:
+    """times - offset, as float64 (a new array).
+
+    >>> apply_offset([1.5, 2.0], 1.5).tolist()
+    [0.0, 0.5]
+    """
+    return np.asarray(times_s, dtype=np.float64) - float(offset)
+
+
+def convert_times(
+    raw: ArrayLike,
+    unit: str = DEFAULT_TIME_UNIT,
+    frame_rate: float | None = None,
+    offset: str | float = DEFAULT_TIME_OFFSET,
+) -> tuple[np.ndarray, float]:
+    """Raw time column -> (float64 seconds with the offset subtracted, the offset in seconds).
+
+    The offset is chosen on the seconds and then subtracted in the raw unit (to_seconds' origin), so an
+    epoch start cancels exactly: the reader should call this rather than apply_offset(to_seconds(...)).
+
+    >>> times, shift = convert_times([1_700_000_000_000, 1_700_000_000_010], "ms")
+    >>> times.tolist(), shift
+    ([0.0, 0.01], 1700000000.0)
+    """
+    values = np.asarray(raw)
+    seconds = to_seconds(values, unit, frame_rate)
+    shift = choose_offset(seconds, offset)
+    if shift == 0:
+        return seconds, 0.0
+    per_second = units_per_second(unit, frame_rate)
+    if isinstance(offset, str) and offset.strip().lower() == "auto":
+        # The smallest raw value itself, not its rounded value in seconds.
+        origin = values.reshape(-1)[int(np.argmin(seconds))].item()
+        shift = float(origin) / per_second + 0.0
+    else:
+        origin = shift * per_second
+        if float(origin).is_integer() and abs(origin) < _INT_SAFE:
+            origin = int(origin)
+    return to_seconds(values, unit, frame_rate, origin=origin), shift
+
+
+# --- order and duplicates ----------------------------------------------------------------------------------
+
+
+def _as_groups(groups: ArrayLike | None, n: int) -> np.ndarray | None:
+    if groups is None:
+        return None
+    g = np.asarray(groups)
+    if g.shape != (n,):
+        raise ValueError(f"groups must have shape ({n},) like the times, got {g.shape}")
+    return g
+
+
+def _consecutive_pairs(groups: np.ndarray | None, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(previous, next) rows of each pair of consecutive rows of the same group, in file order."""
+    if groups is None:
+        rows = np.arange(n)
+        return rows[:-1], rows[1:]
+    # A stable sort by group lists each group's rows in file order: one sort instead of a pass per group.
+    by_group = np.argsort(groups, kind="stable")
+    same = groups[by_group[1:]] == groups[by_group[:-1]]
+    return by_group[:-1][same], by_group[1:][same]
+
+
+def _first_pair(prev: np.ndarray, nxt: np.ndarray, bad: np.ndarray) -> tuple[int, int]:
+    """The bad pair whose later row comes first in the file."""
+    k = int(np.argmin(np.where(bad, nxt, np.iinfo(np.intp).max)))
+    return int(prev[k]), int(nxt[k])
+
+
+def _time_sort(times: np.ndarray, groups: np.ndarray | None) -> np.ndarray:
+    """Rows grouped, by time within a group, equal times in file order."""
+    if groups is None:
+        return np.argsort(times, kind="stable")
+    return np.lexsort((times, groups))
+
+
+def order_rows(times: ArrayLike, groups: ArrayLike | None = None, *, sort: bool = False) -> np.ndarray:
+    """The row order to read the rows in: within each group (node id) times never decrease.
+
+    Without sort the rows must already be in that order and the identity is returned; the first row
+    (in file order) whose time is below its group's previous row raises TimeError with rows [previous,
+    row]. With sort each group's rows are stably sorted by time and put back into the slots that group
+    held, so interleaved nodes stay interleaved and sorted input comes back unchanged.
+
+    >>> order_rows([0.0, 2.0, 1.0], sort=True).tolist(), order_rows([0.0, 5.0, 1.0], [0, 1, 0]).tolist()
+    ([0, 2, 1], [0, 1, 2])
+    """
+    t = np.asarray(times, dtype=np.float64)
+    n = t.shape[0]
+    g = _as_groups(groups, n)
+    if sort:
+        slots = np.arange(n) if g is None else np.argsort(g, kind="stable")
+        order = np.empty(n, dtype=np.intp)
+        # Both list every group's rows group by group; slot i of a group receives its i-th row by time.
+        order[slots] = _time_sort(t, g)
+        return order
+    prev, nxt = _consecutive_pairs(g, n)
+    bad = t[nxt] < t[prev]
+    if bad.any():
+        first, second = _first_pair(prev, nxt, bad)
+        whose = " of the same node" if g is not None else ""
+        raise TimeError(
+            f"time {t[second]:.9g} comes after {t[first]:.9g} in the previous row{whose}: rows must be in "
+            "time order; sort them, or pass --sort",
+            [first, second],
+        )
+    return np.arange(n)
+
+
+def _aligned(q: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """q with each row flipped into the hemisphere of its reference row (q and -q are one rotation)."""
+    flip = np.einsum("...i,...i->...", q, reference) < 0
+    return np.where(flip[..., None], -q, q)
+
+
+def mean_quaternions(q: ArrayLike) -> np.ndarray:
+    """The normalized mean of quaternions (k, 4) after flipping each into the hemisphere of the first.
+
+    Without the flip q and -q (the same rotation) average to zero. After it the sum has a dot product
+    of at least |q0|^2 with the first, so it is never zero unless the first is. A good mean for nearby
+    rotations (duplicate keys), not for widely spread ones.
+
+    >>> mean_quaternions([[0, 0, 0, 1], [0, 0, 0, -1]]).tolist()
+    [0.0, 0.0, 0.0, 1.0]
+    """
+    qs = np.asarray(q, dtype=np.float64)
+    if qs.ndim != 2 or qs.shape[1] != 4 or qs.shape[0] == 0:
+        raise ValueError(f"expected quaternions of shape (k, 4) with k >= 1, got {qs.shape}")
+    total = _aligned(qs, qs[0]).sum(axis=0)
+    norm = float(np.linalg.norm(total))
+    if not (norm > 0 and math.isfinite(norm)):
+        raise RotationValueError("quaternions with no mean rotation (the first is zero)", [0])
+    return total / norm
+
+
+def resolve_duplicates(
+    times: ArrayLike,
+    values_list: Sequence[ArrayLike],
+    groups: ArrayLike | None = None,
+    policy: str = DEFAULT_DUPLICATES,
+    *,
+    quaternions: Collection[int] = (),
+    angles: Collection[int] = (),
+    period: float = 360.0,
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Rows with equal times within a group -> (kept rows in ascending order, values at those rows).
+
+    policy "error": TimeError naming the first such pair; "first" / "last": the first / last row of
+    each run of equal times in file order; "mean": the first row, holding the mean of the run.
+    'mean' averages the raw parameter values as written, fine for the near-equal values of a repeated
+    timestamp but not for angles that wrap between them (179 and -179 average to 0: use first or last).
+    The arrays listed by index in `angles` are averaged on the circle of the given period (360 for
+    degrees, 2 pi for radians). The arrays listed by index in `quaternions` ((n, 4) each) are averaged with mean_quaternions' sign
+    alignment and normalized. Rows without a duplicate keep their values bit for bit; without any
+    duplicate the arrays come back as given.
+
+    >>> kept, (v,) = resolve_duplicates([0.0, 1.0, 1.0], [[10.0, 20.0, 40.0]], policy="mean")
+    >>> kept.tolist(), v.tolist()
+    ([0, 1], [10.0, 30.0])
+    """
+    if policy not in DUPLICATE_POLICIES:
+        raise ValueError(f"duplicates policy must be one of {', '.join(DUPLICATE_POLICIES)}, got {policy!r}")
+    t = np.asarray(times, dtype=np.float64)
+    n = t.shape[0]
+    g = _as_groups(groups, n)
+    arrays = [np.asarray(v) for v in values_list]
+    for v in arrays:
+        if v.shape[:1] != (n,):
+            raise ValueError(f"every value array needs {n} rows like the times, got shape {v.shape}")
+    for index in quaternions:
+        if arrays[index].shape != (n, 4):
+            raise ValueError(
+                f"values_list[{index}] is listed as quaternions but has shape {arrays[index].shape}"
+            )
+    by_time = _time_sort(t, g)
+    same = t[by_time[1:]] == t[by_time[:-1]]
+    if g is not None:
+        same &= g[by_time[1:]] == g[by_time[:-1]]
+    if not same.any():
+        return np.arange(n), arrays
+    if policy == "error":
+        # The stable sort keeps equal times in file order, so each pair is (earlier row, later row).
+        first, second = _first_pair(by_time[:-1], by_time[1:], same)
+        whose = " of the same node" if g is not None else ""
+        raise TimeError(
+            f"time {t[second]:.9g} repeats the time of an earlier row{whose}: times must strictly increase; "
+            "remove one, or pass --duplicates first|last|mean",
+            [first, second],
+        )
+    starts = np.flatnonzero(np.concatenate(([True], ~same)))
+    counts = np.diff(np.append(starts, n))
+    representative = by_time[starts + counts - 1] if policy == "last" else by_time[starts]
+    run_order = np.argsort(representative)
+    kept = representative[run_order]
+    if policy != "mean":
+        return kept, [v[kept] for v in arrays]
+    merged = run_order[counts[run_order] > 1]  # runs of two rows or more, in the order of `kept`
+    at = np.flatnonzero(counts[run_order] > 1)  # their positions in `kept`
+    run_of_row = np.repeat(np.arange(starts.size), counts)  # the run of each entry of by_time
+    out: list[np.ndarray] = []
+    for index, v in enumerate(arrays):
+        grouped = v[by_time].astype(np.float64)
+        if index in quaternions:
+            grouped = _aligned(grouped, grouped[starts][run_of_row])
+        elif index in angles:
+            # Angle columns average on the circle: 179 and -179 give 180, not 0 (a swing the other way).
+            first = grouped[starts][run_of_row]
+            grouped = first + (grouped - first + period / 2) % period - period / 2
+        # reduceat sums each run in one pass; the division broadcasts the counts over trailing axes.
+        means = np.add.reduceat(grouped, starts, axis=0) / counts.reshape((-1,) + (1,) * (v.ndim - 1))
+        if index in quaternions:
+            norms = np.linalg.norm(means, axis=-1, keepdims=True)
+            zero = np.flatnonzero(~(norms[merged, 0] > 0))
+            if zero.size:
+                run = int(merged[zero[0]])
+                rows = sorted(by_time[starts[run] : starts[run] + counts[run]].tolist())
+                raise RotationValueError("duplicate rows whose quaternions have no mean rotation", rows)
+            means = means / np.where(norms > 0, norms, 1.0)
+        result = v[kept].astype(np.float64)
+        result[at] = means[merged]
+        out.append(result)
+    return kept, out
+
+
+# --- float32 -----------------------------------------------------------------------------------------------
+
+
+def check_float32(times_s: ArrayLike, groups: ArrayLike | None = None) -> np.ndarray:
+    """The times as float32 (glTF's time type), checked: finite, >= 0, and strictly increasing within
+    each group in the order given; otherwise TimeError naming the first offending row or pair of rows.
+
+    >>> check_float32([0.0, 1.0]).dtype
+    dtype('float32')
+    >>> check_float32([1000.0, 1000.00001])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    quatconv.core.timebase.TimeError: rows 0 and 1: times 1000.0 and 1000.00001 s are the same in float32, ...
+    """
+    t = np.asarray(times_s, dtype=np.float64)
+    n = t.shape[0]
+    g = _as_groups(groups, n)
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise TimeError(f"time {float(t[bad[0]])!r} is not a finite number", [int(bad[0])])
+    bad = np.flatnonzero(t < 0)
+    if bad.size:
+        raise TimeError(
+            f"time {t[bad[0]]:.9g} s is negative and glTF animation times start at 0; "
+            "shift the clip to start at 0 (--time-offset auto)",
+            [int(bad[0])],
+        )
+    with np.errstate(over="ignore"):
+        t32 = t.astype(np.float32)
+    bad = np.flatnonzero(~np.isfinite(t32))
+    if bad.size:
+        raise TimeError(
+            f"time {t[bad[0]]:g} s is beyond the range of float32, glTF's time type (at most {FLOAT32_MAX:.3g} s); "
+            "check --time-unit, or shift the clip to start at 0 (--time-offset auto)",
+            [int(bad[0])],
+        )
+    prev, nxt = _consecutive_pairs(g, n)
+    bad_pairs = t32[nxt] <= t32[prev]
+    if bad_pairs.any():
+        first, second = _first_pair(prev, nxt, bad_pairs)
+        if t[second] <= t[first]:
+            raise TimeError(
+                f"time {float(t[second])!r} does not increase after {float(t[first])!r}: times must strictly increase",
+                [first, second],
+            )
+        resolution = float(np.spacing(np.float32(t[second])))
+        raise TimeError(
+            f"times {float(t[first])!r} and {float(t[second])!r} s are the same in float32, glTF's time type (resolution "
+            f"{resolution:.2g} s there); if the clip does not start near 0, shift it (--time-offset auto), "
+            "otherwise space the keys wider apart",
+            [first, second],
+        )
+    return t32

@@ -1,0 +1,147 @@
+"""Atomic output: write to a temporary file in the target folder, then rename over the target.
+
+Make and other build tools treat a file that exists as up to date, so a half-written output is worse than
+none. On any failure the temporary files are removed and an existing file at the target stays untouched.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import tempfile
+import threading
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from contextvars import ContextVar
+
+from quatconv.errors import ClosedPipeError, OutputError
+
+_HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+_captured: ContextVar[list[tuple[str, bytes]] | None] = ContextVar("captured", default=None)
+
+
+@contextmanager
+def capture_writes() -> Iterator[list[tuple[str, bytes]]]:
+    """Within the block write_files_atomically collects [(path, bytes)] instead of writing anything.
+
+    `convert --check` runs the whole conversion this way and compares the bytes with the files on disk,
+    so every writer (GLB, .gltf + .bin, CSV) is covered without each growing a "don't write" flag.
+    """
+    files: list[tuple[str, bytes]] = []
+    token = _captured.set(files)
+    try:
+        yield files
+    finally:
+        _captured.reset(token)
+
+
+def _reason(exc: OSError) -> str:
+    return exc.strerror or str(exc)
+
+
+@contextmanager
+def _signals_held() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM until the block ends, then act on them as usual.
+
+    For the steps that must not be cut in two: a temporary file made but not yet on the list of files to
+    remove, the renames of a .bin and its .gltf, the removal of temporaries. The long part, writing the
+    data, stays interruptible. Handlers can only be set from the main thread; elsewhere the block runs
+    as it is.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held: list[int] = []
+    previous = {sig: signal.signal(sig, lambda signum, frame: held.append(signum)) for sig in _HELD_SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
+        if held:
+            signal.raise_signal(held[0])  # now the usual handler runs: KeyboardInterrupt or SystemExit
+
+
+def write_files_atomically(files: Sequence[tuple[str, Iterable[bytes]]]) -> list[tuple[str, int]]:
+    """Write each (path, chunks) to a temporary file beside it, then rename them all into place.
+
+    Returns [(path, bytes written)]. The renames run in the given order, so list a file that refers to
+    another (a .gltf naming its .bin) last. Inside capture_writes() nothing is written. An interrupt
+    (SIGINT, SIGTERM) leaves either every file in place or none, and no temporary file.
+    """
+    captured = _captured.get()
+    if captured is not None:
+        collected = [(path, b"".join(chunks)) for path, chunks in files]
+        captured.extend(collected)
+        return [(path, len(data)) for path, data in collected]
+    temporaries: list[tuple[str, str]] = []
+    sizes: list[tuple[str, int]] = []
+    umask = os.umask(0)
+    os.umask(umask)
+    try:
+        for path, chunks in files:
+            folder = os.path.dirname(os.path.abspath(path))
+            if not os.path.isdir(folder):
+                raise OutputError(f"{path}: cannot write: the folder {folder} does not exist")
+            if os.path.isdir(path):
+                raise OutputError(f"{path}: cannot write: it is a directory")
+            with _signals_held():
+                try:
+                    fd, tmp = tempfile.mkstemp(
+                        dir=folder, prefix=f".{os.path.basename(path)}.", suffix=".tmp"
+                    )
+                except OSError as exc:
+                    raise OutputError(f"{path}: cannot write: {_reason(exc)}") from None
+                temporaries.append((tmp, path))
+            size = 0
+            try:
+                with os.fdopen(fd, "wb") as handle:
+                    for chunk in chunks:
+                        handle.write(chunk)
+                        size += len(chunk)
+                # mkstemp makes the file private (0600); an output should get the usual permissions.
+                os.chmod(tmp, 0o666 & ~umask)
+            except OSError as exc:
+                raise OutputError(f"{path}: cannot write: {_reason(exc)}") from None
+            sizes.append((path, size))
+        with _signals_held():
+            for tmp, path in temporaries:
+                try:
+                    os.replace(tmp, path)
+                except OSError as exc:
+                    raise OutputError(f"{path}: cannot write: {_reason(exc)}") from None
+            temporaries.clear()
+        return sizes
+    finally:
+        with _signals_held():
+            for tmp, _ in temporaries:
+                try:
+                    os.unlink(tmp)
+                except FileNotFoundError:
+                    pass
+
+
+def write_stdout(chunks: Iterable[bytes]) -> int:
+    """Write binary data to stdout; a closed pipe is an OutputError, not a traceback."""
+    out = sys.stdout.buffer
+    size = 0
+    try:
+        for chunk in chunks:
+            # With PYTHONUNBUFFERED (common in containers and CI) stdout is a raw FileIO, whose write()
+            # is one system call and may take only part of a chunk: the rest must be written again.
+            view = memoryview(chunk)
+            while view:
+                view = view[out.write(view) or 0 :]  # None: a non-blocking stdout took nothing yet
+            size += len(chunk)
+        out.flush()
+    except BrokenPipeError:
+        # Python would report the failed flush again at exit: point stdout at /dev/null first.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        raise ClosedPipeError("-: cannot write to stdout: the reading end of the pipe was closed") from None
+    except OSError as exc:
+        raise OutputError(f"-: cannot write to stdout: {_reason(exc)}") from None
+    return size

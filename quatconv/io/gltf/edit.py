@@ -1,0 +1,429 @@
+"""Write a glTF document back out with some animations replaced or added; everything else passes through.
+
+Meshes, materials, textures and images, skins, cameras, the node hierarchy and names, extensions and
+extras keep their JSON as it was. What changes: the replaced animations' samplers and data; accessors and
+buffer views that only they used are removed (so no UNUSED_OBJECT appears that the input did not have);
+all kept binary data is repacked into one buffer (a GLB has exactly one BIN chunk); images referenced by
+URI are embedded for GLB output, or copied beside a .gltf written to another folder; a node the new
+animations target that has a `matrix` gets it decomposed into translation/rotation/scale (the spec
+forbids animating a node with a matrix).
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import copy
+import mimetypes
+import os
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from quatconv.core.model import Clip, Track
+from quatconv.core.rotations import from_matrix
+from quatconv.errors import InputDataError, UnsupportedError
+from quatconv.io.gltf.reader import GltfAnimation, GltfDocument
+from quatconv.io.gltf.writer import DocumentBuilder, output_format, unique_name
+
+IMAGE_TYPES = {
+    ".png": "image/png",
+    ".jpg": "image/jpeg",
+    ".jpeg": "image/jpeg",
+    ".webp": "image/webp",
+    ".ktx2": "image/ktx2",
+}
+DECOMPOSE_TOLERANCE = 1e-5
+"""Largest |R^T R - I| after dividing out scale for a node matrix to count as translation-rotation-scale."""
+
+
+def decompose_matrix(matrix: list[float], where: str) -> dict[str, list[float]]:
+    """A glTF node matrix (16 numbers, column-major) as translation, rotation (x, y, z, w) and scale.
+
+    >>> decompose_matrix([2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 1, 2, 3, 1], "n")["scale"]
+    [2.0, 2.0, 2.0]
+    """
+    try:
+        m = np.asarray(matrix, dtype=np.float64).reshape(4, 4).T  # column-major in JSON
+    except (ValueError, TypeError):
+        raise InputDataError(f"{where}: matrix must be 16 numbers") from None
+    if not np.isfinite(m).all() or not np.allclose(m[3], [0, 0, 0, 1], atol=1e-7):
+        raise InputDataError(f"{where}: matrix has a projective row; it is not translation-rotation-scale")
+    linear = m[:3, :3]
+    scale = np.linalg.norm(linear, axis=0)
+    if (scale < 1e-12).any():
+        raise InputDataError(f"{where}: matrix is degenerate (a zero scale); it cannot be animated")
+    if np.linalg.det(linear) < 0:
+        raise InputDataError(
+            f"{where}: matrix holds a reflection; it cannot become a rotation and a positive scale"
+        )
+    rotation = linear / scale
+    shear = float(np.abs(rotation.T @ rotation - np.eye(3)).max())
+    if shear > DECOMPOSE_TOLERANCE:
+        raise InputDataError(f"{where}: matrix holds shear (|R^T R - I| = {shear:.3g}); it cannot become TRS")
+    q = from_matrix(rotation)
+    return {
+        "translation": [float(v) for v in m[:3, 3]],
+        "rotation": [float(v) for v in q],
+        "scale": [float(v) for v in scale],
+    }
+
+
+def _accessor_refs(doc: dict[str, Any]) -> Iterator[tuple[dict[str, Any], str]]:
+    """Every (object, key) holding an accessor index outside animations and the accessors themselves."""
+    for mesh in doc.get("meshes", []):
+        for primitive in mesh.get("primitives", []):
+            attributes = primitive.get("attributes", {})
+            for key in attributes:
+                yield attributes, key
+            if "indices" in primitive:
+                yield primitive, "indices"
+            for target in primitive.get("targets", []):
+                for key in target:
+                    yield target, key
+    for skin in doc.get("skins", []):
+        if "inverseBindMatrices" in skin:
+            yield skin, "inverseBindMatrices"
+    for node in doc.get("nodes", []):
+        instancing = node.get("extensions", {}).get("EXT_mesh_gpu_instancing", {}).get("attributes", {})
+        for key in instancing:
+            yield instancing, key
+
+
+def _view_refs(value: Any, top: str = "accessors") -> Iterator[tuple[dict[str, Any], str]]:
+    """Every (object, 'bufferView') that is a reference, in value, the document's top-level `top` (or one
+    accessor): where the core spec puts one (an image, an accessor, a sparse accessor's indices and
+    values) and anywhere inside an extension object (draco, meshopt, ...). A "bufferView" key elsewhere,
+    in extras or where no spec defines one, is data: following it would keep views nothing uses."""
+    roles = {"accessors": "accessor", "images": "image"}
+    stack: list[tuple[Any, bool, str | None]] = [(value, top == "extensions", None)]
+    if isinstance(value, list) and top in roles:
+        stack = [(item, False, roles[top]) for item in value]
+    elif isinstance(value, dict) and top == "accessors":
+        stack = [(value, False, "accessor")]
+    while stack:
+        item, in_extension, role = stack.pop()
+        if isinstance(item, dict):
+            for key, child in item.items():
+                if key == "bufferView" and isinstance(child, int) and not isinstance(child, bool):
+                    if in_extension or role in ("image", "accessor", "sparse part"):
+                        yield item, key
+                elif key == "extras":
+                    continue
+                elif key == "extensions":
+                    stack.append((child, True, None))
+                elif role == "accessor" and key == "sparse" and isinstance(child, dict):
+                    stack += [(child.get("indices"), in_extension, "sparse part"),
+                              (child.get("values"), in_extension, "sparse part")]  # fmt: skip
+                    stack += [
+                        (v, in_extension, None) for k, v in child.items() if k not in ("indices", "values")
+                    ]
+                else:
+                    stack.append((child, in_extension, None))
+        elif isinstance(item, list):
+            stack.extend((child, in_extension, None) for child in item)
+
+
+def _image_bytes(source: GltfDocument, image: dict[str, Any], index: int) -> tuple[bytes, str]:
+    uri = image["uri"]
+    pointer = f"/images/{index}"
+    if uri.startswith("data:"):
+        header, _, payload = uri.partition(",")
+        try:
+            data = base64.b64decode(payload, validate=True)
+        except (binascii.Error, ValueError):
+            raise InputDataError(f"{source.at(pointer)}: data: URI holds invalid base64") from None
+        return data, image.get("mimeType") or header[5:].split(";", 1)[0]
+    path = source.resolve_uri(uri, pointer)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise InputDataError(
+            f"{source.at(pointer)}: cannot read image {uri!r}: {exc.strerror or exc}"
+        ) from None
+    source.resources.append(path)
+    mime = image.get("mimeType") or IMAGE_TYPES.get(path.suffix.lower()) or mimetypes.guess_type(path.name)[0]
+    if not mime:
+        raise UnsupportedError(f"{source.at(pointer)}: cannot tell the image type of {uri!r} to embed it")
+    return data, mime
+
+
+def check_references(source: GltfDocument, animations: list[GltfAnimation]) -> None:
+    """Every reference the pass-through follows points at something, or a data error with its pointer.
+
+    The reader checks what animations use; meshes, skins, images and views are passed through, so
+    their references are checked here, before any of them is renumbered.
+    """
+    doc = source.json
+    counts = {key: len(doc.get(key, [])) if isinstance(doc.get(key, []), list) else -1 for key in
+              ("accessors", "bufferViews", "buffers", "meshes", "nodes", "skins", "images")}  # fmt: skip
+
+    def ref(value: Any, collection: str, pointer: str) -> None:
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < counts[collection]:
+            raise InputDataError(
+                f"{source.at(pointer)}: refers to {collection[:-1]} {value!r}, but the file has {max(counts[collection], 0)}"
+            )
+
+    def items(key: str) -> list[Any]:
+        value = doc.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            raise InputDataError(f"{source.at('/' + key)}: expected an array of objects")
+        return value
+
+    for m, mesh in enumerate(items("meshes")):
+        primitives = mesh.get("primitives")
+        if not isinstance(primitives, list) or not all(isinstance(p, dict) for p in primitives):
+            raise InputDataError(f"{source.at(f'/meshes/{m}/primitives')}: expected an array of objects")
+        for p, primitive in enumerate(primitives):
+            base = f"/meshes/{m}/primitives/{p}"
+            attributes = primitive.get("attributes", {})
+            if not isinstance(attributes, dict):
+                raise InputDataError(f"{source.at(base + '/attributes')}: expected an object")
+            for name, index in attributes.items():
+                ref(index, "accessors", f"{base}/attributes/{name}")
+            if "indices" in primitive:
+                ref(primitive["indices"], "accessors", f"{base}/indices")
+            for t, target in enumerate(primitive.get("targets", [])):
+                for name, index in target.items() if isinstance(target, dict) else []:
+                    ref(index, "accessors", f"{base}/targets/{t}/{name}")
+    for k, skin in enumerate(items("skins")):
+        if "inverseBindMatrices" in skin:
+            ref(skin["inverseBindMatrices"], "accessors", f"/skins/{k}/inverseBindMatrices")
+    for n, node in enumerate(items("nodes")):
+        extension = node.get("extensions", {})
+        instancing = extension.get("EXT_mesh_gpu_instancing", {}) if isinstance(extension, dict) else {}
+        for name, index in (instancing.get("attributes", {}) if isinstance(instancing, dict) else {}).items():
+            ref(index, "accessors", f"/nodes/{n}/extensions/EXT_mesh_gpu_instancing/attributes/{name}")
+    for i, image in enumerate(items("images")):
+        if "bufferView" in image:
+            ref(image["bufferView"], "bufferViews", f"/images/{i}/bufferView")
+    for a, accessor in enumerate(items("accessors")):
+        if "bufferView" in accessor:
+            ref(accessor["bufferView"], "bufferViews", f"/accessors/{a}/bufferView")
+        sparse = accessor.get("sparse")
+        if isinstance(sparse, dict):
+            for part in ("indices", "values"):
+                if isinstance(sparse.get(part), dict):
+                    ref(
+                        sparse[part].get("bufferView"),
+                        "bufferViews",
+                        f"/accessors/{a}/sparse/{part}/bufferView",
+                    )
+    for v, view in enumerate(items("bufferViews")):
+        ref(view.get("buffer"), "buffers", f"/bufferViews/{v}/buffer")
+        offset, length = view.get("byteOffset", 0), view.get("byteLength")
+        if not all(isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in (offset, length)):
+            raise InputDataError(
+                f"{source.at(f'/bufferViews/{v}')}: byteOffset and byteLength must be integers >= 0"
+            )
+        declared = doc["buffers"][view["buffer"]]["byteLength"]  # the reader checked the bytes hold it
+        if offset + length > declared:
+            raise InputDataError(
+                f"{source.at(f'/bufferViews/{v}')}: bytes {offset}..{offset + length} overflow buffer "
+                f"{view['buffer']} ({declared} bytes)"
+            )
+    for animation in animations:
+        samplers = doc["animations"][animation.index].get("samplers", [])
+        for c in animation.passthrough_channels:
+            pointer = f"/animations/{animation.index}/channels/{c}/sampler"
+            sampler = doc["animations"][animation.index]["channels"][c].get("sampler")
+            if isinstance(sampler, bool) or not isinstance(sampler, int) or not 0 <= sampler < len(samplers):
+                raise InputDataError(
+                    f"{source.at(pointer)}: refers to sampler {sampler!r}, the animation has {len(samplers)}"
+                )
+            if not isinstance(samplers[sampler], dict):
+                raise InputDataError(
+                    f"{source.at(f'/animations/{animation.index}/samplers/{sampler}')}: expected a sampler "
+                    f"object, got {type(samplers[sampler]).__name__}"
+                )
+            for key in ("input", "output"):
+                ref(
+                    samplers[sampler].get(key),
+                    "accessors",
+                    f"/animations/{animation.index}/samplers/{sampler}/{key}",
+                )
+
+
+def edit_document(
+    source: GltfDocument,
+    animations: list[GltfAnimation],
+    replacements: dict[int, Clip],
+    additions: list[Clip],
+    output_path: str,
+    *,
+    node_of: Callable[[Track], int] = lambda track: track.target,  # type: ignore[return-value]
+    rotation_storage: str = "float",
+    node_values: dict[int, dict[str, list[float]]] | None = None,
+) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
+    """The edited document for output_path: (JSON dict, buffer, extra files to write, quantization degrees).
+
+    node_values: static properties to set by node index ({3: {"scale": [1, 1, 1]}}), for channels dropped
+    as constant (a node matrix is decomposed into TRS first).
+
+    replacements: source animation index -> the clip that takes its place (its node-less channels, such
+    as KHR_animation_pointer ones, are kept); additions: clips appended as new animations. Malformed JSON
+    outside the animations is a data error (check_references names the pointer where it can).
+    """
+    check_references(source, animations)
+    try:
+        return _edit_document(
+            source,
+            animations,
+            replacements,
+            additions,
+            output_path,
+            node_of=node_of,
+            rotation_storage=rotation_storage,
+            node_values=node_values or {},
+        )
+    except (IndexError, KeyError, TypeError, AttributeError) as exc:
+        # Everything check_references follows is checked; what is left (references inside extensions
+        # quatconv does not know) surfaces here, and is still one line, not a traceback.
+        raise InputDataError(
+            f"{source.name}: a reference outside the animations points nowhere or has the wrong type "
+            f"({type(exc).__name__}: {exc}); the file does not pass the glTF validator"
+        ) from None
+
+
+def _edit_document(
+    source: GltfDocument,
+    animations: list[GltfAnimation],
+    replacements: dict[int, Clip],
+    additions: list[Clip],
+    output_path: str,
+    *,
+    node_of: Callable[[Track], int] = lambda track: track.target,  # type: ignore[return-value]
+    rotation_storage: str = "float",
+    node_values: dict[int, dict[str, list[float]]],
+) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
+    """edit_document's work, on a source whose references were checked."""
+    fmt = output_format(output_path)
+    src = source.json
+    doc = copy.deepcopy(src)
+    by_index = {a.index: a for a in animations}
+    src_animations = src.get("animations", [])
+    # Which accessors survive: everything but the samplers of replaced animations' node channels.
+    kept_samplers: list[tuple[int, int]] = []  # (animation, sampler) kept as they are
+    for a, animation in enumerate(src_animations):
+        if a in replacements:
+            pass_channels = by_index[a].passthrough_channels
+            kept_samplers += [(a, animation["channels"][c]["sampler"]) for c in pass_channels]
+        else:
+            kept_samplers += [(a, s) for s in range(len(animation.get("samplers", [])))]
+    used_accessors = {obj[key] for obj, key in _accessor_refs(src)}
+    for a, s in kept_samplers:
+        sampler = src_animations[a]["samplers"][s]
+        used_accessors.update((sampler["input"], sampler["output"]))
+    accessor_map = {old: new for new, old in enumerate(sorted(used_accessors))}
+
+    # Buffer views that survive: those of kept accessors and every other bufferView reference.
+    kept_accessors = [copy.deepcopy(src["accessors"][i]) for i in sorted(used_accessors)]
+    used_views: set[int] = set()
+    for accessor in kept_accessors:
+        used_views.update(obj[key] for obj, key in _view_refs(accessor))
+    for key, value in doc.items():
+        if key not in ("accessors", "animations", "bufferViews"):
+            used_views.update(obj[k] for obj, k in _view_refs(value, key))
+    view_map = {old: new for new, old in enumerate(sorted(used_views))}
+
+    builder = DocumentBuilder(doc)
+    doc["bufferViews"] = []
+    doc["accessors"] = []
+    for old in sorted(used_views):
+        view = copy.deepcopy(src["bufferViews"][old])
+        data = source.buffers[view["buffer"]]
+        offset = view.get("byteOffset", 0)
+        new = builder.view(memoryview(data)[offset : offset + view["byteLength"]], align_like=offset % 4)
+        view.update(buffer=0, byteOffset=doc["bufferViews"][new]["byteOffset"])
+        doc["bufferViews"][new] = view
+    for accessor in kept_accessors:
+        doc["accessors"].append(accessor)
+    # Renumber every reference to a kept accessor or view.
+    for obj, key in _accessor_refs(doc):
+        obj[key] = accessor_map[obj[key]]
+    for key, value in doc.items():
+        if key not in ("animations", "bufferViews"):
+            for obj, k in _view_refs(value, key):
+                obj[k] = view_map[obj[k]]
+    extra_files = _carry_images(source, doc, builder, fmt, output_path)
+
+    new_animations: list[dict[str, Any]] = []
+    used_names = {a.get("name") for a in src_animations}
+    animated_nodes: set[int] = set()
+    for a, animation in enumerate(src_animations):
+        if a not in replacements:
+            out = copy.deepcopy(animation)
+            for sampler in out.get("samplers", []):
+                sampler["input"] = accessor_map[sampler["input"]]
+                sampler["output"] = accessor_map[sampler["output"]]
+            new_animations.append(out)
+            continue
+        clip = replacements[a]
+        out = builder.animation(clip, node_of, rotation_storage=rotation_storage)
+        animated_nodes.update(node_of(t) for t in clip.tracks)
+        for c in by_index[a].passthrough_channels:
+            channel = copy.deepcopy(animation["channels"][c])
+            sampler = copy.deepcopy(animation["samplers"][channel["sampler"]])
+            sampler["input"] = accessor_map[sampler["input"]]
+            sampler["output"] = accessor_map[sampler["output"]]
+            out["samplers"].append(sampler)
+            channel["sampler"] = len(out["samplers"]) - 1
+            out["channels"].append(channel)
+        for key in ("extensions", "extras"):
+            if key in animation:
+                out[key] = copy.deepcopy(animation[key])
+        if "name" in animation:
+            out["name"] = animation["name"]
+        else:
+            out.pop("name", None)
+        new_animations.append(out)
+    for clip in additions:
+        out = builder.animation(clip, node_of, rotation_storage=rotation_storage)
+        out["name"] = unique_name(clip.name, used_names)
+        animated_nodes.update(node_of(t) for t in clip.tracks)
+        new_animations.append(out)
+    if new_animations:
+        doc["animations"] = new_animations
+    else:
+        doc.pop("animations", None)
+    for index in sorted(animated_nodes | set(node_values)):
+        node = doc["nodes"][index]
+        if "matrix" in node:
+            trs = decompose_matrix(node.pop("matrix"), source.at(f"/nodes/{index}"))
+            for key, value in trs.items():
+                node.setdefault(key, value)
+        node.update(node_values.get(index, {}))
+    doc.pop("buffers", None)
+    for key in ("accessors", "bufferViews"):
+        if not doc.get(key):
+            doc.pop(key, None)
+    doc, blob = builder.finish()
+    return doc, blob, extra_files, builder.rotation_error_deg
+
+
+def _carry_images(
+    source: GltfDocument, doc: dict[str, Any], builder: DocumentBuilder, fmt: str, output_path: str
+) -> list[tuple[str, bytes]]:
+    """Embed URI images for GLB output; copy them beside a .gltf that lands in another folder."""
+    extra: list[tuple[str, bytes]] = []
+    out_folder = Path(os.path.abspath(output_path)).parent if output_path != "-" else None
+    for index, image in enumerate(doc.get("images", [])):
+        uri = image.get("uri")
+        if not isinstance(uri, str):
+            continue
+        if fmt == "glb":
+            data, mime = _image_bytes(source, image, index)
+            image.pop("uri")
+            image["bufferView"] = builder.view(data)
+            image["mimeType"] = mime
+        elif not uri.startswith("data:"):
+            path = source.resolve_uri(uri, f"/images/{index}")
+            if source.folder is None or out_folder is None or out_folder == source.folder.resolve():
+                continue
+            target = out_folder / path.relative_to(source.folder)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            data, _ = _image_bytes(source, image, index)
+            extra.append((str(target), data))
+    return extra

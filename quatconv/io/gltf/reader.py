@@ -1,0 +1,678 @@
+"""glTF 2.0 / GLB -> Clips, with the JSON pointer of the offending object in every error.
+
+The JSON is parsed once with the standard library and binary data is read through numpy views of the
+buffers, so a 40 MB file costs little more than its bytes. Everything a file claims (chunk lengths,
+buffer sizes, accessor offsets, strides and counts) is checked against the bytes actually present before
+anything is allocated: a 100-byte file that claims a billion keys fails at once, naming /accessors/N.
+Buffer and image URIs must stay inside the input's folder.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import json
+import os
+import struct
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, BinaryIO
+from urllib.parse import unquote
+
+import numpy as np
+
+from quatconv.core.model import CUBIC_UNIT_TOLERANCE, PATHS, Clip, Track
+from quatconv.core.rotations import normalize
+from quatconv.defaults import MAX_INPUT_SIZE, MAX_KEYS
+from quatconv.errors import InputDataError, RotationValueError, UnsupportedError
+from quatconv.io.source import read_input, too_large
+
+GLB_MAGIC = 0x46546C67
+CHUNK_JSON = 0x4E4F534A
+CHUNK_BIN = 0x004E4942
+COMPONENT_DTYPES = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
+TYPE_WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+DATA_URI_TYPES = ("application/octet-stream", "application/gltf-buffer")
+OUTPUT_TYPES = {"translation": "VEC3", "rotation": "VEC4", "scale": "VEC3", "weights": "SCALAR"}
+# Extensions whose presence does not change how animation data is stored: quatconv passes them through.
+PASS_THROUGH_EXTENSIONS = frozenset(
+    {
+        "KHR_animation_pointer",
+        "KHR_draco_mesh_compression",
+        "KHR_lights_punctual",
+        "KHR_materials_anisotropy",
+        "KHR_materials_clearcoat",
+        "KHR_materials_dispersion",
+        "KHR_materials_emissive_strength",
+        "KHR_materials_ior",
+        "KHR_materials_iridescence",
+        "KHR_materials_pbrSpecularGlossiness",
+        "KHR_materials_sheen",
+        "KHR_materials_specular",
+        "KHR_materials_transmission",
+        "KHR_materials_unlit",
+        "KHR_materials_variants",
+        "KHR_materials_volume",
+        "KHR_mesh_quantization",
+        "KHR_texture_basisu",
+        "KHR_texture_transform",
+        "KHR_xmp_json_ld",
+        "EXT_mesh_gpu_instancing",
+        "EXT_texture_webp",
+        "EXT_texture_avif",
+    }
+)
+MAX_JSON_DEPTH = 64
+MAX_VIRTUAL_ELEMENTS = 80_000_000
+"""Largest accessor (in components) without a bufferView: 20 million VEC4 keys, about 640 MB of float64."""
+
+
+@dataclass
+class GltfDocument:
+    """A parsed glTF file: its JSON, its buffers' bytes, and where it came from."""
+
+    name: str
+    json: dict[str, Any]
+    buffers: list[bytes]
+    folder: Path | None
+    binary: bool
+    resources: list[Path] = field(default_factory=list)  # external files read (buffers; images on demand)
+
+    def at(self, pointer: str) -> str:
+        return f"{self.name}: {pointer}"
+
+    def items(self, key: str) -> list[Any]:
+        value = self.json.get(key, [])
+        if not isinstance(value, list):
+            raise InputDataError(self.at(f"/{key}") + f": expected an array, got {type(value).__name__}")
+        return value
+
+    def resolve_uri(self, uri: str, pointer: str) -> Path:
+        """The file a relative URI names, refused unless it stays inside the input's folder."""
+        return resolve_relative_uri(self, uri, pointer)
+
+
+def _fail(doc_name: str, pointer: str, message: str) -> InputDataError:
+    return InputDataError(f"{doc_name}: {pointer}: {message}" if pointer else f"{doc_name}: {message}")
+
+
+def _parse_glb(name: str, data: bytes) -> tuple[bytes, bytes | None]:
+    if len(data) < 12:
+        raise _fail(name, "", f"truncated GLB: {len(data)} bytes, shorter than the 12-byte header")
+    magic, version, length = struct.unpack_from("<III", data, 0)
+    if magic != GLB_MAGIC:
+        raise _fail(name, "", "not a GLB file (wrong magic number)")
+    if version != 2:
+        raise UnsupportedError(f"{name}: GLB version {version}; quatconv reads glTF 2.0 (GLB version 2)")
+    if length != len(data):
+        what = "truncated GLB" if length > len(data) else "GLB length mismatch"
+        raise _fail(name, "", f"{what}: the header says {length} bytes, the file has {len(data)}")
+    offset = 12
+    view = memoryview(data)  # chunks as views: a 40 MB BIN chunk is not copied
+    chunks: list[tuple[int, bytes]] = []
+    while offset < length:
+        if offset + 8 > length:
+            raise _fail(name, "", f"truncated GLB: chunk header at byte {offset} runs past the end")
+        chunk_length, chunk_type = struct.unpack_from("<II", data, offset)
+        start = offset + 8
+        if start + chunk_length > length:
+            raise _fail(
+                name,
+                "",
+                f"truncated GLB: chunk at byte {offset} claims {chunk_length} bytes, {length - start} remain",
+            )
+        if chunk_length % 4:
+            raise _fail(
+                name, "", f"GLB chunk at byte {offset} has length {chunk_length}, not a multiple of 4"
+            )
+        chunks.append((chunk_type, view[start : start + chunk_length]))
+        offset = start + chunk_length
+    if not chunks or chunks[0][0] != CHUNK_JSON:
+        raise _fail(name, "", "GLB's first chunk must be the JSON chunk")
+    binary = None
+    if len(chunks) > 1 and chunks[1][0] == CHUNK_BIN:
+        binary = chunks[1][1]
+    if any(t == CHUNK_JSON for t, _ in chunks[1:]) or any(t == CHUNK_BIN for t, _ in chunks[2:]):
+        raise _fail(name, "", "GLB has more than one JSON or BIN chunk, or a BIN chunk out of order")
+    return bytes(chunks[0][1]), binary
+
+
+def _depth(value: Any) -> int:
+    """Nesting depth of parsed JSON, iteratively (no recursion limit to hit)."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        item, d = stack.pop()
+        deepest = max(deepest, d)
+        if isinstance(item, dict):
+            stack.extend((v, d + 1) for v in item.values())
+        elif isinstance(item, list):
+            stack.extend((v, d + 1) for v in item)
+    return deepest
+
+
+def _parse_json(name: str, text: bytes) -> dict[str, Any]:
+    if text.startswith(b"\xef\xbb\xbf"):
+        raise _fail(name, "", "the glTF JSON starts with a BOM, which glTF forbids")
+    try:
+        doc = json.loads(text.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise _fail(name, "", f"the glTF JSON is not valid UTF-8 (byte {exc.start})") from None
+    except RecursionError:
+        raise _fail(name, "", "the glTF JSON is nested too deeply") from None
+    except json.JSONDecodeError as exc:
+        raise _fail(name, "", f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("asset"), dict):
+        raise _fail(name, "", "valid JSON but not glTF: no 'asset' object")
+    version = doc["asset"].get("version")
+    if not isinstance(version, str) or not version.startswith("2."):
+        raise UnsupportedError(f"{name}: /asset/version: glTF {version!r}; quatconv reads glTF 2.0")
+    if _depth(doc) > MAX_JSON_DEPTH:
+        raise _fail(name, "", f"the glTF JSON is nested deeper than {MAX_JSON_DEPTH} levels")
+    required = doc.get("extensionsRequired", [])
+    if not isinstance(required, list) or not all(isinstance(e, str) for e in required):
+        raise _fail(name, "/extensionsRequired", "expected an array of extension names")
+    unknown = [e for e in required if e not in PASS_THROUGH_EXTENSIONS]
+    if unknown:
+        raise UnsupportedError(
+            f"{name}: /extensionsRequired: quatconv does not support the required extension "
+            f"{', '.join(map(str, unknown))}"
+        )
+    return doc
+
+
+def resolve_relative_uri(doc: GltfDocument, uri: str, pointer: str) -> Path:
+    """A URI as a path inside the input's folder; anything that could reach outside it is refused."""
+    where = doc.at(pointer)
+    if doc.folder is None:
+        raise InputDataError(
+            f"{where}: refers to the file {uri!r}, but the input came from a stream with no folder"
+        )
+    if ":" in uri.split("/", 1)[0] or uri.startswith(("/", "\\")) or "\\" in uri:
+        raise InputDataError(
+            f"{where}: URI {uri!r} is not a relative path (schemes and absolute paths are refused)"
+        )
+    if "?" in uri or "#" in uri:
+        raise InputDataError(f"{where}: URI {uri!r} has a query or fragment; expected a relative file path")
+    decoded = unquote(uri)
+    parts = decoded.split("/")
+    if any(part in ("..", "") for part in parts) or "\x00" in decoded or ":" in parts[0]:
+        raise InputDataError(
+            f"{where}: URI {uri!r} leaves the input's folder or is malformed ('..' is refused)"
+        )
+    path = doc.folder.joinpath(*parts)
+    real = path.resolve()
+    if not real.is_relative_to(doc.folder.resolve()):
+        raise InputDataError(f"{where}: URI {uri!r} leads outside the input's folder (through a symlink)")
+    return path
+
+
+def _data_uri(doc: GltfDocument, uri: str, pointer: str) -> bytes:
+    header, sep, payload = uri.partition(",")
+    mime = header[5:].split(";", 1)[0]
+    if not sep or not header.endswith(";base64"):
+        raise InputDataError(f"{doc.at(pointer)}: data: URI is not base64-encoded")
+    if mime not in DATA_URI_TYPES:
+        raise InputDataError(
+            f"{doc.at(pointer)}: data: URI has type {mime!r}, expected {' or '.join(DATA_URI_TYPES)}"
+        )
+    try:
+        return base64.b64decode(payload, validate=True)
+    except (binascii.Error, ValueError):
+        raise InputDataError(f"{doc.at(pointer)}: data: URI holds invalid base64") from None
+
+
+def _integer(
+    doc: GltfDocument,
+    obj: dict[str, Any],
+    key: str,
+    pointer: str,
+    *,
+    minimum: int = 0,
+    default: int | None = None,
+) -> int:
+    value = obj.get(key, default)
+    if value is None:
+        raise InputDataError(f"{doc.at(pointer)}: missing '{key}'")
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise InputDataError(f"{doc.at(pointer)}: '{key}' must be an integer >= {minimum}, got {value!r}")
+    return value
+
+
+def _object(doc: GltfDocument, key: str, index: Any, pointer_from: str) -> dict[str, Any]:
+    items = doc.items(key)
+    if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(items):
+        raise InputDataError(
+            f"{doc.at(pointer_from)}: refers to {key} {index!r}, but the file has {len(items)}"
+        )
+    item = items[index]
+    if not isinstance(item, dict):
+        raise InputDataError(f"{doc.at(f'/{key}/{index}')}: expected an object")
+    return item
+
+
+def load_gltf(
+    source: str | os.PathLike[str] | BinaryIO, max_input_size: int | None = MAX_INPUT_SIZE
+) -> GltfDocument:
+    """Parse a .gltf or .glb file ("-" for stdin) and load its buffers, checking every size.
+
+    max_input_size: most bytes of the file and of each buffer file it names (None: no limit).
+    """
+    name, data, folder = read_input(source, "a .gltf or .glb file", max_input_size)
+    binary = data[:4] == b"glTF"
+    if binary:
+        json_chunk, bin_chunk = _parse_glb(name, data)
+    else:
+        if data[:1] not in (b"{", b" ", b"\n", b"\r", b"\t", b"\xef"):
+            raise InputDataError(f"{name}: neither GLB (no 'glTF' magic) nor glTF JSON")
+        json_chunk, bin_chunk = data, None
+    doc = GltfDocument(name, _parse_json(name, json_chunk), [], folder, binary)
+    for index, buffer in enumerate(doc.items("buffers")):
+        pointer = f"/buffers/{index}"
+        if not isinstance(buffer, dict):
+            raise InputDataError(f"{doc.at(pointer)}: expected an object")
+        length = _integer(doc, buffer, "byteLength", pointer, minimum=1)
+        uri = buffer.get("uri")
+        if uri is None:
+            if not (binary and index == 0):
+                raise InputDataError(
+                    f"{doc.at(pointer)}: no 'uri', and only buffer 0 of a GLB may use the BIN chunk"
+                )
+            if bin_chunk is None:
+                raise InputDataError(f"{doc.at(pointer)}: refers to the GLB BIN chunk, which the file lacks")
+            content = bin_chunk
+        elif not isinstance(uri, str):
+            raise InputDataError(f"{doc.at(pointer)}: 'uri' must be a string")
+        elif uri.startswith("data:"):
+            content = _data_uri(doc, uri, pointer)
+        else:
+            path = doc.resolve_uri(uri, pointer)
+            try:
+                size = path.stat().st_size
+                if max_input_size is not None and size > max_input_size:
+                    raise too_large(f"{doc.at(pointer)}: buffer file {uri!r}", size, max_input_size)
+                content = path.read_bytes()
+            except FileNotFoundError:
+                raise InputDataError(f"{doc.at(pointer)}: buffer file {uri!r} not found") from None
+            except OSError as exc:
+                raise InputDataError(
+                    f"{doc.at(pointer)}: cannot read {uri!r}: {exc.strerror or exc}"
+                ) from None
+            doc.resources.append(path)
+        if len(content) < length:
+            raise InputDataError(
+                f"{doc.at(pointer)}: byteLength {length}, but only {len(content)} bytes are present"
+            )
+        doc.buffers.append(content)
+    # Image URIs are read only when an output needs them, but a bad one is refused now, before any work.
+    for index, image in enumerate(doc.items("images")):
+        uri = image.get("uri") if isinstance(image, dict) else None
+        if isinstance(uri, str) and not uri.startswith("data:"):
+            doc.resolve_uri(uri, f"/images/{index}")
+    return doc
+
+
+@dataclass(frozen=True)
+class _View:
+    data: bytes
+    offset: int
+    length: int
+    stride: int | None
+
+
+def _buffer_view(doc: GltfDocument, index: Any, pointer_from: str) -> _View:
+    view = _object(doc, "bufferViews", index, pointer_from)
+    pointer = f"/bufferViews/{index}"
+    buffer_index = _integer(doc, view, "buffer", pointer)
+    if buffer_index >= len(doc.buffers):
+        raise InputDataError(
+            f"{doc.at(pointer)}: refers to buffer {buffer_index}, but the file has {len(doc.buffers)}"
+        )
+    offset = _integer(doc, view, "byteOffset", pointer, default=0)
+    length = _integer(doc, view, "byteLength", pointer, minimum=1)
+    declared = doc.json["buffers"][buffer_index]["byteLength"]
+    if offset + length > declared:
+        raise InputDataError(
+            f"{doc.at(pointer)}: bytes {offset}..{offset + length} overflow buffer {buffer_index} ({declared} bytes)"
+        )
+    stride = view.get("byteStride")
+    if stride is not None:
+        stride = _integer(doc, view, "byteStride", pointer, minimum=4)
+        if stride > 252 or stride % 4:
+            raise InputDataError(
+                f"{doc.at(pointer)}: byteStride {stride} must be a multiple of 4 from 4 to 252"
+            )
+    return _View(doc.buffers[buffer_index], offset, length, stride)
+
+
+def _elements(
+    doc: GltfDocument, view: _View, offset: int, count: int, dtype: np.dtype, width: int, pointer: str
+) -> np.ndarray:
+    """count elements of width components from a view, as an (count, width) array (a view, no copy)."""
+    size = dtype.itemsize
+    element = size * width
+    stride = view.stride or element
+    if view.stride is not None and stride < element:
+        raise InputDataError(
+            f"{doc.at(pointer)}: byteStride {stride} is smaller than an element ({element} bytes)"
+        )
+    if offset % size or (view.offset + offset) % size:
+        raise InputDataError(
+            f"{doc.at(pointer)}: byteOffset {offset} is not aligned to its {size}-byte components"
+        )
+    needed = offset + stride * (count - 1) + element
+    if needed > view.length:
+        raise InputDataError(
+            f"{doc.at(pointer)}: count {count} needs {needed} bytes, its bufferView has {view.length}"
+        )
+    return np.ndarray(
+        (count, width), dtype=dtype, buffer=view.data, offset=view.offset + offset, strides=(stride, size)
+    )
+
+
+def _decode(values: np.ndarray, normalized: bool) -> np.ndarray:
+    # A signaling NaN in float32 data raises numpy's "invalid value" on the cast; NaN is reported later,
+    # with its place, by the checks of times and values.
+    with np.errstate(invalid="ignore"):
+        out = values.astype(np.float64)
+    if normalized:
+        info = np.iinfo(values.dtype)
+        out /= info.max
+        if info.min < 0:  # signed: max(c / (2^(n-1) - 1), -1) per the spec
+            np.maximum(out, -1.0, out=out)
+    return out
+
+
+def _listed(value: Any, table: dict[Any, Any]) -> bool:
+    """value is a key of table; JSON arrays and objects (unhashable) never are, rather than a TypeError."""
+    return isinstance(value, (str, int, float)) and not isinstance(value, bool) and value in table
+
+
+def read_accessor(doc: GltfDocument, index: Any, pointer_from: str) -> np.ndarray:
+    """Accessor data as float64 (count, width), normalized integers decoded, sparse values applied."""
+    accessor = _object(doc, "accessors", index, pointer_from)
+    pointer = f"/accessors/{index}"
+    component = accessor.get("componentType")
+    if not _listed(component, COMPONENT_DTYPES):
+        raise InputDataError(f"{doc.at(pointer)}: unknown componentType {component!r}")
+    kind = accessor.get("type")
+    if not _listed(kind, TYPE_WIDTHS) or kind.startswith("MAT"):
+        raise InputDataError(f"{doc.at(pointer)}: type {kind!r} is not an animation accessor type")
+    width = TYPE_WIDTHS[kind]
+    count = _integer(doc, accessor, "count", pointer, minimum=1)
+    normalized = accessor.get("normalized", False) is True
+    if normalized and component in (5125, 5126):
+        raise InputDataError(f"{doc.at(pointer)}: 'normalized' is not allowed for componentType {component}")
+    dtype = np.dtype(COMPONENT_DTYPES[component])
+    if "bufferView" in accessor:
+        view = _buffer_view(doc, accessor["bufferView"], pointer)
+        offset = _integer(doc, accessor, "byteOffset", pointer, default=0)
+        raw = _elements(doc, view, offset, count, dtype, width, pointer)
+        values = _decode(raw, normalized)
+    else:
+        # No bufferView: zeros, then the sparse substitution (checked below) gives the data. Nothing in
+        # the file bounds such a count, so a fixed limit keeps a 100-byte file from asking for gigabytes.
+        if count * width > MAX_VIRTUAL_ELEMENTS:
+            raise InputDataError(
+                f"{doc.at(pointer)}: count {count} without a bufferView asks for {count * width:,} values, "
+                f"more than the {MAX_VIRTUAL_ELEMENTS:,} quatconv accepts"
+            )
+        values = np.zeros((count, width))
+    sparse = accessor.get("sparse")
+    if sparse is not None:
+        _apply_sparse(doc, sparse, values, dtype, width, normalized, pointer)
+    if component == 5126 and not np.isfinite(values).all():
+        bad = int(np.flatnonzero(~np.isfinite(values).all(axis=1))[0])
+        raise InputDataError(f"{doc.at(pointer)}: element {bad} is NaN or infinite")
+    return values
+
+
+def _apply_sparse(
+    doc: GltfDocument,
+    sparse: Any,
+    values: np.ndarray,
+    dtype: np.dtype,
+    width: int,
+    normalized: bool,
+    pointer: str,
+) -> None:
+    pointer = f"{pointer}/sparse"
+    if not isinstance(sparse, dict):
+        raise InputDataError(f"{doc.at(pointer)}: expected an object")
+    count = _integer(doc, sparse, "count", pointer, minimum=1)
+    if count > values.shape[0]:
+        raise InputDataError(
+            f"{doc.at(pointer)}: count {count} exceeds the accessor's {values.shape[0]} elements"
+        )
+    indices, substitutes = sparse.get("indices"), sparse.get("values")
+    if not isinstance(indices, dict) or not isinstance(substitutes, dict):
+        raise InputDataError(f"{doc.at(pointer)}: needs 'indices' and 'values' objects")
+    index_type = indices.get("componentType")
+    if index_type not in (5121, 5123, 5125):
+        raise InputDataError(
+            f"{doc.at(pointer + '/indices')}: componentType must be 5121, 5123 or 5125, got {index_type!r}"
+        )
+    index_view = _buffer_view(doc, indices.get("bufferView"), pointer + "/indices")
+    index_data = _elements(
+        doc, index_view, _integer(doc, indices, "byteOffset", pointer + "/indices", default=0),
+        count, np.dtype(COMPONENT_DTYPES[index_type]), 1, pointer + "/indices",
+    )[:, 0].astype(np.int64)  # fmt: skip
+    if (np.diff(index_data) <= 0).any():
+        raise InputDataError(f"{doc.at(pointer + '/indices')}: indices must strictly increase")
+    if index_data[-1] >= values.shape[0]:
+        raise InputDataError(
+            f"{doc.at(pointer + '/indices')}: index {int(index_data[-1])} is out of range (count {values.shape[0]})"
+        )
+    value_view = _buffer_view(doc, substitutes.get("bufferView"), pointer + "/values")
+    raw = _elements(
+        doc, value_view, _integer(doc, substitutes, "byteOffset", pointer + "/values", default=0),
+        count, dtype, width, pointer + "/values",
+    )  # fmt: skip
+    values[index_data] = _decode(raw, normalized)
+
+
+@dataclass
+class GltfAnimation:
+    """One source animation: the tracks quatconv understands, and the channels it passes through."""
+
+    index: int
+    clip: Clip
+    passthrough_channels: list[int]  # channel indices without a node (KHR_animation_pointer)
+
+
+def _node_name(doc: GltfDocument, index: int) -> str:
+    name = doc.json["nodes"][index].get("name")
+    return name if isinstance(name, str) and name else f"node{index}"
+
+
+def _morph_target_count(doc: GltfDocument, node_index: int) -> int | None:
+    # Anything malformed on the way (meshes and primitives are not checked here) means "unknown".
+    mesh_index = doc.json["nodes"][node_index].get("mesh")
+    meshes = doc.items("meshes")
+    if isinstance(mesh_index, bool) or not isinstance(mesh_index, int) or not 0 <= mesh_index < len(meshes):
+        return None
+    mesh = meshes[mesh_index]
+    primitives = mesh.get("primitives") if isinstance(mesh, dict) else None
+    if not isinstance(primitives, list) or not primitives or not isinstance(primitives[0], dict):
+        return None
+    targets = primitives[0].get("targets")
+    return len(targets) if isinstance(targets, list) else None
+
+
+def _read_channel(
+    doc: GltfDocument, a: int, c: int, channel: dict[str, Any], samplers: list[Any], max_keys: int
+) -> Track:
+    pointer = f"/animations/{a}/channels/{c}"
+    target = channel["target"]
+    node = target["node"]
+    if isinstance(node, bool) or not isinstance(node, int) or not 0 <= node < len(doc.items("nodes")):
+        raise InputDataError(
+            f"{doc.at(pointer)}/target/node: refers to node {node!r}, but the file has {len(doc.items('nodes'))}"
+        )
+    _object(doc, "nodes", node, f"{pointer}/target/node")  # an object, not a string or a number
+    path = target.get("path")
+    if path not in PATHS:
+        raise UnsupportedError(f"{doc.at(pointer)}/target/path: unknown animation path {path!r}")
+    sampler_index = channel.get("sampler")
+    if (
+        isinstance(sampler_index, bool)
+        or not isinstance(sampler_index, int)
+        or not 0 <= sampler_index < len(samplers)
+    ):
+        raise InputDataError(
+            f"{doc.at(pointer)}/sampler: refers to sampler {sampler_index!r}, the animation has {len(samplers)}"
+        )
+    sampler = samplers[sampler_index]
+    spointer = f"/animations/{a}/samplers/{sampler_index}"
+    if not isinstance(sampler, dict):
+        raise InputDataError(f"{doc.at(spointer)}: expected an object")
+    interpolation = sampler.get("interpolation", "LINEAR")
+    if interpolation not in ("LINEAR", "STEP", "CUBICSPLINE"):
+        raise InputDataError(
+            f"{doc.at(spointer)}/interpolation: {interpolation!r}, expected LINEAR, STEP or CUBICSPLINE"
+        )
+    input_accessor = _object(doc, "accessors", sampler.get("input"), spointer + "/input")
+    if input_accessor.get("componentType") != 5126 or input_accessor.get("type") != "SCALAR":
+        raise InputDataError(f"{doc.at(spointer)}/input: times must be a SCALAR FLOAT accessor")
+    keys = input_accessor.get("count")
+    if isinstance(keys, int) and not isinstance(keys, bool) and keys > max_keys:
+        raise InputDataError(
+            f"{doc.at('/accessors/' + str(sampler['input']))}: count {keys} is more than the limit of "
+            f"{max_keys:,} keys (raise it with --max-keys N)"
+        )
+    times = read_accessor(doc, sampler["input"], spointer + "/input")[:, 0]
+    ipointer = f"/accessors/{sampler['input']}"
+    if times[0] < 0:
+        raise InputDataError(f"{doc.at(ipointer)}: time {times[0]:g} is negative")
+    steps = np.diff(times)
+    if (steps <= 0).any():
+        k = int(np.flatnonzero(steps <= 0)[0])
+        raise InputDataError(
+            f"{doc.at(ipointer)}: times must strictly increase, element {k + 1} ({times[k + 1]:.9g}) "
+            f"follows {times[k]:.9g}"
+        )
+    output_accessor = _object(doc, "accessors", sampler.get("output"), spointer + "/output")
+    opointer = f"/accessors/{sampler['output']}"
+    if output_accessor.get("type") != OUTPUT_TYPES[path]:
+        raise InputDataError(
+            f"{doc.at(opointer)}: {path} output must be {OUTPUT_TYPES[path]}, got {output_accessor.get('type')!r}"
+        )
+    if not _listed(output_accessor.get("componentType"), COMPONENT_DTYPES):
+        raise InputDataError(
+            f"{doc.at(opointer)}: unknown componentType {output_accessor.get('componentType')!r}"
+        )
+    if path in ("translation", "scale") and output_accessor.get("componentType") != 5126:
+        raise InputDataError(f"{doc.at(opointer)}: {path} output must be FLOAT")
+    if output_accessor.get("componentType") != 5126 and output_accessor.get("normalized") is not True:
+        raise InputDataError(f"{doc.at(opointer)}: integer {path} output must be normalized")
+    n = times.size
+    cubic = interpolation == "CUBICSPLINE"
+    # Check the count the output claims against the times before reading (and allocating) it.
+    claimed = output_accessor.get("count")
+    per = 3 * n if cubic else n
+    if (
+        isinstance(claimed, int)
+        and not isinstance(claimed, bool)
+        and claimed > 0
+        and (claimed % per if path == "weights" else claimed != per)
+    ):
+        raise InputDataError(
+            f"{doc.at(opointer)}: {claimed} output elements for {n} input times"
+            + (" (CUBICSPLINE needs 3 per key)" if cubic else "")
+            + (" (weights: a multiple of the keys)" if path == "weights" else "")
+        )
+    values = read_accessor(doc, sampler["output"], spointer + "/output")
+    if cubic and n < 2:
+        raise InputDataError(f"{doc.at(spointer)}: CUBICSPLINE needs at least 2 keys, got {n}")
+    per_key = 3 if cubic else 1
+    if path == "weights":
+        weights = values.shape[0] // (n * per_key) if n else 0
+        morphs = _morph_target_count(doc, node)
+        if (
+            weights * n * per_key != values.shape[0]
+            or weights == 0
+            or (morphs is not None and morphs != weights)
+        ):
+            raise InputDataError(
+                f"{doc.at(opointer)}: {values.shape[0]} weights do not fit {n} keys"
+                + (f" x {morphs} morph targets" if morphs is not None else "")
+                + (" x 3 (CUBICSPLINE)" if cubic else "")
+            )
+        values = values.reshape(n, per_key, weights) if cubic else values.reshape(n, weights)
+    else:
+        if values.shape[0] != n * per_key:
+            raise InputDataError(
+                f"{doc.at(opointer)}: {values.shape[0]} output elements for {n} input times"
+                + (" (CUBICSPLINE needs 3 per key)" if cubic else "")
+            )
+        if cubic:
+            values = values.reshape(n, 3, values.shape[1])
+    if path == "rotation":
+        try:
+            if cubic:
+                # Kept as stored: the spline is evaluated with them and normalized afterwards.
+                normalized = normalize(values[:, 1])
+                off = np.abs(np.linalg.norm(values[:, 1], axis=1) - 1) > CUBIC_UNIT_TOLERANCE
+                if off.any():
+                    values[:, 1] = normalized
+            else:
+                values = normalize(values)
+        except RotationValueError as exc:
+            raise InputDataError(f"{doc.at(opointer)}: key {exc.indices[0]}: {exc.reason}") from None
+    # Everything Track would check key by key was checked above (finite, increasing, normalized).
+    return Track.trusted(_node_name(doc, node), path, times, values, interpolation, target=node)
+
+
+def _animations(doc: GltfDocument, max_keys: int) -> Iterator[GltfAnimation]:
+    for a, animation in enumerate(doc.items("animations")):
+        pointer = f"/animations/{a}"
+        if not isinstance(animation, dict):
+            raise InputDataError(f"{doc.at(pointer)}: expected an object")
+        channels = animation.get("channels")
+        samplers = animation.get("samplers")
+        if not isinstance(channels, list) or not channels or not isinstance(samplers, list) or not samplers:
+            raise InputDataError(f"{doc.at(pointer)}: an animation needs non-empty 'channels' and 'samplers'")
+        tracks, passthrough, seen = [], [], set()
+        for c, channel in enumerate(channels):
+            cpointer = f"{pointer}/channels/{c}"
+            if not isinstance(channel, dict) or not isinstance(channel.get("target"), dict):
+                raise InputDataError(f"{doc.at(cpointer)}: a channel needs a 'target' object")
+            if "node" not in channel["target"]:
+                passthrough.append(c)  # KHR_animation_pointer and the like: kept untouched
+                continue
+            track = _read_channel(doc, a, c, channel, samplers, max_keys)
+            key = (track.target, track.path)
+            if key in seen:
+                raise InputDataError(
+                    f"{doc.at(cpointer)}: node {track.target} {track.path} is animated twice in one animation"
+                )
+            seen.add(key)
+            tracks.append(track)
+        name = animation.get("name")
+        yield GltfAnimation(
+            a, Clip(name if isinstance(name, str) and name else f"animation{a}", tracks), passthrough
+        )
+
+
+def read_gltf(
+    source: str | os.PathLike[str] | BinaryIO,
+    *,
+    return_document: bool = False,
+    max_keys: int = MAX_KEYS,
+    max_input_size: int | None = MAX_INPUT_SIZE,
+) -> list[Clip] | tuple[list[Clip], GltfDocument, list[GltfAnimation]]:
+    """Read every animation of a .gltf or .glb file ("-" for stdin) as Clips, one per animation.
+
+    Tracks carry the target node's index (Track.target) and its name (or "node<i>" when unnamed).
+    Rotation keys are normalized; CUBICSPLINE tracks keep their tangents, shape (N, 3, width).
+    max_keys: most keys of one channel (its input accessor's count), checked before reading it;
+    max_input_size: most bytes of the file and of each buffer file (None: no limit).
+
+    >>> clips = read_gltf("tests/data/real-gltf/khronos/AnimatedTriangle.gltf")
+    >>> [(t.node, t.path, t.key_count, t.interpolation) for t in clips[0].tracks]
+    [('node0', 'rotation', 5, 'LINEAR')]
+    """
+    doc = load_gltf(source, max_input_size)
+    animations = list(_animations(doc, max_keys))
+    clips = [a.clip for a in animations]
+    return (clips, doc, animations) if return_document else clips

@@ -1,0 +1,59 @@
+"""Reading an input's bytes: a path, "-" for stdin, or an open binary stream, with one-line errors."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import BinaryIO
+
+from quatconv.errors import InputDataError
+
+
+def too_large(name: str, size: int | None, max_size: int) -> InputDataError:
+    """The error for an input over --max-input-size (size: its byte count, or None for a stream)."""
+    has = f"{size:,} bytes, more than" if isinstance(size, int) else "longer than"
+    return InputDataError(
+        f"{name}: {has} the limit of {max_size:,} bytes (raise it with --max-input-size BYTES)"
+    )
+
+
+def _read_limited(name: str, stream: BinaryIO, max_size: int | None) -> bytes:
+    if max_size is None:
+        return stream.read()
+    data = stream.read(max_size + 1)  # one byte more than allowed tells "too large" without reading it all
+    if len(data) > max_size:
+        raise too_large(name, None, max_size)
+    return data
+
+
+def read_input(
+    source: str | os.PathLike[str] | BinaryIO, kind: str, max_size: int | None = None
+) -> tuple[str, bytes, Path | None]:
+    """(name for messages, bytes, folder that relative references resolve against, or None).
+
+    kind names what was expected, for the message when the path is a directory ("a CSV file").
+    max_size: refuse an input longer than this many bytes, checked before it is read (InputDataError).
+    """
+    if isinstance(source, (str, os.PathLike)):
+        if os.fspath(source) == "-":
+            return "<stdin>", _read_limited("<stdin>", sys.stdin.buffer, max_size), None
+        path = Path(source)
+        try:
+            with open(path, "rb") as handle:
+                # A regular file's size is known before reading; a FIFO or a device (/dev/zero) is read
+                # up to the limit.
+                size = os.fstat(handle.fileno()).st_size
+                if max_size is not None and size > max_size:
+                    raise too_large(str(source), size, max_size)
+                data = _read_limited(str(source), handle, max_size)
+            return str(source), data, path.resolve().parent
+        except FileNotFoundError:
+            raise InputDataError(f"{source}: no such file") from None
+        except IsADirectoryError:
+            raise InputDataError(f"{source}: is a directory, expected {kind}") from None
+        except OSError as exc:
+            raise InputDataError(f"{source}: cannot read: {exc.strerror or exc}") from None
+    name = getattr(source, "name", "<stream>")
+    folder = Path(name).resolve().parent if isinstance(name, str) and not name.startswith("<") else None
+    return str(name), _read_limited(str(name), source, max_size), folder
