@@ -65,3 +65,13 @@ by --fps (20 million quaternions are 640 MB of float64; a 1 kHz log of 5.5 hours
 
 MAX_INPUT_SIZE = 1_000_000_000
 """Most bytes quatconv reads from one input file: the CSV, the glTF/GLB, each buffer file it names."""
+
+TIME_UNIT = "s"
+"""Unit of a time column when none is given (--time-unit)."""
+TIME_OFFSET = "auto"
+"""--time-offset: shift a clip to start at 0 when its times are negative or too large for float32."""
+DUPLICATES = "error"
+"""--duplicates: rows of one node at equal times are an error unless told how to merge them."""
+MAX_STEP_DEGREES = 90.0
+"""--max-step: the largest step (degrees) between keys of Euler, axis-angle and rotation-vector input
+before keys are added that follow the source's parameters."""

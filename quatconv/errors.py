@@ -17,9 +17,16 @@ class QuatconvError(Exception):
 
 
 class UsageError(QuatconvError):
-    """The command line lacks something the input turned out to need, e.g. --euler (exit code 2)."""
+    """The options lack something the input turned out to need, e.g. an Euler sequence (exit code 2).
+
+    param: the option at fault (its API name, e.g. "time_unit"), when one is; the CLI names its flag.
+    """
 
     exit_code = 2
+
+    def __init__(self, message: str, *, param: str | None = None):
+        self.param = param
+        super().__init__(message)
 
 
 class InputDataError(QuatconvError, ValueError):

@@ -15,12 +15,13 @@ from collections.abc import Callable
 
 import numpy as np
 
+from quatconv import defaults
 from quatconv.core import rotations
 from quatconv.core.rotations import angle_between
 from quatconv.defaults import MAX_KEYS, REPRESENTATIONS
 from quatconv.errors import InputDataError
 
-MAX_STEP_DEGREES = 90.0
+MAX_STEP_DEGREES = defaults.MAX_STEP_DEGREES
 """Default largest rotation between consecutive output keys for Euler, axis-angle and rotvec input."""
 
 UNWRAP_MODES = ("auto", "always", "never")

@@ -26,6 +26,7 @@ from collections.abc import Collection, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from quatconv import defaults
 from quatconv.errors import InputDataError, RotationValueError
 
 TIME_UNITS: dict[str, float] = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
@@ -37,11 +38,11 @@ value of x ms in seconds, while x * 1e-3 is off by an ulp for a third of all int
 
 FRAME_UNIT = "frame"
 TIME_UNIT_CHOICES: tuple[str, ...] = (*TIME_UNITS, FRAME_UNIT)
-DEFAULT_TIME_UNIT = "s"
-DEFAULT_TIME_OFFSET = "auto"
+DEFAULT_TIME_UNIT = defaults.TIME_UNIT
+DEFAULT_TIME_OFFSET = defaults.TIME_OFFSET
 OFFSET_POLICIES: tuple[str, ...] = ("auto", "none")
 DUPLICATE_POLICIES: tuple[str, ...] = ("error", "first", "last", "mean")
-DEFAULT_DUPLICATES = "error"
+DEFAULT_DUPLICATES = defaults.DUPLICATES
 
 FLOAT32_STEP_FRACTION = 1 / 8
 """auto keeps a clip's times when float32's spacing at its largest |time| is at most this fraction of the

@@ -1,0 +1,359 @@
+"""What a conversion can be told, in groups: reading, time, motion, basis, reduction, glTF output, CSV
+output, limits; and validate(), the one home of every rule that ties options together.
+
+Every field is None when it was not given. The value in effect comes from `group.get(name)`, which falls
+back to the default in quatconv.defaults; a rule about what was *given* asks `group.given()`, so an option
+passed with its default value is still "given" (`--max-step 90` with glTF input is refused exactly as
+`--max-step 45` is). The groups are frozen and picklable, so an options object can travel to a worker
+process or another machine as it is.
+
+This module imports nothing but the standard library and quatconv.defaults/errors: the CLI builds options
+before numpy is loaded, and every layer (core rules, io readers, the conversion flow) takes its group.
+
+>>> options = ConvertOptions.from_flat(euler="XYZ", degrees=True, fps=30.0)
+>>> options.read.euler, options.motion.get("max_step"), options.motion.given()
+('XYZ', 90.0, ())
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Literal
+
+from quatconv import defaults
+from quatconv.errors import UsageError
+
+InputKind = Literal["csv", "gltf"]
+OutputKind = Literal["glb", "gltf", "csv"]
+
+
+class _Group:
+    """Shared behaviour of the option groups: given(), get() and the defaults table."""
+
+    DEFAULTS: ClassVar[Mapping[str, Any]] = {}
+
+    def given(self) -> tuple[str, ...]:
+        """The names of the fields that were given (not None), in declaration order."""
+        return tuple(f.name for f in dataclasses.fields(self) if getattr(self, f.name) is not None)  # type: ignore[arg-type]
+
+    def get(self, name: str) -> Any:
+        """The value in effect: the given one, else the default (None where there is none)."""
+        value = getattr(self, name)
+        return self.DEFAULTS.get(name) if value is None else value
+
+
+@dataclass(frozen=True)
+class CsvReading(_Group):
+    """How a CSV's columns are read (CSV input only)."""
+
+    euler: str | None = None  # a sequence ("XYZ" intrinsic, "xyz" extrinsic) or a preset (blender:ZXY)
+    degrees: bool | None = None
+    matrix_tolerance: float | None = None
+    node: str | None = None  # for files without a node column
+    name: str | None = None  # the animation's name
+    columns: Mapping[str, str] | None = None  # canonical name -> header
+    delimiter: str | None = None  # one character: "," ";" "\t"
+    interpolation: Literal["LINEAR", "STEP"] | None = None
+    on_invalid: Literal["error", "drop", "hold", "interpolate"] | None = None
+
+    DEFAULTS: ClassVar[Mapping[str, Any]] = {
+        "matrix_tolerance": defaults.MATRIX_TOLERANCE,
+        "interpolation": "LINEAR",
+        "on_invalid": "error",
+    }
+
+
+@dataclass(frozen=True)
+class TimeOptions(_Group):
+    """How a time column becomes seconds, and what to do with rows out of order or at equal times."""
+
+    time_unit: Literal["s", "ms", "us", "ns", "frame"] | None = None
+    frame_rate: float | None = None
+    time_offset: str | float | None = None  # "auto", "none" or seconds to subtract
+    sort: bool | None = None
+    duplicates: Literal["error", "first", "last", "mean"] | None = None
+
+    DEFAULTS: ClassVar[Mapping[str, Any]] = {
+        "time_unit": defaults.TIME_UNIT,
+        "time_offset": defaults.TIME_OFFSET,
+        "sort": False,
+        "duplicates": defaults.DUPLICATES,
+    }
+
+
+@dataclass(frozen=True)
+class MotionOptions(_Group):
+    """The motion a source meant: key insertion for large steps, and unwrapping of wrapped angles."""
+
+    max_step: float | None = None  # degrees; 0 turns key insertion off
+    unwrap: Literal["auto", "always", "never"] | None = None
+
+    DEFAULTS: ClassVar[Mapping[str, Any]] = {"max_step": defaults.MAX_STEP_DEGREES, "unwrap": "auto"}
+
+
+@dataclass(frozen=True)
+class BasisOptions(_Group):
+    """Whole-clip changes of a new clip: its reference pose, its axes, and closing it into a loop."""
+
+    source_frame: str | None = None  # a preset (gltf, z-up, blender, ros) or an axis map "x,z,-y"
+    allow_mirror: bool | None = None
+    relative_to: str | None = None  # first, frame:N or quat:x,y,z,w
+    loop: bool | None = None
+
+    DEFAULTS: ClassVar[Mapping[str, Any]] = {"allow_mirror": False, "loop": False}
+
+
+@dataclass(frozen=True)
+class ReductionOptions(_Group):
+    """Keyframe reduction bounds (degrees; file units for translation and scale) and its checks."""
+
+    max_error: float | None = None
+    max_error_translation: float | None = None
+    max_error_scale: float | None = None
+    drop_constant: bool | None = None
+    verify: bool | None = None
+
+    DEFAULTS: ClassVar[Mapping[str, Any]] = {"drop_constant": False, "verify": False}
+    BOUND_OF_PATH: ClassVar[Mapping[str, str]] = {
+        "rotation": "max_error",
+        "translation": "max_error_translation",
+        "scale": "max_error_scale",
+    }
+
+    def bounds(self) -> dict[str, float]:
+        """The bounds given, by channel path."""
+        found = {path: getattr(self, name) for path, name in self.BOUND_OF_PATH.items()}
+        return {path: value for path, value in found.items() if value is not None}
+
+
+@dataclass(frozen=True)
+class GltfOutput(_Group):
+    """What a glTF output holds besides the animation, and where the animation goes."""
+
+    embed: bool | None = None
+    mesh: str | None = None  # "triad", "none", or a mesh file (new documents only)
+    rotation_storage: Literal["float", "short", "byte"] | None = None
+    model: str | None = None  # CSV input: the glTF/GLB the animation is put into
+    node_map: Mapping[str, str] | None = None  # CSV node -> model node
+    append: bool | None = None
+
+    DEFAULTS: ClassVar[Mapping[str, Any]] = {
+        "embed": False,
+        "mesh": "triad",
+        "rotation_storage": "float",
+        "node_map": {},
+        "append": False,
+    }
+
+
+@dataclass(frozen=True)
+class CsvOutput(_Group):
+    """How a CSV output writes its rotations."""
+
+    rotation: Literal["quat", "euler", "axis-angle", "rotvec", "matrix"] | None = None
+    out_euler: str | None = None  # default: the input's --euler
+    out_degrees: bool | None = None  # default: the input's --degrees/--radians
+
+    DEFAULTS: ClassVar[Mapping[str, Any]] = {"rotation": "quat"}
+
+
+@dataclass(frozen=True)
+class Limits(_Group):
+    """Resource limits, checked before anything is allocated (a hostile file fails at once)."""
+
+    max_keys: int | None = None
+    max_input_size: int | None = None
+
+    DEFAULTS: ClassVar[Mapping[str, Any]] = {
+        "max_keys": defaults.MAX_KEYS,
+        "max_input_size": defaults.MAX_INPUT_SIZE,
+    }
+
+
+# Rules by input and output kind: these groups' options shape how a CSV is read or a new document is
+# built, so with glTF input they are an error, not ignored (--euler/--degrees describe a CSV output's
+# angles when glTF input goes to CSV).
+_CSV_INPUT_GROUPS = ("read", "time", "motion", "basis")
+_GLTF_OUTPUT_FIELDS = ("embed", "mesh", "rotation_storage", "model", "node_map", "append")
+
+
+@dataclass(frozen=True)
+class ConvertOptions:
+    """Everything one conversion can be told, grouped; None everywhere means "not given".
+
+    Build it from groups, or from the flat names the command line uses with from_flat().
+
+    >>> ConvertOptions.from_flat(max_error=0.05, verify=True).reduction.bounds()
+    {'rotation': 0.05}
+    """
+
+    read: CsvReading = field(default_factory=CsvReading)
+    time: TimeOptions = field(default_factory=TimeOptions)
+    motion: MotionOptions = field(default_factory=MotionOptions)
+    basis: BasisOptions = field(default_factory=BasisOptions)
+    reduction: ReductionOptions = field(default_factory=ReductionOptions)
+    gltf: GltfOutput = field(default_factory=GltfOutput)
+    csv: CsvOutput = field(default_factory=CsvOutput)
+    limits: Limits = field(default_factory=Limits)
+    fps: float | None = None  # resample every track at this rate
+    animations: tuple[str, ...] = ()  # glTF input: the animations to convert (empty: all)
+    to: OutputKind | None = None  # the output format for "-" (GLB by default) or -d
+    dry_run: bool = False
+
+    GROUPS: ClassVar[dict[str, type[_Group]]] = {
+        "read": CsvReading,
+        "time": TimeOptions,
+        "motion": MotionOptions,
+        "basis": BasisOptions,
+        "reduction": ReductionOptions,
+        "gltf": GltfOutput,
+        "csv": CsvOutput,
+        "limits": Limits,
+    }
+
+    @classmethod
+    def group_of(cls) -> dict[str, str]:
+        """Flat option name -> the group that holds it."""
+        return {f.name: group for group, kind in cls.GROUPS.items() for f in dataclasses.fields(kind)}
+
+    @classmethod
+    def from_flat(cls, **settings: Any) -> ConvertOptions:
+        """Options from flat names (max_step=45, euler="XYZ", fps=30, ...): the command line's shape."""
+        group_of = cls.group_of()
+        grouped: dict[str, dict[str, Any]] = {group: {} for group in cls.GROUPS}
+        top: dict[str, Any] = {}
+        top_names = {f.name for f in dataclasses.fields(cls)} - set(cls.GROUPS)
+        for name, value in settings.items():
+            if name in group_of:
+                grouped[group_of[name]][name] = value
+            elif name in top_names:
+                top[name] = value
+            else:
+                raise TypeError(f"ConvertOptions has no option {name!r}")
+        if "animations" in top:
+            top["animations"] = tuple(top["animations"])
+        groups = {group: cls.GROUPS[group](**values) for group, values in grouped.items()}
+        return cls(**groups, **top)  # type: ignore[arg-type]
+
+    def given(self) -> dict[str, Any]:
+        """Every option that was given, by flat name."""
+        found = {
+            name: getattr(getattr(self, group), name)
+            for group in self.GROUPS
+            for name in getattr(self, group).given()
+        }
+        for name in ("fps", "to"):
+            if getattr(self, name) is not None:
+                found[name] = getattr(self, name)
+        if self.animations:
+            found["animations"] = self.animations
+        if self.dry_run:
+            found["dry_run"] = True
+        return found
+
+    def validate(
+        self, input_kind: InputKind | None = None, output: str | None = None, source_name: str = ""
+    ) -> None:
+        """Every rule between options, and between options and the kinds of input and output.
+
+        Call it with what is known: the command line calls it before reading (input_kind None), the
+        conversion once it knows what the input is. Raises UsageError naming the options.
+        """
+        self._validate_values()
+        output_kind = None if output is None or self.dry_run else output_kind_of(output, self.to)
+        csv_output = output_kind == "csv" or (
+            self.dry_run and (self.to == "csv" or (output or "").lower().endswith(".csv"))
+        )
+        if output is not None:
+            self._validate_output(csv_output, output)
+        where = f"{source_name}: " if source_name else ""
+        if input_kind == "gltf":
+            self._validate_gltf_input(csv_output, where)
+        elif input_kind == "csv" and self.animations:
+            raise UsageError(f"{where}--animation applies to glTF input; this input is CSV")
+
+    def _validate_values(self) -> None:
+        for path, value in self.reduction.bounds().items():
+            if not (math.isfinite(value) and value >= 0):
+                option = _flag(ReductionOptions.BOUND_OF_PATH[path])
+                raise UsageError(f"{option}: expected a number >= 0, got {value!r}")
+        storage = self.gltf.rotation_storage
+        if storage is not None and storage not in ("float", "short", "byte"):
+            raise UsageError(f"--rotation-storage: expected float, short or byte, got {storage!r}")
+        if self.time.time_unit == "frame" and self.time.frame_rate is None:
+            raise UsageError("--time-unit frame needs --frame-rate FPS", param="time_unit")
+        if (self.gltf.node_map or self.gltf.append) and self.gltf.model is None:
+            raise UsageError("--node-map and --append go with --model", param="model")
+        if self.reduction.verify and self.dry_run:
+            raise UsageError("--verify checks the written file; --dry-run writes none")
+
+    def _validate_output(self, csv_output: bool, output: str) -> None:
+        if self.gltf.embed and not output.lower().endswith(".gltf"):
+            raise UsageError("--embed applies to .gltf output only", param="embed")
+        given = self.given()
+        wrong = _GLTF_OUTPUT_FIELDS if csv_output else tuple(f.name for f in dataclasses.fields(CsvOutput))
+        listed = [name for name in wrong if name in given]
+        if listed:
+            flags = ", ".join(_flag(name) for name in listed)
+            raise UsageError(
+                f"{flags} appl{'y' if len(listed) > 1 else 'ies'} to {'glTF' if csv_output else 'CSV'} output; "
+                f"this output is {'CSV' if csv_output else 'glTF'}"
+            )
+        if csv_output:
+            for name in ("verify", "drop_constant"):
+                if self.reduction.get(name):
+                    raise UsageError(
+                        f"{_flag(name)} applies to glTF output; CSV has no node values to check or set"
+                    )
+        if self.reduction.verify and output == "-":
+            raise UsageError("--verify reads the written file back; it needs -o FILE, not stdout")
+
+    def _validate_gltf_input(self, csv_output: bool, where: str) -> None:
+        # For CSV output --euler and --degrees describe the output's angles (glTF input has none).
+        allowed = ("euler", "degrees") if csv_output else ()
+        given = [
+            name
+            for group in _CSV_INPUT_GROUPS
+            for name in getattr(self, group).given()
+            if name not in allowed
+        ]
+        given += [name for name in ("mesh", "model") if name in self.gltf.given()]
+        if given:
+            listed = ", ".join(_flag(name) for name in given)
+            raise UsageError(
+                f"{where}{listed} appl{'y' if len(given) > 1 else 'ies'} to CSV input; this input is glTF"
+            )
+
+
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def output_kind_of(output: str, to: str | None = None) -> OutputKind:
+    """'csv', 'glb' or 'gltf': from the output's extension, or for "-" (stdout) from to (GLB by default).
+
+    >>> output_kind_of("walk.CSV"), output_kind_of("-"), output_kind_of("-", "csv")
+    ('csv', 'glb', 'csv')
+    """
+    to = to.lower() if to else None
+    if output == "-":
+        if to == "gltf":
+            raise UsageError(
+                "-o -: a .gltf needs a .bin file beside it; write GLB or CSV to stdout (--to glb|csv)"
+            )
+        return "glb" if to is None else to  # type: ignore[return-value]
+    lower = output.lower()
+    if lower.endswith(".csv"):
+        kind: OutputKind = "csv"
+    elif lower.endswith(".gltf"):
+        kind = "gltf"
+    elif lower.endswith(".glb"):
+        kind = "glb"
+    else:
+        raise UsageError(f"{output}: the output must end in .glb, .gltf or .csv")
+    if to is not None and to != kind:
+        raise UsageError(f"{output}: --to {to} does not match the output's extension (.{kind})")
+    return kind
