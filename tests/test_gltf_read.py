@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from quatconv.core.interpolate import sample
 from quatconv.errors import InputDataError
-from quatconv.io.gltf.reader import load_gltf, read_accessor, read_gltf
+from quatconv.io.gltf.reader import load_gltf, read_accessor, read_gltf, read_gltf_document
 from tests.gltf_builder import (
     ARRAY_BUFFER,
     BYTE,
@@ -605,7 +605,8 @@ def assert_two_tracks(clips, expected) -> None:
 def test_glb_file(tmp_path):
     b, expected = two_track_builder()
     file = b.write_glb(tmp_path / "walk.glb")
-    clips, doc, _ = read_gltf(file, return_document=True)
+    doc, animations = read_gltf_document(file)
+    clips = [a.clip for a in animations]
     assert doc.binary
     assert_two_tracks(clips, expected)
 
@@ -613,7 +614,8 @@ def test_glb_file(tmp_path):
 def test_gltf_with_external_bin(tmp_path):
     b, expected = two_track_builder()
     file = b.write_gltf(tmp_path / "walk.gltf")
-    clips, doc, _ = read_gltf(file, return_document=True)
+    doc, animations = read_gltf_document(file)
+    clips = [a.clip for a in animations]
     assert not doc.binary
     assert [p.resolve() for p in doc.resources] == [(tmp_path / "walk.bin").resolve()]
     assert_two_tracks(clips, expected)
@@ -633,7 +635,8 @@ def test_gltf_with_data_uri(tmp_path, mime):
     b, expected = two_track_builder()
     file = tmp_path / "walk.gltf"
     file.write_bytes(b.json_bytes(f"data:{mime};base64," + base64.b64encode(bytes(b.blob)).decode()))
-    clips, doc, _ = read_gltf(file, return_document=True)
+    doc, animations = read_gltf_document(file)
+    clips = [a.clip for a in animations]
     assert doc.resources == []
     assert_two_tracks(clips, expected)
 
@@ -729,7 +732,8 @@ def test_channels_without_a_node_are_passed_through(tmp_path, validator):
     issues = validator.issue_counts(file)
     issues.pop(("NODE_EMPTY", 2))
     assert issues == {("INCOMPLETE_EXTENSION_SUPPORT", 2): 2}
-    clips, doc, animations = read_gltf(file, return_document=True)
+    doc, animations = read_gltf_document(file)
+    clips = [a.clip for a in animations]
     (animation,) = animations
     assert animation.passthrough_channels == [0, 2]
     assert [(t.target, t.path) for t in clips[0].tracks] == [(0, "rotation")]
@@ -834,7 +838,8 @@ def independent_accessor(doc: dict, buffers: list[bytes], index: int) -> np.ndar
 def test_real_corpus_file(name):
     file = CORPUS / name
     listed = corpus_table()[name]
-    clips, _, animations = read_gltf(file, return_document=True)
+    _, animations = read_gltf_document(file)
+    clips = [a.clip for a in animations]
     raw, buffers = independent_buffers(file)
     assert len(clips) == listed["animations"] == len(raw.get("animations", []))
     tracks = [t for c in clips for t in c.tracks]
@@ -895,9 +900,8 @@ def test_real_corpus_facts_from_sources_md():
     assert {t.key_count for t in cylinder.tracks} == {49} and len({t.target for t in cylinder.tracks}) == 4
     stress = first("assimp/MorphStressTest/MorphStressTest.gltf")
     assert min(c.start for c in stress) == pytest.approx(1 / 30, abs=1e-6)
-    clips, _, animations = read_gltf(
-        CORPUS / "blender_io/24_animation_pointer/24_animation_pointer.gltf", return_document=True
-    )
+    _, animations = read_gltf_document(CORPUS / "blender_io/24_animation_pointer/24_animation_pointer.gltf")
+    clips = [a.clip for a in animations]
     raw = json.loads((CORPUS / "blender_io/24_animation_pointer/24_animation_pointer.gltf").read_text())
     assert [len(c.tracks) for c in clips] == [0]
     assert len(animations[0].passthrough_channels) == len(raw["animations"][0]["channels"]) > 0

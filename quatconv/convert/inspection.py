@@ -88,9 +88,9 @@ def _read_csv(name: str, source: Any, options: dict[str, Any], max_step: float) 
 
 
 def _read_gltf(name: str, source: Any) -> KeyframeFile:
-    from quatconv.io.gltf.reader import read_accessor, read_gltf
+    from quatconv.io.gltf.reader import read_accessor, read_gltf_document
 
-    _, doc, animations = read_gltf(source, return_document=True)
+    doc, animations = read_gltf_document(source)
     stored_all = []
     for animation in animations:
         channels = doc.json["animations"][animation.index]["channels"]

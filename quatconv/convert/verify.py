@@ -62,9 +62,9 @@ def verify_file(
     Expected tracks find their file channel by target node index, or (no target) by node name.
     """
     from quatconv.io.gltf.edit import decompose_matrix
-    from quatconv.io.gltf.reader import read_gltf
+    from quatconv.io.gltf.reader import read_gltf_document
 
-    _, doc, animations = read_gltf(path, return_document=True)
+    doc, animations = read_gltf_document(path)
     nodes = doc.items("nodes")
     by_name = {n.get("name"): i for i, n in reversed(list(enumerate(nodes))) if isinstance(n, dict)}
     by_index = {a.index: a for a in animations}

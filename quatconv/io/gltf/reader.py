@@ -657,10 +657,9 @@ def _animations(doc: GltfDocument, max_keys: int) -> Iterator[GltfAnimation]:
 def read_gltf(
     source: str | os.PathLike[str] | BinaryIO,
     *,
-    return_document: bool = False,
     max_keys: int = MAX_KEYS,
     max_input_size: int | None = MAX_INPUT_SIZE,
-) -> list[Clip] | tuple[list[Clip], GltfDocument, list[GltfAnimation]]:
+) -> list[Clip]:
     """Read every animation of a .gltf or .glb file ("-" for stdin) as Clips, one per animation.
 
     Tracks carry the target node's index (Track.target) and its name (or "node<i>" when unnamed).
@@ -672,7 +671,20 @@ def read_gltf(
     >>> [(t.node, t.path, t.key_count, t.interpolation) for t in clips[0].tracks]
     [('node0', 'rotation', 5, 'LINEAR')]
     """
+    return [a.clip for a in read_gltf_document(source, max_keys=max_keys, max_input_size=max_input_size)[1]]
+
+
+def read_gltf_document(
+    source: str | os.PathLike[str] | BinaryIO,
+    *,
+    max_keys: int = MAX_KEYS,
+    max_input_size: int | None = MAX_INPUT_SIZE,
+) -> tuple[GltfDocument, list[GltfAnimation]]:
+    """The document (its JSON verbatim, its buffers) and its animations, for edits that keep the rest.
+
+    >>> doc, animations = read_gltf_document("tests/data/real-gltf/khronos/AnimatedTriangle.gltf")
+    >>> doc.binary, [(a.index, a.clip.name) for a in animations]
+    (False, [(0, 'animation0')])
+    """
     doc = load_gltf(source, max_input_size)
-    animations = list(_animations(doc, max_keys))
-    clips = [a.clip for a in animations]
-    return (clips, doc, animations) if return_document else clips
+    return doc, list(_animations(doc, max_keys))
