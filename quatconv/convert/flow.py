@@ -493,11 +493,10 @@ def _attach(
     document, buffer, extra files, quantization error and the clip as attached."""
     from quatconv.core.model import Clip, Track
     from quatconv.io.gltf.edit import edit_document
-    from quatconv.io.gltf.reader import read_gltf
+    from quatconv.io.gltf.reader import read_gltf_document
 
-    _, doc, animations = read_gltf(
+    doc, animations = read_gltf_document(
         options.model,
-        return_document=True,
         max_keys=options.max_keys,
         max_input_size=options.max_input_size,
     )
@@ -567,11 +566,11 @@ def _convert_gltf(
 ) -> ConvertReport:
     from quatconv.convert.csv_export import csv_angles, export_csv, rest_values
     from quatconv.io.gltf.edit import edit_document
-    from quatconv.io.gltf.reader import read_gltf
+    from quatconv.io.gltf.reader import read_gltf_document
     from quatconv.io.gltf.writer import write_document
 
-    _, doc, animations = read_gltf(
-        source, return_document=True, max_keys=options.max_keys, max_input_size=options.max_input_size
+    doc, animations = read_gltf_document(
+        source, max_keys=options.max_keys, max_input_size=options.max_input_size
     )
     if not animations:
         raise InputDataError(f"{name}: the file has no animations to convert")
