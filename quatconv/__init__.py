@@ -50,13 +50,14 @@ _EXPORTS = {
     "io.csv.reader": ("read_csv",),
     "io.gltf.reader": ("load_gltf", "read_gltf"),
     "io.gltf.writer": ("write_gltf",),
-    "convert.flow": ("ConvertOptions", "convert"),
+    "convert.flow": ("convert",),
+    "options": ("ConvertOptions",),
 }
 _MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
 __all__ = sorted(_MODULE_OF) + ["__version__"]
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports on demand
-    from quatconv.convert.flow import ConvertOptions, convert
+    from quatconv.convert.flow import convert
     from quatconv.core.interpolate import frame_times, resample, resample_clip, sample, slerp
     from quatconv.core.model import Clip, Track
     from quatconv.core.rotations import (
@@ -91,6 +92,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports
     from quatconv.io.csv.reader import read_csv
     from quatconv.io.gltf.reader import load_gltf, read_gltf
     from quatconv.io.gltf.writer import write_gltf
+    from quatconv.options import ConvertOptions
 
 
 def __getattr__(name: str) -> Any:

@@ -159,9 +159,9 @@ def compare_with_three(player: ThreePlayer, path: Path, *, against: Path | None 
     on any difference over ROTATION_DEG / VECTOR_RTOL.
     """
     from quatconv.core.interpolate import sample
-    from quatconv.io.gltf.reader import read_gltf
+    from quatconv.io.gltf.reader import read_gltf_document
 
-    _, doc, animations = read_gltf(against or path, return_document=True)
+    doc, animations = read_gltf_document(against or path)
     stored = _output_component_types(doc.json)
     reachable = _reachable_nodes(doc.json)
     grids = {

@@ -16,7 +16,7 @@ from quatconv.core.interpolate import sample
 from quatconv.core.model import Clip, Track
 from quatconv.core.rotations import angle_between, from_axis_angle
 from quatconv.io.csv.reader import read_csv
-from quatconv.io.gltf.reader import read_gltf
+from quatconv.io.gltf.reader import read_gltf, read_gltf_document
 from quatconv.io.gltf.writer import write_gltf
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -66,7 +66,7 @@ def test_real_gltf_round_trips_through_csv(tmp_path, source, animation, rotation
     result = run(source, "-o", out, "--animation", animation, "--rotation", rotation, *flags)
     assert result.exit_code == 0, result.output
     assert "read it back with" in result.stderr or rotation in ("quat", "matrix")
-    _, doc, animations = read_gltf(source, return_document=True)
+    doc, animations = read_gltf_document(source)
     clip = next(a.clip for a in animations if a.clip.name == animation)
     back = read_back(out, rotation, flags)
     tracks = [t for t in clip.tracks if t.path != "weights"]
@@ -192,7 +192,7 @@ def test_cubicspline_and_weights_get_warnings(tmp_path):
         (["-o", "OUT.csv", "--animation", "animation0", "--rotation", "euler", "--euler", "XYZ"], "needs the output's unit"),
         (["-o", "OUT.csv", "--animation", "animation0", "--rotation-storage", "short"], "--rotation-storage applies to glTF output"),
         (["-o", "OUT.glb", "--rotation", "matrix"], "--rotation applies to CSV output"),
-        (["-o", "OUT.glb", "--euler", "XYZ"], "--euler apply to CSV input"),
+        (["-o", "OUT.glb", "--euler", "XYZ"], "--euler applies to CSV input"),
         (["-o", "OUT.glb", "--to", "csv"], "--to csv does not match the output's extension (.glb)"),
         (["-o", "-", "--to", "gltf"], "a .gltf needs a .bin file beside it"),
     ],

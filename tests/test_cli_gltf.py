@@ -385,9 +385,19 @@ def test_options_for_csv_are_refused_with_gltf_input(tmp_path):
         ["--name", "X"],
         ["--sort"],
         ["--max-step", "30"],
+        # Given with the default value is still given: refused the same way, not silently accepted.
+        ["--max-step", "90"],
+        ["--interpolation", "linear"],
+        ["--time-unit", "s"],
+        ["--unwrap", "auto"],
+        ["--mesh", "triad"],
+        ["--duplicates", "error"],
     ):
         result = run(source, "-o", str(tmp_path / "x.glb"), *option)
-        assert result.exit_code == 2 and "apply to CSV input" in result.stderr, option
+        assert result.exit_code == 2, option
+        assert f"{option[0]} applies to CSV input; this input is glTF" in result.stderr, option
+    result = run(source, "-o", str(tmp_path / "x.glb"), "--max-step", "90", "--sort")
+    assert result.exit_code == 2 and "--sort, --max-step apply to CSV input" in result.stderr
     assert not (tmp_path / "x.glb").exists()
 
 

@@ -297,8 +297,6 @@ def write_then_corrupt(doc, blob, output, **kw):
     return result
 
 gw.write_document = write_then_corrupt
-import quatconv.convert.flow
-quatconv.convert.flow.write_document = write_then_corrupt
 from quatconv.cli.main import main
 sys.argv = ["quatconv", *sys.argv[1:]]
 main()
@@ -451,7 +449,7 @@ def test_reduce_and_verify_from_the_library_on_random_tracks(
             f"{float(t)!r},{','.join(repr(float(c)) for c in q)}\n" for t, q in zip(times, quats, strict=True)
         )
     )
-    options = ConvertOptions(
+    options = ConvertOptions.from_flat(
         max_error=bound, rotation_storage=storage, interpolation=interpolation, drop_constant=drop, fps=fps,
         verify=True, mesh="none",
     )  # fmt: skip

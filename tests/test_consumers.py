@@ -38,7 +38,7 @@ def test_every_fixture_is_listed():
 @pytest.mark.parametrize("name", sorted(FIXTURE_OPTIONS))
 def test_fixture_outputs_play_the_same_in_three_js(tmp_path, three_player, name, storage, interpolation, fps):
     out = tmp_path / f"{Path(name).stem}.glb"
-    options = ConvertOptions(
+    options = ConvertOptions.from_flat(
         fps=fps, interpolation=interpolation, rotation_storage=storage, **FIXTURE_OPTIONS[name]
     )
     convert(str(FIXTURES / name), str(out), options, on_warning=lambda code, message: None)
@@ -55,7 +55,7 @@ def test_real_gltf_outputs_play_the_same_in_three_js(tmp_path, three_player, all
     allow_issues_of(source)
     out = tmp_path / "out.glb"
     try:
-        convert(str(source), str(out), ConvertOptions(fps=fps))
+        convert(str(source), str(out), ConvertOptions.from_flat(fps=fps))
     except Exception as exc:  # a file with no animations to convert has nothing to play
         assert "no animations" in str(exc), exc
         return
@@ -75,11 +75,11 @@ def test_a_different_animation_fails_the_comparison(tmp_path, three_player):
     door = tmp_path / "door.glb"
     slower = tmp_path / "slower.glb"
     options = {"euler": "XYZ", "degrees": True}
-    convert(str(FIXTURES / "door_euler.csv"), str(door), ConvertOptions(**options))
+    convert(str(FIXTURES / "door_euler.csv"), str(door), ConvertOptions.from_flat(**options))
     convert(
         str(FIXTURES / "door_euler.csv"),
         str(slower),
-        ConvertOptions(**options, time_offset=-0.01),
+        ConvertOptions.from_flat(**options, time_offset=-0.01),
         on_warning=lambda code, message: None,
     )
     with pytest.raises(AssertionError, match="deg from quatconv's"):

@@ -168,7 +168,9 @@ def _check(data: bytes, suffix: str, options: dict, validator) -> None:
         out = Path(folder) / "out.glb"
         src.write_bytes(data)
         try:
-            convert(str(src), str(out), ConvertOptions(**options), on_warning=lambda code, message: None)
+            convert(
+                str(src), str(out), ConvertOptions.from_flat(**options), on_warning=lambda code, message: None
+            )
         except QuatconvError as exc:
             assert exc.exit_code in (3, 4), f"exit code {exc.exit_code}: {exc}"
             assert str(exc).startswith(str(src)), f"the message does not start with the place: {exc}"

@@ -16,6 +16,7 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from quatconv.cli import render
 from quatconv.errors import CheckError, QuatconvError, UsageError, WarningAsError
 
 WARNING_CODES = (
@@ -149,15 +150,15 @@ def run_job(job: Job, settings: RunSettings, emit: Callable[[str], None]) -> Any
         report = convert(job.input, job.output, settings.options, on_warning, on_read)
     if settings.quiet:
         if settings.options.dry_run:  # what a dry run prints is its result
-            emit(report.summary())
+            emit(render.summary(report))
         return report
     if report.reduction:
-        emit(report.reduction_table(max_rows=sys.maxsize if settings.verbose else 20))
+        emit(render.reduction_table(report, max_rows=sys.maxsize if settings.verbose else 20))
     if settings.check:
         paths = ", ".join(path for path, _ in report.files)
         emit(f"quatconv: {report.input}: {paths} up to date")
     else:
-        emit(report.summary())
+        emit(render.summary(report))
     if settings.verbose:
         emit(f"quatconv: {report.input}: read {', '.join(dict.fromkeys(report.files_read)) or 'stdin'}")
         emit(f"quatconv: {report.input}: {time.perf_counter() - started:.3f} s")

@@ -509,27 +509,10 @@ def convert(inputs: tuple[str, ...], output: str | None, quiet: bool, mesh: str,
     directory = settings.pop("output_dir")
     if output is None and directory is None and len(inputs) == 1 and not settings["dry_run"]:
         raise click.UsageError("Missing option '-o' / '--output' (only --dry-run goes without it).")
-    gltf_dir = directory is not None and (settings["to"] or "").lower() == "gltf"
-    if settings["embed"] and not (gltf_dir or (output or "").lower().endswith(".gltf")):
-        raise click.BadParameter("--embed applies to .gltf output only", param_hint="'--embed'")
     axes = settings.pop("axes")
     if axes and settings["source_frame"]:
         raise click.BadParameter("give --source-frame or --axes, not both", param_hint="'--axes'")
-    settings["source_frame"] = settings["source_frame"] or axes
-    if settings["time_unit"] == "frame" and settings["frame_rate"] is None:
-        raise click.BadParameter("--time-unit frame needs --frame-rate FPS", param_hint="'--time-unit'")
-    if (settings["node_map"] or settings["append"]) and not settings["model"]:
-        raise click.BadParameter("--node-map and --append go with --model", param_hint="'--model'")
-    from quatconv.convert.flow import ConvertOptions
-
-    settings["interpolation"] = settings["interpolation"].upper()
-    settings["rotation_storage"] = settings["rotation_storage"].lower()
-    settings["unwrap"] = settings["unwrap"].lower()
-    settings["time_unit"] = settings["time_unit"].lower()
-    settings["duplicates"] = settings["duplicates"].lower()
-    settings["on_invalid"] = settings["on_invalid"].lower()
-    settings["rotation"] = settings["rotation"].lower()
-    settings["to"] = settings["to"].lower() if settings["to"] else None
+    given = {"source_frame": axes} if axes else {}  # --axes MAP is --source-frame MAP
     report_to = settings.pop("report")
     if report_to is not None and report_to.lower() == "json" and output == "-":
         raise click.BadParameter(
@@ -538,10 +521,51 @@ def convert(inputs: tuple[str, ...], output: str | None, quiet: bool, mesh: str,
     run = {key: settings.pop(key) for key in ("jobs", "fail_fast", "check", "depfile", "error_on", "verbose")}
     if quiet and run["verbose"]:
         raise click.BadParameter("give -q or -v, not both", param_hint="'-v'")
-    options = ConvertOptions(mesh=mesh, **settings)
+    # What validate() can know before reading: a representative output (-d writes DIR/<stem>.<--to>).
+    probe = output if directory is None else f"output.{(settings['to'] or 'glb').lower()}"
+    options = _convert_options(click.get_current_context(), probe, given, mesh=mesh, **settings)
     from quatconv.cli.run import run_convert
 
     run_convert(inputs, output, directory, options, quiet, report_to, **run)
+
+
+# Choices the library spells in one case; click accepts any case on the command line.
+_UPPER = ("interpolation",)
+_LOWER = (
+    "rotation_storage",
+    "unwrap",
+    "time_unit",
+    "duplicates",
+    "on_invalid",
+    "rotation",
+    "to",
+    "mesh_kind",
+)
+
+
+def _convert_options(ctx: click.Context, output: str | None, given: dict[str, Any], **settings: Any) -> Any:
+    """ConvertOptions from the parsed command line: an option left at its default is not given (None)."""
+    from quatconv.options import ConvertOptions
+
+    for name, value in settings.items():
+        source = ctx.get_parameter_source(name)
+        if source in (None, click.core.ParameterSource.DEFAULT) or value is None:
+            continue
+        if isinstance(value, str) and name in _UPPER:
+            value = value.upper()
+        elif isinstance(value, str) and name in _LOWER:
+            value = value.lower()
+        given[name] = value
+    if "animations" in given and not given["animations"]:
+        del given["animations"]
+    options = ConvertOptions.from_flat(**given)
+    try:
+        options.validate(output=output)
+    except UsageError as exc:
+        if exc.param is None:
+            raise
+        raise click.BadParameter(str(exc), param_hint=f"'--{exc.param.replace('_', '-')}'") from None
+    return options
 
 
 def main() -> None:

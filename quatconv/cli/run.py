@@ -65,7 +65,7 @@ def _check_modes(jobs: Sequence[Job], options: Any, check: bool, depfile: str | 
     to_stdout = any(job.output == "-" for job in jobs)
     if check and options.dry_run:
         raise UsageError("--check computes the output to compare it; --dry-run computes none")
-    if check and options.verify:
+    if check and options.reduction.verify:
         raise UsageError("--check writes nothing for --verify to read back")
     if check and to_stdout:
         raise UsageError("--check compares with the file at the output path; give -o FILE, not stdout")

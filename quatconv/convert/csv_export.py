@@ -8,7 +8,6 @@ csv_write does the formatting.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -18,18 +17,17 @@ from quatconv.errors import InputDataError, UsageError
 from quatconv.io.csv.writer import rotation_columns, tabulate, write_csv
 
 if TYPE_CHECKING:
-    from quatconv.convert.flow import ConvertOptions, ConvertReport
+    from quatconv.convert.report import Events
+    from quatconv.core.model import Clip
+    from quatconv.options import CsvOutput
 
-WarningHandler = Callable[[str, str], None]
 
-
-def csv_angles(
-    options: ConvertOptions, euler: str | None, degrees: bool | None
-) -> tuple[str | None, bool | None]:
+def csv_angles(options: CsvOutput, euler: str | None, degrees: bool | None) -> tuple[str | None, bool | None]:
     """The Euler sequence and unit of CSV output: --out-euler/--out-degrees, else the given defaults."""
     euler = options.out_euler or euler
     degrees = options.out_degrees if options.out_degrees is not None else degrees
-    if options.rotation == "euler":
+    rotation = options.get("rotation")
+    if rotation == "euler":
         if euler is None:
             raise UsageError(
                 "--rotation euler needs the output's sequence: --out-euler SEQ (with glTF input also --euler SEQ)"
@@ -40,76 +38,71 @@ def csv_angles(
         except ValueError as exc:
             raise UsageError(f"--out-euler: {exc}") from None
     else:
-        rotation_columns(options.rotation)
-    if options.rotation in ("euler", "axis-angle") and degrees is None:
+        rotation_columns(rotation)
+    if rotation in ("euler", "axis-angle") and degrees is None:
         raise UsageError(
-            f"--rotation {options.rotation} needs the output's unit: --out-degrees or --out-radians "
+            f"--rotation {rotation} needs the output's unit: --out-degrees or --out-radians "
             "(with glTF input also --degrees or --radians)"
         )
     return euler, degrees
 
 
 def export_csv(
-    clip: Any,
+    clip: Clip,
     output: str,
-    options: ConvertOptions,
+    options: CsvOutput,
     angles: tuple[str | None, bool | None],
-    report: ConvertReport,
-    on_warning: WarningHandler | None,
+    source_name: str,
+    events: Events,
     rest: dict[Any, dict[str, Any]] | None = None,
-) -> ConvertReport:
-    """Write a (resampled) clip as CSV; warn about what CSV cannot hold."""
+) -> None:
+    """Write a (resampled) clip as CSV; warn about what CSV cannot hold. Emits Wrote."""
+    from quatconv.convert.report import Wrote
 
-    def warn(code: str, message: str) -> None:
-        report.warnings.append((code, message))
-        if on_warning:
-            on_warning(code, message)
-
+    warn = events.warn
     euler, degrees = angles
+    rotation = options.get("rotation")
     weights = [t.node for t in clip.tracks if t.path == "weights"]
     if weights:
         warn(
             "W-CSV-CHANNELS-LEFT-OUT",
-            f"{report.input}: CSV has no columns for morph target weights; left out the weights of "
+            f"{source_name}: CSV has no columns for morph target weights; left out the weights of "
             f"{', '.join(dict.fromkeys(weights))}",
         )
     kept = [t for t in clip.tracks if t.path != "weights"]
     if not kept:
         raise InputDataError(
-            f"{report.input}: animation {clip.name!r} has no rotation, translation or scale channel to write as CSV"
+            f"{source_name}: animation {clip.name!r} has no rotation, translation or scale channel to write as CSV"
         )
     kinds = {t.interpolation for t in kept}
     if "CUBICSPLINE" in kinds:
         warn(
             "W-CSV-INTERPOLATION",
-            f"{report.input}: CUBICSPLINE tracks are written as their values at the keys, and CSV rows are "
+            f"{source_name}: CUBICSPLINE tracks are written as their values at the keys, and CSV rows are "
             "read back as LINEAR keys; pass --fps to sample the spline between keys",
         )
     elif kinds == {"LINEAR", "STEP"}:
         warn(
             "W-CSV-INTERPOLATION",
-            f"{report.input}: the clip mixes STEP and LINEAR tracks; CSV has no interpolation column and is "
+            f"{source_name}: the clip mixes STEP and LINEAR tracks; CSV has no interpolation column and is "
             "read back with one --interpolation for all",
         )
     tables, renamed = tabulate(clip, rest)
     if renamed:
         warn(
             "W-CSV-NODES-RENAMED",
-            f"{report.input}: several nodes share a name, so each is written as NAME#INDEX: "
+            f"{source_name}: several nodes share a name, so each is written as NAME#INDEX: "
             f"{', '.join(new for _, new in renamed)}",
         )
-    report.format = "csv"
-    report.files = write_csv(tables, output, options.rotation, euler=euler, degrees=bool(degrees))
-    report.keys_out = sum(t.times.size for t in tables)
+    files = write_csv(tables, output, rotation, euler=euler, degrees=bool(degrees))
     flags = []
-    if options.rotation == "euler":
+    if rotation == "euler":
         flags.append(f"--euler {euler}")
-    if options.rotation in ("euler", "axis-angle", "rotvec"):
+    if rotation in ("euler", "axis-angle", "rotvec"):
         flags += ["--degrees" if degrees else "--radians", "--max-step 0"]
     if kinds == {"STEP"}:
         flags.append("--interpolation step")
-    report.read_back = " ".join(flags)
-    return report
+    events.emit(Wrote("csv", tuple(files), sum(t.times.size for t in tables), read_back=" ".join(flags)))
 
 
 def rest_values(doc: Any, clip: Any) -> dict[Any, dict[str, Any]]:

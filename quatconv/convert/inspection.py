@@ -62,7 +62,7 @@ def read_keyframes(
     csv_options: read_csv keywords (CSV_READING_OPTIONS), ignored for glTF. max_step: read_csv's, for
     Euler, axis-angle and rotvec input; 0 (the default) keeps exactly the file's keys.
     """
-    from quatconv.convert.flow import input_kind
+    from quatconv.convert.sources import input_kind
 
     name, source, head = _source(path)
     if input_kind(name, head) == "csv":
@@ -71,7 +71,7 @@ def read_keyframes(
 
 
 def _read_csv(name: str, source: Any, options: dict[str, Any], max_step: float) -> KeyframeFile:
-    from quatconv.convert.flow import describe_csv
+    from quatconv.convert.sources import describe_csv
     from quatconv.io.csv.reader import read_csv
 
     warnings: list[tuple[str, str]] = []

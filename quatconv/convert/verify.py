@@ -103,3 +103,46 @@ def verify_file(
         more = f" (and {len(over) - 1} more channels)" if len(over) > 1 else ""
         raise VerifyError(f"verify: {path}: {worst_channel.describe()}{more}")
     return results
+
+
+VERIFY_ROTATION_DEG = 1e-4
+"""--verify without a rotation bound (or with 0): degrees allowed against the curve as stored."""
+VERIFY_RELATIVE = 1e-6
+"""--verify without a translation/scale bound: times the largest |component| (at least 1), for float32."""
+VERIFY_SLACK = 1e-7
+"""Added to a stated bound: the reduction and the reader's sampler differ in the last bits of float64."""
+
+
+def verify_output(
+    path: str, expected: list[tuple[int, Clip]], bounds: dict[str, float], rotation_storage: str
+) -> list[VerifiedChannel]:
+    """Read the written file back: paths with a bound are held to it against the source; the others
+    (and a bound of 0) to VERIFY_ROTATION_DEG / VERIFY_RELATIVE against the source as the file should
+    store it (float32, or the integer codes of --rotation-storage), which is what a corrupted or
+    truncated write would break."""
+    from quatconv.io.gltf.writer import stored_values
+
+    stored = []
+    for index, clip in expected:
+        tracks = []
+        for t in clip.tracks:
+            if bounds.get(t.path) or t.interpolation == "CUBICSPLINE":
+                tracks.append(t)
+            else:
+                values = stored_values(t.path, t.values, rotation_storage)
+                tracks.append(Track.trusted(t.node, t.path, t.times, values, t.interpolation, t.target))
+        stored.append((index, Clip(clip.name, tracks)))
+    limits = {}
+    for track_path in ("rotation", "translation", "scale", "weights"):
+        given = bounds.get(track_path)
+        if given:
+            limits[track_path] = given + VERIFY_SLACK
+        elif track_path == "rotation":
+            limits[track_path] = VERIFY_ROTATION_DEG
+        else:
+            scale = max(
+                [1.0]
+                + [float(abs(t.values).max()) for _, c in expected for t in c.tracks if t.path == track_path]
+            )
+            limits[track_path] = VERIFY_RELATIVE * scale
+    return verify_file(path, stored, limits)

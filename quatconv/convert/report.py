@@ -1,0 +1,249 @@
+"""What one conversion did: the events its steps emit, and the report built from them.
+
+Each step of the flow (source, stages, sink, verify) says what it did by emitting an event; nothing
+else writes to the report. `Events` passes warnings and the "read as" line on to the caller's callbacks
+as they happen (a build log shows them before anything is written) and `build_report` folds the events
+into a ConvertReport at the end. How a report is shown (summary line, reduction table) is the CLI's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+WarningHandler = Callable[[str, str], None]
+
+
+@dataclass(frozen=True)
+class ChannelReduction:
+    """One channel's keyframe reduction: keys in and out, the error reached (degrees, or file units)."""
+
+    animation: str
+    node: str
+    path: str
+    interpolation: str
+    keys_in: int
+    keys_out: int
+    max_error: float
+    rms_error: float
+    dropped: bool = False  # --drop-constant removed it (its value is the node's)
+    bound: float | None = None  # the bound its path was held to; None: not reduced
+
+
+@dataclass
+class ConvertReport:
+    """What a conversion read and wrote: the fields of the JSON report (`to_json`)."""
+
+    input: str
+    output: str
+    read_as: str
+    animations: int
+    channels: int
+    keys_in: int
+    keys_out: int
+    format: str
+    files: list[tuple[str, int]]
+    fps: float | None = None
+    rotation_error_deg: float = 0.0
+    warnings: list[tuple[str, str]] = field(default_factory=list)
+    # dry runs: each node's first rotation key
+    first_frames: list[tuple[str, tuple[float, ...]]] = field(default_factory=list)
+    duration: float = 0.0
+    rotation_storage: str = "float"
+    bounds: dict[str, float] = field(default_factory=dict)  # the reduction bounds given, by path
+    reduction: list[ChannelReduction] = field(default_factory=list)
+    verified: list[Any] | None = None  # verify.VerifiedChannel per channel, when --verify ran
+    read_back: str = ""  # CSV output: the options that read it back as written
+    # Every file the conversion read: the input, its external buffers and images, --model and its
+    # resources, the --mesh file (for --depfile). stdin is not a file and is left out.
+    files_read: list[str] = field(default_factory=list)
+
+    def to_json(self) -> dict[str, Any]:
+        """The report as JSON-ready data (docs/reports.md documents the fields)."""
+        record: dict[str, Any] = {
+            "input": self.input,
+            "output": self.output if self.files else None,
+            "read_as": self.read_as,
+            "format": self.format or None,
+            "files": [{"path": path, "bytes": size} for path, size in self.files],
+            "animations": self.animations,
+            "channels": self.channels,
+            "keys_in": self.keys_in,
+            "keys_out": self.keys_out,
+            "duration_s": self.duration,
+            "fps": self.fps,
+            "rotation_storage": self.rotation_storage,
+            "quantization_error_deg": self.rotation_error_deg,
+            "reduction": None,
+            "verify": None,
+            "warnings": [{"code": code, "message": message} for code, message in self.warnings],
+            "exit_code": 0,
+        }
+        if self.reduction:
+            record["reduction"] = {
+                "bounds": {
+                    {"rotation": "max_error_deg"}.get(p, f"max_error_{p}"): b for p, b in self.bounds.items()
+                },
+                "max_error_deg": max(
+                    (r.max_error for r in self.reduction if r.path == "rotation"), default=None
+                ),
+                "channels": [dataclasses.asdict(r) for r in self.reduction],
+            }
+        if self.verified is not None:
+            record["verify"] = {
+                "passed": True,
+                "channels": [dataclasses.asdict(v) for v in self.verified],
+            }
+        return record
+
+
+# --- Events: one dataclass per kind of thing a step can report -------------------------------------
+
+
+@dataclass(frozen=True)
+class Read:
+    """The source was read: what it holds and how it was read."""
+
+    input: str
+    read_as: str
+    animations: int
+    channels: int
+    keys_in: int
+    keys: int  # keys after reading (CSV key insertion adds some)
+
+
+@dataclass(frozen=True)
+class ReadNote:
+    """A whole-clip change made on the way in (relative-to, source frame, loop): part of "read as"."""
+
+    text: str
+    keys: int
+
+
+@dataclass(frozen=True)
+class FilesRead:
+    paths: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Warned:
+    code: str
+    message: str
+
+
+@dataclass(frozen=True)
+class FirstFrames:
+    frames: tuple[tuple[str, tuple[float, ...]], ...]
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The settings a report states (frame rate, storage, bounds), whatever happens next."""
+
+    fps: float | None
+    rotation_storage: str
+    bounds: dict[str, float]
+
+
+@dataclass(frozen=True)
+class Timed:
+    duration: float
+
+
+@dataclass(frozen=True)
+class Reduced:
+    channel: ChannelReduction
+
+
+@dataclass(frozen=True)
+class Dropped:
+    """--drop-constant removed these channels of one animation: (node, path) pairs."""
+
+    animation: str
+    channels: frozenset[tuple[str, str]]
+
+
+@dataclass(frozen=True)
+class Wrote:
+    format: str
+    files: tuple[tuple[str, int], ...]
+    keys_out: int
+    rotation_error_deg: float = 0.0
+    read_back: str = ""
+
+
+@dataclass(frozen=True)
+class Verified:
+    channels: tuple[Any, ...]
+
+
+class Events:
+    """The events of one conversion, in order; warnings and the read line also go to the callbacks."""
+
+    def __init__(self, on_warning: WarningHandler | None, on_read: Callable[[str], None] | None):
+        self.on_warning = on_warning
+        self.on_read = on_read
+        self.log: list[Any] = []
+
+    def emit(self, event: Any) -> None:
+        self.log.append(event)
+
+    def warn(self, code: str, message: str, *, forward: bool = True) -> None:
+        """A warning for the report; forward=False when its reader already told the callback."""
+        self.log.append(Warned(code, message))
+        if forward and self.on_warning:
+            self.on_warning(code, message)
+
+    def announce_read(self) -> None:
+        """Tell on_read how the input was read (before anything is written)."""
+        if self.on_read:
+            report = build_report(self.log, "")
+            self.on_read(f"quatconv: {report.input}: read as {report.read_as}")
+
+
+def build_report(events: list[Any], output: str) -> ConvertReport:
+    """Fold the events of one conversion into its report."""
+    report = ConvertReport("", output, "", 0, 0, 0, 0, "", [])
+    for event in events:
+        _apply(report, event)
+    return report
+
+
+def _apply(report: ConvertReport, event: Any) -> None:
+    if isinstance(event, Read):
+        report.input, report.read_as = event.input, event.read_as
+        report.animations, report.channels = event.animations, event.channels
+        report.keys_in, report.keys_out = event.keys_in, event.keys
+    elif isinstance(event, ReadNote):
+        report.read_as += event.text
+        report.keys_out = event.keys
+    elif isinstance(event, FilesRead):
+        report.files_read += event.paths
+    elif isinstance(event, Warned):
+        report.warnings.append((event.code, event.message))
+    elif isinstance(event, FirstFrames):
+        report.first_frames = list(event.frames)
+    elif isinstance(event, Settings):
+        report.fps, report.rotation_storage, report.bounds = (
+            event.fps,
+            event.rotation_storage,
+            dict(event.bounds),
+        )
+    elif isinstance(event, Timed):
+        report.duration = event.duration
+    elif isinstance(event, Reduced):
+        report.reduction.append(event.channel)
+    elif isinstance(event, Dropped):
+        report.reduction = [
+            dataclasses.replace(r, keys_out=0, dropped=True)
+            if r.animation == event.animation and (r.node, r.path) in event.channels
+            else r
+            for r in report.reduction
+        ]
+    elif isinstance(event, Wrote):
+        report.format, report.files, report.keys_out = event.format, list(event.files), event.keys_out
+        report.rotation_error_deg, report.read_back = event.rotation_error_deg, event.read_back
+    elif isinstance(event, Verified):
+        report.verified = list(event.channels)

@@ -1,0 +1,267 @@
+"""Where a conversion's clips go: a new glTF document, the input document edited, a --model document
+with the clip attached, or a CSV. Each sink writes atomically and emits Wrote; the glTF sinks also say
+what --verify must find in the file (`expected`).
+
+A sink gets (reduced, source) pairs: the clip to write and the clip before reduction, which
+--drop-constant and --verify judge against.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Callable
+from typing import Any
+
+from quatconv.convert import stages
+from quatconv.convert.report import Events, FilesRead, Wrote
+from quatconv.convert.sources import SourceRead
+from quatconv.core.model import Clip, Track
+from quatconv.errors import InputDataError, UsageError
+from quatconv.options import ConvertOptions
+
+Pair = tuple[int, Clip, Clip]  # (animation index, reduced clip, source clip)
+
+
+class Sink:
+    """Writes the clips; `expected` lists (animation index, source clip) for --verify."""
+
+    def __init__(self, read: SourceRead, output: str, options: ConvertOptions):
+        self.read = read
+        self.output = output
+        self.options = options
+        self.expected: list[tuple[int, Clip]] = []
+        self.node_values: dict[Any, dict[str, list[float]]] = {}
+
+    def check(self) -> None:
+        """Checks of the source against this sink, before the read line is shown."""
+
+    def prepare(self) -> None:
+        """Checks that need the source but no work, after the read line is shown."""
+
+    def write(self, pairs: list[Pair], events: Events) -> None:
+        raise NotImplementedError
+
+    def _write_document(
+        self, doc: dict[str, Any], blob: bytes, extra: list[Any], keys_out: int, error: float, events: Events
+    ) -> None:
+        from quatconv.io.gltf.writer import write_document
+
+        kind, files = write_document(
+            doc, blob, self.output, embed=self.options.gltf.get("embed"), extra_files=extra
+        )
+        events.emit(Wrote(kind, tuple(files), keys_out, error))
+
+
+def choose_sink(read: SourceRead, output: str, options: ConvertOptions, csv_output: bool) -> Sink:
+    """The sink for this source and output."""
+    if csv_output:
+        return CsvSink(read, output, options)
+    if read.kind == "gltf":
+        return EditSink(read, output, options)
+    if options.gltf.model:
+        return AttachSink(read, output, options)
+    return NewDocumentSink(read, output, options)
+
+
+class NewDocumentSink(Sink):
+    """CSV input to a new glTF document: one node per CSV node, with a mesh on each."""
+
+    def write(self, pairs: list[Pair], events: Events) -> None:
+        from quatconv.convert.verify import REST_VALUES
+        from quatconv.io.gltf.writer import build_document
+
+        ((_, reduced, source),) = pairs
+        mesh_option = self.options.gltf.get("mesh")
+        mesh: Any = {"triad": "triad", "none": None}.get(mesh_option.lower())
+        if mesh_option.lower() not in ("triad", "none"):
+            from quatconv.io.gltf.meshes import load_mesh
+
+            mesh = load_mesh(mesh_option)
+            events.emit(FilesRead((mesh_option,)))
+        clip = stages.drop_constant(
+            reduced,
+            source,
+            self.options,
+            lambda t: REST_VALUES.get(t.path),
+            lambda t: True,
+            self.node_values,
+            events,
+        )
+        for node in source.nodes:
+            if node not in clip.nodes:
+                self.node_values.setdefault(node, {})  # every channel dropped: the node stays
+        self.expected = [(0, source)]
+        doc, blob, error = build_document(
+            clip,
+            mesh=mesh,
+            rotation_storage=self.options.gltf.get("rotation_storage"),
+            node_values=self.node_values,
+        )
+        self._write_document(doc, blob, [], clip.key_count, error, events)
+
+
+def _rest_of_node(doc: Any) -> Callable[[Track], Any]:
+    """A track's node's static value in a source document (None when it cannot be told)."""
+    from quatconv.convert.verify import REST_VALUES
+    from quatconv.io.gltf.edit import decompose_matrix
+
+    def rest_of(track: Track) -> Any:
+        node = doc.items("nodes")[track.target]
+        if "matrix" in node:
+            try:
+                return decompose_matrix(node["matrix"], doc.at(f"/nodes/{track.target}"))[track.path]
+            except InputDataError:
+                return None
+        return node.get(track.path, REST_VALUES.get(track.path))
+
+    return rest_of
+
+
+def _animated_by(animations: Any) -> dict[int, set[tuple[int, str]]]:
+    return {a.index: {(t.target, t.path) for t in a.clip.tracks} for a in animations}
+
+
+def _edit(
+    sink: Sink,
+    doc: Any,
+    animations: Any,
+    replacements: dict[int, Clip],
+    additions: list[Clip],
+    events: Events,
+) -> None:
+    from quatconv.io.gltf.edit import edit_document
+
+    edited, blob, extra, error = edit_document(
+        doc, animations, replacements, additions, sink.output,
+        rotation_storage=sink.options.gltf.get("rotation_storage"), node_values=sink.node_values,
+    )  # fmt: skip
+    events.emit(FilesRead(tuple(map(str, doc.resources))))  # after the edit: it reads the images it embeds
+    keys_out = sum(c.key_count for c in [*replacements.values(), *additions])
+    sink._write_document(edited, blob, extra, keys_out, error, events)
+
+
+class EditSink(Sink):
+    """glTF input: the converted animations replace their originals; everything else passes through."""
+
+    def write(self, pairs: list[Pair], events: Events) -> None:
+        from quatconv.core.static import is_constant
+
+        doc, animations = self.read.document, self.read.animations
+        # A node property may take a dropped channel's value only if every other animation animates it (so
+        # none of them sees the change) and no other animation wants to drop it too.
+        animated = _animated_by(animations)
+        constant = Counter((t.target, t.path) for _, clip, _ in pairs for t in clip.tracks if is_constant(t))
+        rest_of = _rest_of_node(doc)
+        replacements = {}
+        for index, reduced, source in pairs:
+
+            def may_set_static(t: Track, index: int = index) -> bool:
+                key = (t.target, t.path)
+                return constant[key] == 1 and all(
+                    key in tracks for a, tracks in animated.items() if a != index
+                )
+
+            replacements[index] = stages.drop_constant(
+                reduced, source, self.options, rest_of, may_set_static, self.node_values, events
+            )
+            self.expected.append((index, source))
+        _edit(self, doc, animations, replacements, [], events)
+
+
+class AttachSink(Sink):
+    """CSV input with --model: the clip goes onto the model's nodes of the same names (or --node-map)."""
+
+    def write(self, pairs: list[Pair], events: Events) -> None:
+        from quatconv.io.gltf.reader import read_gltf_document
+
+        ((_, reduced, source),) = pairs
+        model = self.options.gltf.model
+        assert model is not None
+        doc, animations = read_gltf_document(
+            model,
+            max_keys=self.options.limits.get("max_keys"),
+            max_input_size=self.options.limits.get("max_input_size"),
+        )
+        attached, attached_source = self._retarget(doc, reduced, source)
+        same_name = [
+            a.index
+            for a in animations
+            if a.clip.name == reduced.name and doc.json["animations"][a.index].get("name") == reduced.name
+        ]
+        append = self.options.gltf.get("append")
+        index = same_name[0] if same_name and not append else len(doc.items("animations"))
+        animated = _animated_by(animations)
+        attached = stages.drop_constant(
+            attached,
+            attached_source,
+            self.options,
+            _rest_of_node(doc),
+            lambda t: all((t.target, t.path) in tracks for a, tracks in animated.items() if a != index),
+            self.node_values,
+            events,
+        )
+        self.expected = [(index, attached_source)]
+        events.emit(FilesRead((model,)))
+        if same_name and not append:
+            _edit(self, doc, animations, {index: attached}, [], events)
+        else:
+            _edit(self, doc, animations, {}, [attached], events)
+
+    def _retarget(self, doc: Any, clip: Clip, source: Clip) -> tuple[Clip, Clip]:
+        """Both clips with each track on the model node its name (or --node-map) names."""
+        model, node_map = self.options.gltf.model, self.options.gltf.get("node_map")
+        by_name: dict[str, list[int]] = {}
+        for index, node in enumerate(doc.items("nodes")):
+            if isinstance(node, dict) and isinstance(node.get("name"), str):
+                by_name.setdefault(node["name"], []).append(index)
+        names = ", ".join(sorted(by_name)) or "(none named)"
+        unknown_maps = [k for k in node_map if k not in clip.nodes]
+        if unknown_maps:
+            raise UsageError(
+                f"--node-map names {', '.join(unknown_maps)}, which the CSV does not have ({', '.join(clip.nodes)})"
+            )
+        tracks, source_tracks = [], []
+        for track, source_track in zip(clip.tracks, source.tracks, strict=True):
+            wanted = node_map.get(track.node, track.node)
+            matches = by_name.get(wanted, [])
+            if not matches:
+                raise InputDataError(
+                    f"{model}: no node named {wanted!r} (for CSV node {track.node!r}); the model's nodes: {names}"
+                )
+            if len(matches) > 1:
+                raise InputDataError(
+                    f"{model}: {len(matches)} nodes are named {wanted!r} (/nodes/{', /nodes/'.join(map(str, matches))}); "
+                    "rename one, or map the CSV node to a unique name with --node-map"
+                )
+            for out, t in ((tracks, track), (source_tracks, source_track)):
+                out.append(
+                    Track.trusted(wanted, t.path, t.times, t.values, t.interpolation, target=matches[0])
+                )
+        return Clip(clip.name, tracks), Clip(clip.name, source_tracks)
+
+
+class CsvSink(Sink):
+    """CSV output: one clip, its rotations in the chosen representation and angle convention."""
+
+    def check(self) -> None:
+        if self.read.kind == "gltf" and len(self.read.clips) > 1:
+            raise UsageError(
+                f"{self.read.name}: a CSV holds one animation and {len(self.read.clips)} are selected "
+                f"({', '.join(clip.name for _, clip in self.read.clips)}); pick one with --animation NAME"
+            )
+
+    def prepare(self) -> None:
+        from quatconv.convert.csv_export import csv_angles
+
+        # CSV output takes the input's angle convention unless told another one.
+        self.angles = csv_angles(self.options.csv, self.read.euler, self.read.degrees)
+
+    def write(self, pairs: list[Pair], events: Events) -> None:
+        from quatconv.convert.csv_export import export_csv, rest_values
+
+        ((_, reduced, _),) = pairs
+        rest = None
+        if self.read.kind == "gltf":
+            events.emit(FilesRead(tuple(map(str, self.read.document.resources))))
+            rest = rest_values(self.read.document, reduced)
+        export_csv(reduced, self.output, self.options.csv, self.angles, self.read.name, events, rest)

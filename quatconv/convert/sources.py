@@ -1,0 +1,197 @@
+"""Where a conversion's clips come from: a CSV file or a glTF/GLB file, each read once.
+
+A source reads its input and emits the Read event (what it holds, how it was read); the flow then treats
+every source alike. A new input format is one more reader under quatconv/io and one more Source here,
+picked by `open_source`.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from dataclasses import dataclass, field
+from typing import Any, BinaryIO
+
+from quatconv.convert.report import Events, FilesRead, FirstFrames, Read
+from quatconv.core.model import Clip
+from quatconv.core.reduce import MAX_KEY_ANGLE_DEG
+from quatconv.errors import InputDataError, UsageError
+from quatconv.options import ConvertOptions, InputKind
+
+
+@dataclass
+class SourceRead:
+    """What a source read: its clips (with their animation index in a glTF document), and for glTF the
+    document the sinks edit; for CSV the angle convention a CSV output takes by default."""
+
+    kind: InputKind
+    name: str
+    clips: list[tuple[int, Clip]]
+    document: Any = None  # io.gltf.reader.GltfDocument for glTF input
+    animations: list[Any] = field(default_factory=list)  # every GltfAnimation of the document
+    euler: str | None = None
+    degrees: bool | None = None
+    # The largest step between kept keys that the reduction may leave: a CSV's --max-step (0: off),
+    # a half turn for glTF, whose keys already are what a player slerps between.
+    max_step_deg: float = MAX_KEY_ANGLE_DEG
+
+
+def input_kind(name: str, head: bytes) -> InputKind:
+    """'gltf' or 'csv', from the file name or, for stdin and unknown endings, the first bytes.
+
+    >>> input_kind("walk.csv", b""), input_kind("-", b"glTF\\x02"), input_kind("-", b'  {"asset"')
+    ('csv', 'gltf', 'gltf')
+    """
+    ext = os.path.splitext(name)[1].lower()
+    if ext in (".gltf", ".glb"):
+        return "gltf"
+    if ext in (".csv", ".tsv", ".txt"):
+        return "csv"
+    stripped = head.lstrip(b"\xef\xbb\xbf \t\r\n")
+    return "gltf" if head[:4] == b"glTF" or stripped[:1] == b"{" else "csv"
+
+
+def open_input(path: str, max_size: int | None) -> tuple[str, Any, InputKind]:
+    """(display name, what the reader takes, kind). stdin is read once here, to sniff its kind."""
+    if path == "-":
+        from quatconv.io.source import read_input
+
+        data = read_input("-", "input", max_size)[1]
+        stream: BinaryIO = io.BytesIO(data)
+        stream.name = "<stdin>"  # type: ignore[misc]
+        return "<stdin>", stream, input_kind("<stdin>", data[:64])
+    return path, path, input_kind(path, _head(path))
+
+
+def _head(path: str) -> bytes:
+    try:
+        with open(path, "rb") as handle:
+            return handle.read(64)
+    except OSError:
+        return b""  # the reader reports the problem with its own message
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
+def read_source(
+    name: str, source: Any, kind: InputKind, options: ConvertOptions, events: Events
+) -> SourceRead:
+    """Read the input; emits Read, FilesRead and the reader's warnings."""
+    read = (
+        _read_csv(name, source, options, events)
+        if kind == "csv"
+        else _read_gltf(name, source, options, events)
+    )
+    if name != "<stdin>":
+        events.emit(FilesRead((name,)))
+    return read
+
+
+def first_frames(read: SourceRead, events: Events) -> None:
+    """A dry run's result: each node's first rotation key."""
+    frames = tuple(
+        (t.node, tuple(float(c) for c in t.key_values[0]))
+        for _, clip in read.clips
+        for t in clip.tracks
+        if t.path == "rotation"
+    )
+    events.emit(FirstFrames(frames))
+
+
+def _read_csv(name: str, source: Any, options: ConvertOptions, events: Events) -> SourceRead:
+    from quatconv.io.csv.reader import read_csv
+
+    flat = {}
+    for group in ("read", "time", "motion", "limits"):
+        g = getattr(options, group)
+        for f in [x.name for x in __import__("dataclasses").fields(g)]:
+            if g.get(f) is not None:
+                flat[f] = g.get(f)
+    flat["columns"] = dict(flat.get("columns", {}))
+    clip, info = read_csv(source, **flat, on_warning=events.on_warning, return_info=True)
+    events.emit(
+        Read(
+            name, describe_csv(info), 1, len(clip.tracks), clip.key_count - info.inserted_keys, clip.key_count
+        )
+    )
+    for code, message in info.warnings:
+        events.warn(code, message, forward=False)  # the reader told on_warning as it read
+    max_step = options.motion.get("max_step") or MAX_KEY_ANGLE_DEG  # 0: pairs only stay under a half turn
+    return SourceRead("csv", name, [(0, clip)], euler=info.euler, degrees=info.degrees, max_step_deg=max_step)
+
+
+def _read_gltf(name: str, source: Any, options: ConvertOptions, events: Events) -> SourceRead:
+    from quatconv.io.gltf.reader import read_gltf_document
+
+    doc, animations = read_gltf_document(
+        source, max_keys=options.limits.get("max_keys"), max_input_size=options.limits.get("max_input_size")
+    )
+    if not animations:
+        raise InputDataError(f"{name}: the file has no animations to convert")
+    selected = animations
+    if options.animations:
+        names = [a.clip.name for a in animations]
+        missing = [n for n in options.animations if n not in names]
+        if missing:
+            raise UsageError(
+                f"{name}: no animation named {', '.join(map(repr, missing))}; the file has {', '.join(names)}"
+            )
+        selected = [a for a in animations if a.clip.name in options.animations]
+    channels = sum(len(a.clip.tracks) for a in selected)
+    keys_in = sum(a.clip.key_count for a in selected)
+    nodes = len({t.target for a in selected for t in a.clip.tracks})
+    read_as = (
+        f"glTF{' (GLB)' if doc.binary else ''}, {_plural(len(selected), 'animation')}, "
+        f"{_plural(channels, 'channel')} on {_plural(nodes, 'node')}"
+    )
+    events.emit(Read(name, read_as, len(selected), channels, keys_in, keys_in))
+    return SourceRead(
+        "gltf",
+        name,
+        [(a.index, a.clip) for a in selected],
+        doc,
+        animations,
+        options.read.euler,
+        options.read.degrees,
+    )
+
+
+def _describe_rotation(info: Any) -> str:
+    """The rotation part of how a CSV was read: representation, Euler sequence and kind, unit."""
+    unit = {True: "degrees", False: "radians", None: ""}[info.degrees]
+    if info.representation in ("euler", "euler-sequence"):
+        kind = "intrinsic" if info.euler.isupper() else "extrinsic"
+        columns = " ".join(info.columns[c] for c in ("rx", "ry", "rz", "e1", "e2", "e3") if c in info.columns)
+        preset = f"{info.euler_preset} = " if info.euler_preset else ""
+        return f"euler {preset}{info.euler} ({kind}, {unit}; columns {columns})"
+    if info.representation == "matrix":
+        return f"matrix (worst |M^T M - I| {info.matrix_deviation:.2g})"
+    if info.representation == "quat":
+        return (
+            f"quaternion (columns {' '.join(info.columns[c] for c in ('qx', 'qy', 'qz', 'qw'))} as x y z w)"
+        )
+    return f"{info.representation} ({unit or 'radians'})"
+
+
+def describe_csv(info: Any) -> str:
+    """How a CSV was read: representation and units, then time, node column and counts."""
+    node = (
+        f"node column {info.columns['node']!r}"
+        if "node" in info.columns
+        else f"no node column (node {info.nodes[0]!r})"
+    )
+    shift = f", shifted by {-info.time_shift:+.10g} s" if info.time_shift else ""
+    unit = f"frames at {info.frame_rate:g} fps" if info.time_unit == "frame" else info.time_unit
+    extra = ""
+    if info.unwrapped:
+        extra += f"; unwrapped {', '.join(info.unwrapped)}"
+    if info.inserted_keys:
+        extra += f"; {info.inserted_keys} keys added so no step exceeds the maximum"
+    for done, rows in info.invalid_rows.items():
+        extra += f"; {rows} invalid rotation row(s) {done}"
+    return (
+        f"{_describe_rotation(info)}; time column {info.columns['time']!r} in {unit}{shift}; {node}; "
+        f"{_plural(len(info.nodes), 'node')}, {info.rows} rows{extra}"
+    )

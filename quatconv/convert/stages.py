@@ -1,0 +1,136 @@
+"""The steps between reading and writing, each Clip -> Clip, each saying what it did as events.
+
+In order: `shape` (relative-to, source frame, loop: whole-clip changes of a CSV clip, part of how it was
+read), `resample` (--fps), `reduce` (--max-error*, with key times as glTF stores them), and
+`drop_constant` (--drop-constant), which the sinks call because only they know a node's static value.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from quatconv.convert.report import ChannelReduction, Dropped, Events, ReadNote, Reduced
+from quatconv.core.model import Clip, Track
+from quatconv.errors import InputDataError, UsageError
+from quatconv.options import ConvertOptions
+
+
+def shape(clip: Clip, options: ConvertOptions, events: Events) -> Clip:
+    """--relative-to, --source-frame/--axes and --loop, in that order, noted in the read line."""
+    from quatconv.core.basis import axis_map, format_axes
+    from quatconv.core.clip_ops import change_clip_basis, close_loop, parse_reference, relative_to
+
+    basis = options.basis
+    if basis.relative_to:
+        try:
+            parse_reference(basis.relative_to)
+        except ValueError as exc:
+            raise UsageError(f"--relative-to: {exc}") from None
+        clip = relative_to(clip, basis.relative_to)  # a frame beyond a node's keys is a data error
+        events.emit(ReadNote(f"; rotations relative to {basis.relative_to}", clip.key_count))
+    if basis.source_frame and basis.source_frame.strip().lower() != "gltf":
+        try:
+            matrix = axis_map(basis.source_frame)
+        except ValueError as exc:
+            raise UsageError(f"--source-frame: {exc}") from None
+        clip = change_clip_basis(clip, matrix, allow_mirror=basis.get("allow_mirror"))
+        note = f"; source frame {basis.source_frame} (glTF x,y,z = source {format_axes(matrix)})"
+        events.emit(ReadNote(note, clip.key_count))
+    if basis.get("loop"):
+        clip = close_loop(clip)
+        events.emit(ReadNote("; loop closed on the first pose", clip.key_count))
+    return clip
+
+
+def resample(name: str, clip: Clip, options: ConvertOptions) -> Clip:
+    """--fps: every track sampled at the rate (slerp for rotations)."""
+    from quatconv.core.interpolate import resample_clip
+
+    if options.fps is None:
+        return clip
+    try:
+        return resample_clip(clip, options.fps, options.limits.get("max_keys"))
+    except InputDataError as exc:
+        raise InputDataError(f"{name}: {exc}") from None
+
+
+def float32_times(clip: Clip) -> Clip:
+    """Key times as glTF stores them, so the reduction and --verify judge the timing the file has
+    (a player evaluates at float32 times). Times that float32 would merge stay, for the writer to report."""
+    tracks = []
+    for t in clip.tracks:
+        times = t.times.astype(np.float32).astype(np.float64)
+        if not (np.diff(times) > 0).all():
+            times = t.times
+        tracks.append(Track.trusted(t.node, t.path, times, t.values, t.interpolation, t.target))
+    return Clip(clip.name, tracks)
+
+
+def reducing(options: ConvertOptions) -> bool:
+    """Whether the reduction stage changes anything (bounds given, or --drop-constant)."""
+    return bool(options.reduction.bounds()) or options.reduction.get("drop_constant")
+
+
+def reduce(clip: Clip, options: ConvertOptions, max_step_deg: float, events: Events) -> tuple[Clip, Clip]:
+    """(the reduced clip, the source clip as stored): both with float32 key times when reducing or
+    verifying, so that the reduction and --verify judge what the file holds."""
+    from quatconv.core.reduce import reduce_clip_with_stats
+    from quatconv.io.gltf.writer import stored_values
+
+    if options.reduction.get("verify") or reducing(options):
+        clip = float32_times(clip)
+    if not reducing(options):
+        return clip, clip
+    bounds = options.reduction.bounds()
+    storage = options.gltf.get("rotation_storage")
+
+    def store(path: str, values: Any) -> Any:
+        return stored_values(path, values, storage)
+
+    reduced, stats = reduce_clip_with_stats(
+        clip,
+        max_error_deg=bounds.get("rotation"),
+        max_error_translation=bounds.get("translation"),
+        max_error_scale=bounds.get("scale"),
+        max_step_deg=max_step_deg,
+        store=store,
+    )
+    for out, stat in zip(reduced.tracks, stats, strict=True):
+        channel = ChannelReduction(
+            clip.name, stat.node, stat.path, out.interpolation, stat.keys_in, stat.keys_out,
+            stat.max_error, stat.rms_error, bound=bounds.get(stat.path),
+        )  # fmt: skip
+        events.emit(Reduced(channel))
+    return reduced, clip
+
+
+def drop_constant(
+    reduced: Clip,
+    source: Clip,
+    options: ConvertOptions,
+    rest_of: Callable[[Track], Any],
+    may_set_static: Callable[[Track], bool],
+    node_values: dict[Any, dict[str, list[float]]],
+    events: Events,
+) -> Clip:
+    """--drop-constant on one reduced clip; the node values to set are collected in node_values."""
+    from quatconv.core.static import drop_constant_tracks
+
+    if not options.reduction.get("drop_constant"):
+        return reduced
+    bounds = options.reduction.bounds()
+    drops = drop_constant_tracks(reduced, bounds.get, rest_of, may_set_static, source.tracks)
+    for track, value in drops.static_values:
+        key = track.target if track.target is not None else track.node
+        node_values.setdefault(key, {})[track.path] = value
+    events.emit(Dropped(reduced.name, frozenset((t.node, t.path) for t in drops.dropped)))
+    for track in drops.kept:
+        note = (
+            f"{reduced.name}: node {track.node!r} {track.path} is constant but not its rest value, "
+            "and another animation in the file leaves it unanimated (or drops it too); kept as one key"
+        )
+        events.warn("I-CONSTANT-KEPT", note)
+    return drops.clip
