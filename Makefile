@@ -8,7 +8,7 @@ GLTFPACK := bench/node_modules/gltfpack/package.json
 THREE := tests/consumers/node_modules/three/package.json
 FUZZ_EXAMPLES ?= 20000
 
-.PHONY: demo test fuzz lint format bench clean
+.PHONY: demo test fuzz lint format bench docs clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -60,12 +60,16 @@ fuzz: $(VENV)/.installed-test $(VALIDATOR) $(THREE)
 	QUATCONV_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest tests/test_fuzz.py -q
 
 lint: $(VENV)/.installed-test
-	$(BIN)/ruff check quatconv tests bench fixtures
-	$(BIN)/ruff format --check quatconv tests bench fixtures
+	$(BIN)/ruff check quatconv tests bench fixtures tools
+	$(BIN)/ruff format --check quatconv tests bench fixtures tools
 
 format: $(VENV)/.installed-test
-	$(BIN)/ruff format quatconv tests bench fixtures
-	$(BIN)/ruff check --fix quatconv tests bench fixtures
+	$(BIN)/ruff format quatconv tests bench fixtures tools
+	$(BIN)/ruff check --fix quatconv tests bench fixtures tools
+
+# docs/cli.md, the CLI reference, from the --help of every command (tests/test_cli_reference.py checks it).
+docs: $(VENV)/.installed
+	$(BIN)/python tools/cli_reference.py
 
 bench: $(VENV)/.installed-test $(VALIDATOR) $(GLTFPACK)
 	$(BIN)/python -m compileall -q quatconv
