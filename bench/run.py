@@ -29,7 +29,9 @@ What is measured, and how:
    quatconv's --max-error; then both alternate as in part 1. Keys out, worst error and wall time for both.
 
 Timings are never asserted (the machine may be shared and noisy): the script exits 0 unless a command
-fails. The Markdown summary is printed and written to bench/out/results.md.
+fails. The Markdown report (machine, table, notes) is printed and written to bench/out/results.md; a run
+of every part also writes it to bench/RESULTS.md, the recorded results (a run of some --parts does not
+replace them). docs/benchmarks.md explains the parts.
 """
 
 from __future__ import annotations
@@ -53,6 +55,7 @@ import numpy as np
 
 BENCH = Path(__file__).resolve().parent
 OUT = BENCH / "out"
+RESULTS = BENCH / "RESULTS.md"  # the recorded results of the last run of every part
 BIN = Path(sys.executable).parent
 QUATCONV = str(BIN / "quatconv")
 PYTHON = sys.executable
@@ -744,6 +747,7 @@ def machine() -> list[str]:
         f"- Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
         f"pandas {pandas.__version__}, pygltflib {pygltflib.__version__}, quatconv {quatconv.__version__}",
         f"- Node.js {node_version()}, gltfpack {npm_version(BENCH, 'gltfpack')}, "
+        f"gltf-transform {npm_version(BENCH, '@gltf-transform/cli')}, "
         f"gltf-validator {npm_version(VALIDATOR.parent, 'gltf-validator')}",
     ]
 
@@ -824,14 +828,40 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"total benchmark time {total:.0f} s; load average at end: "
         + " ".join(f"{x:.2f}" for x in os.getloadavg())
     )
-    text = "\n".join(
-        ["# quatconv benchmark", "", *header, "", *table(rows), "", *(f"- {n}" for n in notes), ""]
-    )
+    text = report(header, rows, notes, parts)
     print("\n" + text, end="")
     OUT.mkdir(exist_ok=True)
-    (OUT / "results.md").write_text(text)
-    print(f"(also written to {OUT / 'results.md'})")
+    written = [OUT / "results.md"]
+    if set(parts) == set(PARTS):
+        written.append(RESULTS)
+    for path in written:
+        path.write_text(text, encoding="utf-8")
+    print(f"(also written to {', '.join(str(p) for p in written)})")
     return 0
+
+
+def report(header: Sequence[str], rows: Sequence[Row], notes: Sequence[str], parts: Sequence[str]) -> str:
+    """The Markdown report of one run: when, the machine, the table and the notes."""
+    when = time.strftime("%Y-%m-%d %H:%M %Z")
+    which = "every part" if set(parts) == set(PARTS) else "parts " + ",".join(parts)
+    intro = (
+        f"One run of bench/run.py ({which}), {when}. What each part measures and how to read the figures: "
+        "[docs/benchmarks.md](../docs/benchmarks.md)."
+    )
+    return "\n".join(
+        [
+            "# quatconv benchmark results",
+            "",
+            intro,
+            "",
+            *header,
+            "",
+            *table(rows),
+            "",
+            *(f"- {n}" for n in notes),
+            "",
+        ]
+    )
 
 
 if __name__ == "__main__":
