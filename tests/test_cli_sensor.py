@@ -416,7 +416,7 @@ def test_duplicate_mean_of_euler_angles(tmp_path):
 
 # --- Euler presets ----------------------------------------------------------------------------------------
 
-# What each preset means, as ROTATIONS.md documents it (independently of quatconv.defaults).
+# What each preset means, as docs/conventions.md documents it (independently of quatconv.defaults).
 PRESETS = {
     **{f"blender:{m}": m.lower() for m in ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")},
     **{f"maya:{m}": m for m in ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")},

@@ -220,7 +220,8 @@ def test_rotations_match_b_r_bt(b):
 
 @pytest.mark.parametrize("b", PROPER, ids=PROPER_IDS)
 def test_rotations_equal_c_q_conj_c(b):
-    # The formula of ROTATIONS.md with the project's own quaternion algebra; the same sign, not just rotation.
+    # The change of basis of docs/conventions.md, q' = c q conj(c), with the project's own quaternion
+    # algebra; the same sign, not just the same rotation.
     q = random_quats(100, seed=2)
     c = from_matrix(b)
     np.testing.assert_allclose(

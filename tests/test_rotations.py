@@ -88,7 +88,7 @@ def polar_rotation(m):
     return u @ vt
 
 
-# --- The smoke test and the seed trap of ROTATIONS.md -------------------------------------------------
+# --- The smoke test and the conj(q) v q trap of docs/conventions.md -----------------------------------------
 
 
 def test_z_90_degrees_is_the_documented_quaternion():
