@@ -50,7 +50,7 @@ demo: $(VENV)/.installed
 test: $(VENV)/.installed-test $(VALIDATOR) $(THREE)
 	$(BIN)/python -m pytest
 
-# README's picture: the arm fixture against its conversion resampled at 3 fps (`make docs/plot.png`).
+# The picture in docs/plot.md: the arm fixture against its conversion resampled at 3 fps (`make docs/plot.png`).
 docs/plot.png: fixtures/arm_quat.csv quatconv/plotting.py quatconv/curves.py | $(VENV)/.installed-test
 	@mkdir -p build docs
 	$(BIN)/quatconv convert fixtures/arm_quat.csv -o build/arm3.glb --fps 3 -q

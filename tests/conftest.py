@@ -2,7 +2,7 @@
 
 A single Node process (tools/validator/validate.js) serves the whole session. After each test that used
 tmp_path, every .gltf/.glb below it is validated; the test fails on any error or warning, and on any
-info or hint other than those README explains (ALLOWED_INFOS). Mark a test `no_validate` only for files
+info or hint other than those docs/gltf.md explains (ALLOWED_INFOS, under "Validator results"). Mark a test `no_validate` only for files
 that are deliberately invalid input, never for quatconv output.
 """
 
@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parent.parent
 VALIDATOR_SCRIPT = ROOT / "tools" / "validator" / "validate.js"
 VALIDATOR_PACKAGE = ROOT / "tools" / "validator" / "node_modules" / "gltf-validator" / "package.json"
 
-# Infos README explains: NODE_EMPTY appears only with --mesh none (nodes without a mesh).
+# Infos docs/gltf.md explains: NODE_EMPTY appears only with --mesh none (nodes without a mesh).
 ALLOWED_INFOS = {"NODE_EMPTY"}
 
 

@@ -369,10 +369,11 @@ def test_help_has_examples_and_the_reading_options():
         assert option in result.output
 
 
-def test_readme_shows_real_inspect_output():
+def test_docs_show_real_inspect_output():
     root = Path(__file__).resolve().parent.parent
-    block = re.search(r"```\n\$ quatconv (inspect [^\n]*)\n(.*?)```", (root / "README.md").read_text(), re.S)
-    assert block, "README lacks the inspect example"
+    page = (root / "docs" / "inspect.md").read_text()
+    block = re.search(r"```\n\$ quatconv (inspect [^\n]*)\n(.*?)```", page, re.S)
+    assert block, "docs/inspect.md lacks the inspect example"
     result = run(*block.group(1).split()[1:], cwd=root)
     assert result.returncode == 0, result.stderr
     assert result.stdout.decode() == block.group(2)
