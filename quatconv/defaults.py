@@ -29,7 +29,7 @@ COLUMN_NAMES = (
 """The canonical column names that --columns NAME=HEADER accepts."""
 
 # --euler presets: what a tool's rotation mode means as a sequence name (angles still come from rx ry rz,
-# the angle about each axis). Checked facts in ROTATIONS.md: Blender's mode 'ZXY' is extrinsic 'zxy';
+# the angle about each axis). Checked facts in docs/conventions.md ("Which `--euler` sequence?"): Blender's mode 'ZXY' is extrinsic 'zxy';
 # Maya's rotateOrder behaves like Blender's; ROS roll-pitch-yaw is extrinsic 'xyz'; aerospace
 # yaw-pitch-roll is intrinsic 'ZYX' (the same rotation).
 _TAIT_BRYAN = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")

@@ -187,7 +187,7 @@ def _compare(path: str, expected: bytes) -> str:
 
 
 def failure_record(job: Job, exc: QuatconvError) -> dict[str, Any]:
-    """The JSON report of a failed job (README "Reports")."""
+    """The JSON report of a failed job (docs/build-systems.md "Reports")."""
     output = None if job.output == "-" else job.output
     return {"input": job.input, "output": output, "error": str(exc), "exit_code": exc.exit_code}
 

@@ -174,7 +174,7 @@ def _parse_error_on(ctx: click.Context, param: click.Parameter, value: str | Non
 
 INPUT_PATH = click.Path(exists=True, dir_okay=False, allow_dash=True)
 
-# A fixed help width, so --help reads the same in every terminal and README can quote it exactly.
+# A fixed help width, so --help, and docs/cli.md (tools/cli_reference.py), read the same in every terminal.
 HELP_SETTINGS = {"help_option_names": ["-h", "--help"], "terminal_width": 100, "max_content_width": 100}
 
 

@@ -190,7 +190,7 @@ def _number(value: float | None) -> float | None:
 
 
 def health_as_json(report: FileHealth) -> dict[str, Any]:
-    """The JSON object of one file (README documents the schema)."""
+    """The JSON object of one file (docs/inspect.md documents the schema)."""
     animations = []
     for animation in report.animations:
         channels = []

@@ -61,7 +61,7 @@ class ConvertReport:
     files_read: list[str] = field(default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
-        """The report as JSON-ready data (docs/reports.md documents the fields)."""
+        """The report as JSON-ready data (docs/build-systems.md "Reports" documents the fields)."""
         record: dict[str, Any] = {
             "input": self.input,
             "output": self.output if self.files else None,
