@@ -59,9 +59,11 @@ docs/plot.png: fixtures/arm_quat.csv quatconv/convert/plotting.py quatconv/core/
 fuzz: $(VENV)/.installed-test $(VALIDATOR) $(THREE)
 	QUATCONV_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest tests/test_fuzz.py -q
 
+# ruff (its C901 check holds every function to complexity 15, see pyproject.toml) and mypy on the package.
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check quatconv tests bench fixtures tools
 	$(BIN)/ruff format --check quatconv tests bench fixtures tools
+	$(BIN)/mypy
 
 format: $(VENV)/.installed-test
 	$(BIN)/ruff format quatconv tests bench fixtures tools

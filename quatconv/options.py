@@ -217,7 +217,11 @@ class ConvertOptions:
     @classmethod
     def group_of(cls) -> dict[str, str]:
         """Flat option name -> the group that holds it."""
-        return {f.name: group for group, kind in cls.GROUPS.items() for f in dataclasses.fields(kind)}
+        return {
+            f.name: group
+            for group, kind in cls.GROUPS.items()
+            for f in dataclasses.fields(kind)  # type: ignore[arg-type]  # every group is a dataclass
+        }
 
     @classmethod
     def from_flat(cls, **settings: Any) -> ConvertOptions:

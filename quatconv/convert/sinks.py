@@ -220,7 +220,8 @@ class AttachSink(Sink):
             raise UsageError(
                 f"--node-map names {', '.join(unknown_maps)}, which the CSV does not have ({', '.join(clip.nodes)})"
             )
-        tracks, source_tracks = [], []
+        tracks: list[Track] = []
+        source_tracks: list[Track] = []
         for track, source_track in zip(clip.tracks, source.tracks, strict=True):
             wanted = node_map.get(track.node, track.node)
             matches = by_name.get(wanted, [])
