@@ -1,6 +1,17 @@
 """quatconv: rotation keyframes (Euler, axis-angle, rotation vectors, matrices, quaternions) to glTF 2.0.
 
-Everything below is loaded on first use: `import quatconv` costs nothing, and the core (rotations,
+The public API, about twenty names (docs/api.md):
+
+- the data model: Track, Clip;
+- rotations: from_euler, as_euler, slerp, and the module `rotations` for the rest (matrices,
+  axis-angle, rotation vectors, products, angles);
+- files: read_csv, read_csv_with_info, read_gltf, write_gltf;
+- operations on clips: resample_clip, reduce_clip;
+- the whole `quatconv convert` job: convert, ConvertOptions, ConvertReport;
+- errors and warnings: QuatconvError, InputDataError, UsageError, UnsupportedError, OutputError,
+  QuatconvWarning.
+
+Everything is loaded on first use: `import quatconv` costs nothing, and the core (rotations,
 interpolation, Track/Clip) and the readers and writers need only numpy.
 
 >>> import quatconv
@@ -16,90 +27,58 @@ from typing import TYPE_CHECKING, Any
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "errors": (
+    "quatconv.errors": (
         "InputDataError",
         "OutputError",
         "QuatconvError",
         "QuatconvWarning",
-        "RotationValueError",
         "UnsupportedError",
         "UsageError",
     ),
-    "core.model": ("Clip", "Track"),
-    "core.rotations": (
-        "EULER_SEQUENCES",
-        "angle_between",
-        "as_axis_angle",
-        "as_euler",
-        "as_matrix",
-        "as_quat",
-        "as_rotvec",
-        "conjugate",
-        "from_axis_angle",
-        "from_euler",
-        "from_matrix",
-        "from_quat",
-        "from_rotvec",
-        "make_continuous",
-        "multiply",
-        "normalize",
-        "orthonormality_deviation",
-        "rotate_vectors",
-    ),
-    "core.interpolate": ("frame_times", "resample", "resample_clip", "sample", "slerp"),
-    "io.csv.reader": ("read_csv",),
-    "io.gltf.reader": ("load_gltf", "read_gltf"),
-    "io.gltf.writer": ("write_gltf",),
-    "convert.flow": ("convert",),
-    "options": ("ConvertOptions",),
+    "quatconv.core.model": ("Clip", "Track"),
+    "quatconv.core.rotations": ("as_euler", "from_euler"),
+    "quatconv.core.interpolate": ("resample_clip", "slerp"),
+    "quatconv.core.reduce": ("reduce_clip",),
+    "quatconv.io.csv.reader": ("read_csv", "read_csv_with_info"),
+    "quatconv.io.gltf.reader": ("read_gltf",),
+    "quatconv.io.gltf.writer": ("write_gltf",),
+    "quatconv.convert.flow": ("convert",),
+    "quatconv.convert.report": ("ConvertReport",),
+    "quatconv.options": ("ConvertOptions",),
 }
+_SUBMODULES = {"rotations": "quatconv.core.rotations"}
 _MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
-__all__ = sorted(_MODULE_OF) + ["__version__"]
+__all__ = sorted([*_MODULE_OF, *_SUBMODULES, "__version__"])
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports on demand
     from quatconv.convert.flow import convert
-    from quatconv.core.interpolate import frame_times, resample, resample_clip, sample, slerp
+    from quatconv.convert.report import ConvertReport
+    from quatconv.core import rotations
+    from quatconv.core.interpolate import resample_clip, slerp
     from quatconv.core.model import Clip, Track
-    from quatconv.core.rotations import (
-        EULER_SEQUENCES,
-        angle_between,
-        as_axis_angle,
-        as_euler,
-        as_matrix,
-        as_quat,
-        as_rotvec,
-        conjugate,
-        from_axis_angle,
-        from_euler,
-        from_matrix,
-        from_quat,
-        from_rotvec,
-        make_continuous,
-        multiply,
-        normalize,
-        orthonormality_deviation,
-        rotate_vectors,
-    )
+    from quatconv.core.reduce import reduce_clip
+    from quatconv.core.rotations import as_euler, from_euler
     from quatconv.errors import (
         InputDataError,
         OutputError,
         QuatconvError,
         QuatconvWarning,
-        RotationValueError,
         UnsupportedError,
         UsageError,
     )
-    from quatconv.io.csv.reader import read_csv
-    from quatconv.io.gltf.reader import load_gltf, read_gltf
+    from quatconv.io.csv.reader import read_csv, read_csv_with_info
+    from quatconv.io.gltf.reader import read_gltf
     from quatconv.io.gltf.writer import write_gltf
     from quatconv.options import ConvertOptions
 
 
 def __getattr__(name: str) -> Any:
-    module = _MODULE_OF.get(name)
-    if module is None:
+    if name in _SUBMODULES:
+        value = importlib.import_module(_SUBMODULES[name])
+    elif name in _MODULE_OF:
+        value = getattr(importlib.import_module(_MODULE_OF[name]), name)
+    else:
         raise AttributeError(f"module 'quatconv' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
     globals()[name] = value
     return value
 

@@ -51,7 +51,7 @@ def test_import_quatconv_does_not_load_the_io_modules_or_the_cli():
         "import json, sys\n"
         "import quatconv\n"
         f"print(json.dumps(sorted(m for m in {IO_MODULES!r} if m in sys.modules)))\n"
-        "quatconv.from_euler, quatconv.Track, quatconv.resample  # the core API, loaded on use or not\n"
+        "quatconv.from_euler, quatconv.Track, quatconv.resample_clip  # the core API, loaded on use or not\n"
         f"print(json.dumps(sorted(m for m in {IO_MODULES + HEAVY!r} if m in sys.modules)))\n"
     )
     after_import, after_core_use = (json.loads(line) for line in run_python(code).splitlines())

@@ -13,8 +13,6 @@ PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 # [text](target) and ![alt](target); a target ends at whitespace (an optional "title" follows) or ")".
 LINK = re.compile(r"!?\[[^\]]*\]\(\s*<?([^)\s>]+)>?(?:\s+\"[^\"]*\")?\s*\)")
 FENCE = re.compile(r"^(```|~~~).*?^\1", re.S | re.M)
-# Pages linked from README and docs/index.md that are written on another branch.
-PENDING = {"docs/api.md", "docs/architecture.md"}
 
 
 def links(page: Path) -> list[str]:
@@ -34,8 +32,7 @@ def test_relative_links_resolve(page):
         if not relative(target):
             continue
         path = (page.parent / target.split("#", 1)[0]).resolve()
-        name = path.relative_to(ROOT).as_posix() if path.is_relative_to(ROOT) else str(path)
-        if not path.exists() and name not in PENDING:
+        if not path.exists():
             missing.append(target)
     assert not missing, f"{page.relative_to(ROOT)}: links to missing files: {missing}"
 
