@@ -11,7 +11,8 @@ candidate checked against every source point inside it (stopping at the first on
 end is searched from a guess (the previous segment's length), galloping away from it, then bisecting:
 O(L log L) point checks for a segment of L keys, one three-point check for a key that must stay. The walk
 and the final per-point errors run in C (quatconv/_walk.c: a point costs a few nanoseconds there, about
-100 in numpy); the tracks of a large clip are reduced in parallel threads.
+100 in numpy), or where it was not built in its numpy twin (quatconv/_walk_numpy.py: the same keys and
+errors; see _walk_backend); the tracks of a large clip are reduced in parallel threads.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _walk
+from ._walk_backend import WALK_BACKEND as WALK_BACKEND
+from ._walk_backend import walk_module as _walk
 from .errors import UsageError
 from .interpolate import NLERP_ANGLE, sample
 from .model import Clip, Track
