@@ -15,7 +15,9 @@ $(BIN)/python:
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
 # Stamp files: reinstall when pyproject.toml, setup.py or the C walk (quatconv/_walk.c, built into
-# quatconv/_walk*.so by the install: gcc and the Python headers are needed) change.
+# quatconv/_walk*.so by the install) change. gcc and the Python headers are optional: without them the
+# install still succeeds and reduction runs on the numpy walk (quatconv/_walk_numpy.py, slower); the
+# test suite compares the two walks, so `make test` needs the compiled one.
 # compileall: an editable install has no bytecode, and environments that set PYTHONDONTWRITEBYTECODE
 # would recompile quatconv on every run (about 80 ms of a small conversion here).
 $(VENV)/.installed: pyproject.toml setup.py quatconv/_walk.c | $(BIN)/python
