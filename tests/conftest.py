@@ -15,6 +15,7 @@ import threading
 import time
 from collections import Counter
 from pathlib import Path
+from types import ModuleType
 
 import pytest
 
@@ -28,6 +29,32 @@ ALLOWED_INFOS = {"NODE_EMPTY"}
 
 def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers", "no_validate: the files this test writes are deliberately invalid")
+    config.addinivalue_line(
+        "markers", "walk_c_only: a walk_backend test that runs on the compiled walk only (the test says why)"
+    )
+
+
+WALK_BACKENDS = ("c", "numpy")
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    """A test that uses walk_backend runs once on each reduction walk (walk_c_only: the compiled one)."""
+    if "walk_backend" in metafunc.fixturenames:
+        names = ["c"] if metafunc.definition.get_closest_marker("walk_c_only") else list(WALK_BACKENDS)
+        metafunc.parametrize("walk_backend", names, indirect=True)
+
+
+@pytest.fixture
+def walk_backend(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> ModuleType:
+    """The reduction walk this run of the test uses, "c" or "numpy": quatconv.reduce calls it, and so
+    do quatconv processes the test starts (QUATCONV_WALK). The compiled walk is required, not skipped
+    when missing: CI always builds it."""
+    from quatconv import _walk_backend, reduce
+
+    module = _walk_backend.load(request.param)
+    monkeypatch.setattr(reduce, "_walk", module)
+    monkeypatch.setenv(_walk_backend.ENV_VAR, request.param)
+    return module
 
 
 class Validator:

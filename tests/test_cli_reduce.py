@@ -1,6 +1,9 @@
 """`quatconv convert --max-error ...`: keyframe reduction from the CLI, read back from the file on disk and
 judged by independent evaluators (scipy's Slerp, glTF's Appendix C in spec_eval), plus the report,
---drop-constant and --verify (whose failure is provoked by corrupting the written file in a real process)."""
+--drop-constant and --verify (whose failure is provoked by corrupting the written file in a real process).
+
+Every test runs on both reduction walks, compiled and numpy (the walk_backend fixture; processes the
+tests start get it through QUATCONV_WALK)."""
 
 from __future__ import annotations
 
@@ -19,6 +22,8 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from quatconv.cli import cli
 from tests import gltf_readback, spec_eval
+
+pytestmark = pytest.mark.usefixtures("walk_backend")
 
 ROOT = Path(__file__).resolve().parent.parent
 REAL = ROOT / "tests" / "data" / "real-gltf"

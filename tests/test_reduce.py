@@ -1,4 +1,8 @@
-"""Keyframe reduction: key counts, the bound checked with scipy's Slerp as an independent oracle."""
+"""Keyframe reduction: key counts, the bound checked with scipy's Slerp as an independent oracle.
+
+Every test runs on both reduction walks, compiled and numpy (the walk_backend fixture), but for two
+million-key ones marked walk_c_only: tests/test_walk_backends.py checks on tracks like theirs that the
+numpy walk keeps the very keys the compiled one does, in a fraction of their time (scipy's oracle here)."""
 
 from __future__ import annotations
 
@@ -11,7 +15,6 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from scipy.spatial.transform import Rotation, Slerp
 
-from quatconv import _walk as walk
 from quatconv import reduce as reduce_module
 from quatconv.errors import UsageError
 from quatconv.model import Clip, Track
@@ -19,6 +22,8 @@ from quatconv.reduce import reduce_clip, reduce_clip_with_stats, reduce_track
 from quatconv.rotations import from_rotvec, make_continuous
 
 from . import spec_eval
+
+pytestmark = pytest.mark.usefixtures("walk_backend")
 
 
 def rotation_track(rotvecs: np.ndarray, fps: float = 60.0) -> Track:
@@ -66,7 +71,7 @@ def oracle_error_deg(source: Track, reduced: Track) -> np.ndarray:
 
 
 def keys_and_midpoints(times: np.ndarray) -> np.ndarray:
-    """The compiled walk's check points: key k at 2k, the midpoint after it at 2k + 1."""
+    """The walk's check points: key k at 2k, the midpoint after it at 2k + 1."""
     points = np.empty(2 * times.size - 1)
     points[0::2], points[1::2] = times, 0.5 * (times[:-1] + times[1:])
     return points
@@ -263,6 +268,7 @@ def test_a_clip_of_constant_channels_keeps_its_duration():
     assert (reduced.start, reduced.end) == (0.0, 2.0)
 
 
+@pytest.mark.walk_c_only  # the numpy walk: test_walk_backends.py::test_a_million_keys
 def test_million_key_noisy_track_keeps_almost_every_key():
     rng = np.random.default_rng(11)
     n = 1_000_000
@@ -277,6 +283,7 @@ def test_million_key_constant_velocity_track_keeps_its_ends():
     assert reduce_track(source, max_error_deg=0.05).key_count == 2
 
 
+@pytest.mark.walk_c_only  # the numpy walk: test_walk_backends.py::test_a_million_keys
 def test_million_key_smooth_track_reduces_within_the_bound():
     n = 1_000_000
     t = np.arange(n) / 1000.0
@@ -342,7 +349,8 @@ def test_a_large_clip_reduced_in_threads_matches_its_tracks_reduced_one_by_one(m
     assert walkers == {threading.get_ident()}  # one track alone: the calling thread
 
 
-def test_the_compiled_walk_refuses_arrays_of_the_wrong_shape():
+def test_the_walk_refuses_arrays_of_the_wrong_shape(walk_backend):
+    walk = walk_backend
     times, values = np.arange(4.0), np.tile([0.0, 0, 0, 1], (4, 1))
     points, keep = np.arange(7.0) / 2, np.zeros(4, dtype=np.uint8)
     walk.walk(times, values, points, np.tile([0.0, 0, 0, 1], (7, 1)), keep, True, False, 1e-3, 0.0, 1e-6)
@@ -372,7 +380,8 @@ def test_the_compiled_walk_refuses_arrays_of_the_wrong_shape():
 @pytest.mark.parametrize(
     ("path", "interpolation"), [("rotation", "LINEAR"), ("rotation", "STEP"), ("translation", "LINEAR")]
 )
-def test_the_errors_the_walk_records_are_those_of_the_kept_keys(path, interpolation):
+def test_the_errors_the_walk_records_are_those_of_the_kept_keys(path, interpolation, walk_backend):
+    walk = walk_backend
     rng = np.random.default_rng(3)
     n = 3_000
     times = np.cumsum(rng.uniform(0.005, 0.02, n))
@@ -398,7 +407,8 @@ def test_the_errors_the_walk_records_are_those_of_the_kept_keys(path, interpolat
 @pytest.mark.parametrize(
     ("path", "interpolation"), [("rotation", "LINEAR"), ("rotation", "STEP"), ("scale", "LINEAR")]
 )
-def test_check_values_and_curve_errors_follow_the_glTF_sampler(path, interpolation):
+def test_check_values_and_curve_errors_follow_the_glTF_sampler(path, interpolation, walk_backend):
+    walk = walk_backend
     rng = np.random.default_rng(8)
     n = 200
     times = np.cumsum(rng.uniform(0.01, 0.1, n))
