@@ -293,17 +293,19 @@ def _point_errors(tr: _Track, sg: _Segment, at: slice | np.ndarray, squared: boo
     ref = tr.ref[at]
     if tr.step:
         return _distance(sg.v0, ref, tr.rotation, squared)
-    u = tr.points[at] - sg.t0
-    u *= sg.inv_dt
     if not tr.rotation:
         assert sg.delta is not None
+        u = tr.points[at] - sg.t0
+        u *= sg.inv_dt
         return _distance(sg.v0 + u[:, None] * sg.delta, ref, False)
     assert sg.q1 is not None
     nlerp = sg.nlerp
     mixed = isinstance(nlerp, np.ndarray) and bool(nlerp.any())
-    weights = np.empty((u.size, 2))  # the weights of the start and end keys, per point
+    weights = np.empty((ref.shape[0], 2))  # the weights of the start and end keys, per point
+    u = weights[:, 1]
+    np.subtract(tr.points[at], sg.t0, out=u)
+    u *= sg.inv_dt
     np.subtract(1.0, u, out=weights[:, 0])
-    weights[:, 1] = u
     if nlerp is not True:
         lerp = weights.copy() if mixed else None
         weights *= _column(sg.phi)
@@ -380,21 +382,26 @@ def _short_vector(
     step: bool,
     limit: float,
 ) -> bool:
-    """_short_fits for translations, scales and weights: the largest |component difference|."""
+    """_short_fits for translations, scales and weights. The C takes the largest |component difference|
+    (NaN if any is NaN) and compares it with the limit: the same as every component within it."""
+    if step:
+        return all(abs(v - r) <= limit for ref in refs for v, r in zip(v0, ref, strict=True))
     delta = [y - x for x, y in zip(v0, v1, strict=True)]
-    for p, ref in zip(points, refs, strict=True):
-        if step:
-            got = v0
-        else:
+    if len(v0) == 3:  # translation and scale, written out
+        a0, a1, a2 = v0
+        d0, d1, d2 = delta
+        for p, (r0, r1, r2) in zip(points, refs, strict=True):
             u = (p - t0) * inv_dt
-            got = [v + u * d for v, d in zip(v0, delta, strict=True)]
-        worst = 0.0
-        for g, r in zip(got, ref, strict=True):
-            d = abs(g - r)
-            if d > worst or d != d:  # NaN counts as over any bound
-                worst = d
-        if not worst <= limit:
-            return False
+            if not abs(a0 + u * d0 - r0) <= limit or not abs(a1 + u * d1 - r1) <= limit:
+                return False
+            if not abs(a2 + u * d2 - r2) <= limit:
+                return False
+        return True
+    for p, ref in zip(points, refs, strict=True):
+        u = (p - t0) * inv_dt
+        for v, d, r in zip(v0, delta, ref, strict=True):
+            if not abs(v + u * d - r) <= limit:
+                return False
     return True
 
 
@@ -415,22 +422,25 @@ class _Walker:
         self.run_fits = np.zeros(tr.n, dtype=bool)
         self.run_filled = np.zeros(tr.n // RUN_BLOCK + 1, dtype=bool)
 
-    def within(self, worst: np.ndarray) -> np.ndarray:
+    def within(self, worst: np.ndarray | float) -> np.ndarray | bool:
         """The C's point_fits for the worst point of a set (or of each of many sets): chord squared
         against the limit squared, else |difference| <= limit. worst: the largest squared chord before
         its square root (rotations) or |difference|. The worst point decides: sqrt, squaring and their
         rounding are monotonic, so sqrt(x) ** 2 <= limit_sq holds at every point iff it holds at the
         largest x; and a NaN anywhere is the largest (np.max) and fails, as it does in the C."""
-        if self.tr.rotation:
+        if not self.tr.rotation:
+            return worst <= self.limit
+        if isinstance(worst, float):
+            err = math.sqrt(worst)
+        else:
             err = np.sqrt(worst)
-            return err * err <= self.limit_sq
-        return worst <= self.limit
+        return err * err <= self.limit_sq
 
     def all_within(self, sg: _Segment, start: int, stop: int, stride: int) -> bool:
         span = CHUNK_POINTS * stride
         for first in range(start, stop, span):
             at = slice(first, min(first + span, stop), stride)
-            if not self.within(_point_errors(self.tr, sg, at, squared=True).max()):
+            if not self.within(float(_point_errors(self.tr, sg, at, squared=True).max())):
                 return False
         return True
 
