@@ -10,10 +10,12 @@ Why bit for bit and not merely close: the walk decides every key by comparing an
 so an error one rounding away can keep another key, and a file would then depend on whether a compiler
 was present. Every value is therefore computed with the C code's operations in the C code's order: no
 fused multiply-adds (the C is built with -ffp-contract=off), sums from left to right, a reciprocal
-multiplied wherever the C multiplies by one. numpy's + - * / and sqrt round as C's do; np.sin on float64
-calls the C library's sin (numpy >= 1.25; tests/test_walk_backends.py checks it), the sin the C module
-calls. np.arctan2 does not (on AVX-512 machines it is a vectorised approximation, a rounding off in some
-inputs), so each segment's angle comes from math.atan2, once per segment.
+multiplied wherever the C multiplies by one. numpy's + - * / and sqrt round as C's do. np.sin on float64
+calls the C library's sin in numpy 1.25 and later, the sin math.sin and the C module call; a numpy whose
+sin is vectorised (older ones on AVX-512 machines, maybe later ones) rounds some values differently, so
+at import _sin is checked against math.sin on a sample and, should they differ, replaced by math.sin
+value by value (slow but exact). np.arctan2 does differ (on AVX-512 machines it is a vectorised
+approximation), so each segment's angle comes from math.atan2, once per segment.
 
 The walk itself is the C one (see its comments): from each kept key, the end of the next segment is
 searched from the previous segment's length, galloping away from it, then bisecting; a candidate fits
@@ -63,6 +65,26 @@ RUN_BLOCK = 8192
 _HEAPTYPE = 1 << 9  # Py_TPFLAGS_HEAPTYPE: a class defined in Python; its C name has no module prefix
 
 Value = float | np.ndarray  # one segment's quantity, or one per point when many segments are evaluated
+
+
+def _libm_sin(x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """math.sin of every value (the C library's sin; NaN for an infinity, as C's sin gives)."""
+    values = [math.sin(v) if math.isfinite(v) else math.nan for v in x.ravel().tolist()]
+    result = np.array(values, dtype=np.float64).reshape(x.shape)
+    if out is None:
+        return result
+    out[...] = result
+    return out
+
+
+def _numpy_sin_is_libm() -> bool:
+    """Whether np.sin gives math.sin's value for a spread of the angles the walk takes sines of."""
+    x = np.concatenate([np.linspace(0.0, math.pi, 3001), np.geomspace(1e-12, 1.0, 1001)])
+    return bool(np.array_equal(np.sin(x), _libm_sin(x)))
+
+
+_sin = np.sin if _numpy_sin_is_libm() else _libm_sin
+"""The sine of the per-point weights and of each segment's angle: np.sin, or math.sin where they differ."""
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -265,7 +287,7 @@ def _segments(tr: _Track, s: np.ndarray, e: np.ndarray) -> _Segment:
         np.sqrt(_sum_columns(chord_minus * chord_minus)), np.sqrt(_sum_columns(chord_plus * chord_plus))
     )
     nlerp = phi < tr.nlerp_phi
-    return _Segment(t0, inv_dt, v0, None, q1, phi, np.where(nlerp, 1.0, 1.0 / np.sin(phi)), nlerp)
+    return _Segment(t0, inv_dt, v0, None, q1, phi, np.where(nlerp, 1.0, 1.0 / _sin(phi)), nlerp)
 
 
 def _column(x: Value) -> Value:
@@ -309,7 +331,7 @@ def _point_errors(tr: _Track, sg: _Segment, at: slice | np.ndarray, squared: boo
     if nlerp is not True:
         lerp = weights.copy() if mixed else None
         weights *= _column(sg.phi)
-        np.sin(weights, out=weights)
+        _sin(weights, out=weights)
         weights *= _column(sg.inv_sin)
         if lerp is not None:
             weights = np.where(nlerp[:, None], lerp, weights)  # type: ignore[index]

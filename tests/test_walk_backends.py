@@ -543,13 +543,28 @@ def test_a_wrong_argument_count_is_a_type_error_in_both():
             module.walk(*(a[k] for k in WALK_ORDER), err=None)
 
 
-def test_numpy_sin_is_the_c_librarys_sin():
-    # The bit-for-bit claim rests on this: np.sin on float64 calls the C library's sin (numpy >= 1.25
-    # turned its SIMD float64 sin off), the one math.sin and quatconv/_walk.c call. A numpy that
-    # vectorises it again fails here first, rather than as a mysterious key a rounding away.
+def test_the_numpy_walks_sine_is_the_c_librarys():
+    # The bit-for-bit claim rests on this: the numpy walk's sine is math.sin's, the C library's sin
+    # that quatconv/_walk.c calls (np.sin itself in numpy >= 1.25, which turned its SIMD float64 sin off;
+    # math.sin value by value where a numpy vectorises it again).
     rng = np.random.default_rng(0)
     x = np.concatenate([rng.uniform(0, math.pi, 200_000), rng.uniform(0, 1e-3, 50_000), [0.0, 1e-300]])
-    np.testing.assert_array_equal(np.sin(x), np.array([math.sin(v) for v in x.tolist()]))
+    want = np.array([math.sin(v) for v in x.tolist()])
+    np.testing.assert_array_equal(_walk_numpy._sin(x), want)
+    out = np.empty_like(x)
+    assert _walk_numpy._libm_sin(x, out=out) is out
+    np.testing.assert_array_equal(out, want)
+    assert np.isnan(_walk_numpy._libm_sin(np.array([np.inf, -np.inf, np.nan]))).all()
+
+
+def test_the_walk_with_math_sin_in_place_of_numpys(monkeypatch):
+    # What the numpy walk falls back to if np.sin is not the C library's: the same keys and errors.
+    monkeypatch.setattr(_walk_numpy, "_sin", _walk_numpy._libm_sin)
+    for kind in ("jitter", "holds", "half-turns"):
+        times, values, rotation, step = track(kind, 400, seed=12)
+        assert_same_walk(case(times, values, rotation, step, chord(0.05), nlerp_phi=0.02))
+    for c in ieee_cases():
+        assert_same_walk(c)
 
 
 # ----------------------------------------------------------------------------------------------------
