@@ -46,7 +46,8 @@ from dataclasses import dataclass
 import numpy as np
 
 PRESCREEN_MIN_POINTS = 256
-"""Candidates with at least this many points inside are looked at every PRESCREEN_STRIDE-th point first."""
+"""Candidates with at least this many points inside are looked at every PRESCREEN_STRIDE-th point first
+(the C from 33: here a look costs a numpy pass, which pays only on longer candidates)."""
 
 PRESCREEN_STRIDE = 8
 """The C's prescreen stride; its first point is the 5th inside the candidate (offset 4)."""
