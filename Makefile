@@ -15,7 +15,9 @@ $(BIN)/python:
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
 # Stamp files: reinstall when pyproject.toml, setup.py or the C walk (quatconv/core/_walk.c, built into
-# quatconv/_walk*.so by the install: gcc and the Python headers are needed) change.
+# quatconv/core/_walk*.so by the install) change. gcc and the Python headers are optional: without them the
+# install still succeeds and reduction runs on the numpy walk (quatconv/core/_walk_numpy.py, slower); the
+# test suite compares the two walks, so `make test` needs the compiled one.
 # compileall: an editable install has no bytecode, and environments that set PYTHONDONTWRITEBYTECODE
 # would recompile quatconv on every run (about 80 ms of a small conversion here).
 $(VENV)/.installed: pyproject.toml setup.py quatconv/core/_walk.c | $(BIN)/python
@@ -78,5 +80,5 @@ bench: $(VENV)/.installed-test $(VALIDATOR) $(GLTFPACK)
 	$(BIN)/python bench/run.py
 
 clean:
-	rm -rf build .pytest_cache .hypothesis quatconv/_walk*.so
+	rm -rf build .pytest_cache .hypothesis quatconv/core/_walk*.so
 	rm -f $(VENV)/.installed $(VENV)/.installed-test  # the next make reinstalls, and so rebuilds _walk

@@ -178,8 +178,27 @@ INPUT_PATH = click.Path(exists=True, dir_okay=False, allow_dash=True)
 HELP_SETTINGS = {"help_option_names": ["-h", "--help"], "terminal_width": 100, "max_content_width": 100}
 
 
+def _print_version(ctx: click.Context, param: click.Parameter, value: bool) -> None:
+    if not value or ctx.resilient_parsing:
+        return
+    # The reduction walk in use: the compiled one, or numpy where it was not built (slower reduction).
+    try:
+        from quatconv.core.walk_backend import WALK_BACKEND
+    except QuatconvError as exc:  # QUATCONV_WALK names a walk that cannot load
+        _fail(str(exc), exc.exit_code)
+    click.echo(f"quatconv {__version__} (reduction walk: {WALK_BACKEND})")
+    ctx.exit()
+
+
 @click.group(cls=QuatconvGroup, context_settings=HELP_SETTINGS)
-@click.version_option(__version__, prog_name="quatconv")
+@click.option(
+    "--version",
+    is_flag=True,
+    expose_value=False,
+    is_eager=True,
+    callback=_print_version,
+    help="Show the version and the reduction walk in use (c, or numpy where it was not compiled), and exit.",
+)
 def cli() -> None:
     """Turn rotation keyframes into correct glTF 2.0 animations.
 
