@@ -25,6 +25,7 @@ import pytest
         "quatconv.core.static",
         "quatconv.cli.batch",
         "quatconv.io.depfile",
+        "quatconv.system",
     ],
 )
 def test_docstring_examples(name):

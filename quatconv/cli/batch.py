@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from quatconv.errors import CheckError, QuatconvError, UsageError, WarningAsError
+from quatconv.system import usable_cpus
 
 WARNING_CODES = (
     "W-AMBIGUOUS-STEP", "W-CSV-CHANNELS-LEFT-OUT", "W-CSV-INTERPOLATION", "W-CSV-NODES-RENAMED",
@@ -223,7 +224,7 @@ def work(job: Job, settings: RunSettings) -> JobResult:
 def worker_count(jobs: int, files: int) -> int:
     """-j N: N processes (0 = the CPUs this process may use), never more than there are files."""
     if jobs == 0:
-        jobs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+        jobs = usable_cpus()
     return max(1, min(jobs, files))
 
 

@@ -17,7 +17,6 @@ and the final per-point errors run in C (quatconv/core/_walk.c: a point costs a 
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -28,6 +27,7 @@ from quatconv.core.interpolate import NLERP_ANGLE, sample
 from quatconv.core.model import Clip, Track
 from quatconv.core.rotations import angle_between, make_continuous
 from quatconv.errors import UsageError
+from quatconv.system import usable_cpus
 
 Store = Callable[[str, np.ndarray], np.ndarray]
 """store(path, values) -> the values as the output file will decode them (float32 rounding, or normalized
@@ -233,7 +233,7 @@ def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _P
 
 
 def _usable_cpus() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    return usable_cpus()
 
 
 def _reduce_all(

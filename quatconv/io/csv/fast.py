@@ -26,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from quatconv.system import usable_cpus
+
 PARALLEL_MIN_BYTES = 4_000_000
 """Bodies smaller than this are parsed in one process: a fork costs more than it saves."""
 
@@ -64,12 +66,7 @@ def _loadtxt(
 
 
 def _can_fork() -> bool:
-    if not sys.platform.startswith("linux") or not hasattr(os, "fork"):
-        return False
-    try:
-        return len(os.sched_getaffinity(0)) >= 2
-    except OSError:
-        return False
+    return sys.platform.startswith("linux") and hasattr(os, "fork") and usable_cpus() >= 2
 
 
 def parse_numeric(

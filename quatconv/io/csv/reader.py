@@ -47,6 +47,7 @@ from quatconv.defaults import (
 from quatconv.errors import InputDataError, QuatconvWarning, RotationValueError, UsageError
 from quatconv.io.csv.fast import first_seen, parse_labels, parse_numeric, rows_are_whole
 from quatconv.io.source import read_input
+from quatconv.system import usable_cpus
 
 DELIMITERS = {",": "comma", ";": "semicolon", "\t": "tab"}
 
@@ -856,7 +857,7 @@ def _to_quaternions(
         return deviation
 
     starts = range(0, values.shape[0], CHUNK_ROWS)
-    if values.shape[0] >= THREADED_ROWS and len(os.sched_getaffinity(0)) >= 2:
+    if values.shape[0] >= THREADED_ROWS and usable_cpus() >= 2:
         from concurrent.futures import ThreadPoolExecutor
 
         with ThreadPoolExecutor(2) as pool:

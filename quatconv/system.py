@@ -1,0 +1,22 @@
+"""What the machine lets this process use, portably: standard library only (no numpy), so the CLI can ask
+before anything heavy is loaded.
+
+>>> usable_cpus() >= 1
+True
+"""
+
+from __future__ import annotations
+
+import os
+
+
+def usable_cpus() -> int:
+    """The CPUs this process may run on: its affinity mask where the OS has one (Linux), else the
+    machine's count (macOS, Windows), at least 1."""
+    affinity = getattr(os, "sched_getaffinity", None)
+    if affinity is not None:
+        try:
+            return max(1, len(affinity(0)))
+        except OSError:
+            pass  # a sandbox that refuses the call: fall back to the machine's count
+    return os.cpu_count() or 1
