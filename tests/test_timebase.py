@@ -510,6 +510,57 @@ def test_check_float32_reports_times_that_do_not_increase_as_such():
     assert info.value.rows == [1, 2]
 
 
+@pytest.mark.parametrize(
+    ("times", "kind"),
+    [
+        ([0.0, 1.0, 2.0], None),
+        ([1000.0, 1000.00001], "collision"),
+        ([0.0, 1.0, 1e39], "overflow"),
+        ([-0.5, 1.0], "negative"),
+        ([-1e-50, 1.0], None),  # stored as -0.0: not below 0
+        ([16777216.0, 16777217.0], "collision"),
+    ],
+)
+def test_the_csv_reader_and_the_gltf_writer_follow_check_float32(times, kind, tmp_path):
+    # One float32 time rule: what check_float32 refuses, the writer refuses; what it takes, the writer takes.
+    from quatconv.core.model import Track
+    from quatconv.core.timebase import Float32TimeError
+    from quatconv.io.gltf.writer import DocumentBuilder
+
+    if kind is None:
+        check_float32(times)
+    else:
+        with pytest.raises(Float32TimeError) as info:
+            check_float32(times)
+        assert info.value.kind == kind
+    track = Track("n", "translation", np.array(times), np.zeros((len(times), 3)))
+    builder = DocumentBuilder()
+    if kind is None:
+        builder.times(track)
+    else:
+        with pytest.raises(InputDataError, match=r"^track 'n' translation: "):
+            builder.times(track)
+
+
+@pytest.mark.parametrize(
+    ("times", "message"),
+    [
+        ("0\n1e39\n", r"^t\.csv:3: time 1e\+39 s is too large for glTF's float32 times$"),
+        ("1000\n1000.00001\n", r"^t\.csv:3: time 1000\.00001 and line 2's 1000\.0 are the same in float32"),
+    ],
+)
+def test_the_csv_reader_says_the_float32_rule_per_line(times, message):
+    import io
+
+    from quatconv.io.csv.reader import read_csv
+
+    rows = "".join(f"{t},0,0,0,1\n" for t in times.split())
+    stream = io.BytesIO(f"time,qx,qy,qz,qw\n{rows}".encode())
+    stream.name = "t.csv"
+    with pytest.raises(InputDataError, match=message):
+        read_csv(stream, time_offset="none")
+
+
 # --- scale and the module as a whole -------------------------------------------------------------------------
 
 

@@ -8,6 +8,7 @@ The steps, in the order a reader applies them (all vectorized; files may have a 
 2. `order_rows`: rows in time order within each node, or the first out-of-order row (unless --sort).
 3. `resolve_duplicates`: equal times within a node are an error, or one row is kept (--duplicates).
 4. `check_float32`: after the cast to float32, glTF's time type, times must be >= 0 and strictly increase.
+   This is the one float32 time rule: the CSV reader and the glTF writer check their times with it.
 
 Precision: the CSV reader parses every number into float64, whose 53-bit significand holds integers exactly
 only up to 2**53 (about 9.0e15). An epoch time in nanoseconds (1.7e18) is therefore already rounded to a
@@ -441,53 +442,87 @@ def resolve_duplicates(
 # --- float32 -----------------------------------------------------------------------------------------------
 
 
+class Float32TimeError(TimeError):
+    """Times that glTF's float32 time type cannot hold, and which rule they break (`kind`):
+
+    "negative" (row), "not-finite" (row: NaN or infinite), "overflow" (row: beyond float32's range),
+    "decrease" (rows: a time not above the previous one of its group), "collision" (rows: two times that
+    differ but are equal in float32). `reason` is check_float32's message; each reader and writer may say
+    it in its own terms from kind and rows.
+    """
+
+    def __init__(self, kind: str, reason: str, rows: list[int]):
+        self.kind = kind
+        super().__init__(reason, rows)
+
+
 def check_float32(times_s: ArrayLike, groups: ArrayLike | None = None) -> np.ndarray:
-    """The times as float32 (glTF's time type), checked: finite, >= 0, and strictly increasing within
-    each group in the order given; otherwise TimeError naming the first offending row or pair of rows.
+    """The times as float32 (glTF's time type), checked: >= 0, finite, and strictly increasing within
+    each group in the order given; otherwise Float32TimeError naming the first offending row or pair.
+
+    The one float32 time rule: the CSV reader and the glTF writer apply it too. The rules are checked in
+    this order, each on the float32 values as stored: negative, then not finite (or beyond float32), then
+    the pairs.
 
     >>> check_float32([0.0, 1.0]).dtype
     dtype('float32')
     >>> check_float32([1000.0, 1000.00001])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    quatconv.core.timebase.TimeError: rows 0 and 1: times 1000.0 and 1000.00001 s are the same in float32, ...
+    quatconv.core.timebase.Float32TimeError: rows 0 and 1: times 1000.0 and 1000.00001 s are the same in float32, ...
     """
     t = np.asarray(times_s, dtype=np.float64)
     n = t.shape[0]
     g = _as_groups(groups, n)
-    bad = np.flatnonzero(~np.isfinite(t))
-    if bad.size:
-        raise TimeError(f"time {float(t[bad[0]])!r} is not a finite number", [int(bad[0])])
-    bad = np.flatnonzero(t < 0)
-    if bad.size:
-        raise TimeError(
-            f"time {t[bad[0]]:.9g} s is negative and glTF animation times start at 0; "
-            "shift the clip to start at 0 (--time-offset auto)",
-            [int(bad[0])],
-        )
     with np.errstate(over="ignore"):
         t32 = t.astype(np.float32)
-    bad = np.flatnonzero(~np.isfinite(t32))
-    if bad.size:
-        raise TimeError(
-            f"time {t[bad[0]]:g} s is beyond the range of float32, glTF's time type (at most {FLOAT32_MAX:.3g} s); "
-            "check --time-unit, or shift the clip to start at 0 (--time-offset auto)",
-            [int(bad[0])],
+    if (t32 < 0).any():
+        row = int(np.flatnonzero(t32 < 0)[0])
+        raise Float32TimeError(
+            "negative",
+            f"time {t[row]:.9g} s is negative and glTF animation times start at 0; "
+            "shift the clip to start at 0 (--time-offset auto)",
+            [row],
         )
-    prev, nxt = _consecutive_pairs(g, n)
-    bad_pairs = t32[nxt] <= t32[prev]
-    if bad_pairs.any():
-        first, second = _first_pair(prev, nxt, bad_pairs)
+    if not np.isfinite(t32).all():
+        row = int(np.flatnonzero(~np.isfinite(t32))[0])
+        if not math.isfinite(t[row]):
+            raise Float32TimeError("not-finite", f"time {float(t[row])!r} is not a finite number", [row])
+        raise Float32TimeError(
+            "overflow",
+            f"time {t[row]:g} s is beyond the range of float32, glTF's time type (at most {FLOAT32_MAX:.3g} s); "
+            "check --time-unit, or shift the clip to start at 0 (--time-offset auto)",
+            [row],
+        )
+    pair = _first_float32_collision(t32, g)
+    if pair is not None:
+        first, second = pair
         if t[second] <= t[first]:
-            raise TimeError(
+            raise Float32TimeError(
+                "decrease",
                 f"time {float(t[second])!r} does not increase after {float(t[first])!r}: times must strictly increase",
                 [first, second],
             )
         resolution = float(np.spacing(np.float32(t[second])))
-        raise TimeError(
+        raise Float32TimeError(
+            "collision",
             f"times {float(t[first])!r} and {float(t[second])!r} s are the same in float32, glTF's time type (resolution "
             f"{resolution:.2g} s there); if the clip does not start near 0, shift it (--time-offset auto), "
             "otherwise space the keys wider apart",
             [first, second],
         )
     return t32
+
+
+def _first_float32_collision(t32: np.ndarray, groups: np.ndarray | None) -> tuple[int, int] | None:
+    """The first pair of consecutive rows of a group (by the later row) whose float32 times do not increase."""
+    if groups is None:
+        # One group: views, no index arrays (a million-key track is checked in one pass).
+        bad = t32[1:] <= t32[:-1]
+        if not bad.any():
+            return None
+        k = int(np.argmax(bad))
+        return k, k + 1
+    prev, nxt = _consecutive_pairs(groups, t32.shape[0])
+    bad = t32[nxt] <= t32[prev]
+    return _first_pair(prev, nxt, bad) if bad.any() else None

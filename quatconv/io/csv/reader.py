@@ -28,7 +28,9 @@ from quatconv.core.timebase import (
     DEFAULT_DUPLICATES,
     DEFAULT_TIME_OFFSET,
     DEFAULT_TIME_UNIT,
+    Float32TimeError,
     TimeError,
+    check_float32,
     convert_times,
     order_rows,
     resolve_duplicates,
@@ -790,25 +792,24 @@ def read_csv(
 def _check_float32_times(
     src: _Source, times: np.ndarray, rows: slice | np.ndarray, line_of: Callable[[int], int], node: str | None
 ) -> None:
-    """glTF stores times as float32: say where two keys would merge, or a time would overflow."""
-    with np.errstate(over="ignore"):
-        times32 = times.astype(np.float32)
-    row_of = (lambda k: k) if isinstance(rows, slice) else (lambda k: int(rows[k]))
-    if not np.isfinite(times32).all():
-        k = int(np.flatnonzero(~np.isfinite(times32))[0])
-        raise InputDataError(
-            f"{src.at(line_of(row_of(k)))}: time {times[k]:g} s is too large for glTF's float32 times"
-        )
-    steps = np.diff(times32)
-    if steps.size and not (steps > 0).all():
-        k = int(np.flatnonzero(steps <= 0)[0])
+    """glTF stores times as float32 (timebase's rule): say where two keys would merge, or a time would
+    overflow. The time rules have made the times >= 0 and increasing already."""
+    try:
+        check_float32(times)
+    except Float32TimeError as exc:
+        row_of = (lambda k: k) if isinstance(rows, slice) else (lambda k: int(rows[k]))
+        k = exc.rows[0]
+        if len(exc.rows) == 1:
+            raise InputDataError(
+                f"{src.at(line_of(row_of(k)))}: time {times[k]:g} s is too large for glTF's float32 times"
+            ) from None
         whose = f" of node {node!r}" if node is not None else ""
         resolution = float(np.spacing(np.float32(times[k + 1])))
         raise InputDataError(
             f"{src.at(line_of(row_of(k + 1)))}: time {float(times[k + 1])!r} and line {line_of(row_of(k))}'s "
             f"{float(times[k])!r}{whose} are the same in float32, glTF's time type (resolution {resolution:.2g} s "
             "there); space the keys wider or shift the times to start near 0"
-        )
+        ) from None
 
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)

@@ -27,6 +27,7 @@ import numpy as np
 from quatconv import __version__
 from quatconv.core.model import Clip, Track
 from quatconv.core.rotations import angle_between, make_continuous, normalize
+from quatconv.core.timebase import Float32TimeError, check_float32
 from quatconv.errors import InputDataError, UnsupportedError, UsageError
 from quatconv.io.atomic import write_files_atomically, write_stdout
 from quatconv.io.gltf.meshes import MeshData, axis_triad
@@ -71,22 +72,28 @@ def output_format(path: str) -> str:
     raise ValueError(f"{path}: the output must end in .glb or .gltf (or be - for GLB on stdout)")
 
 
-def _check_times(track: Track, times32: np.ndarray) -> None:
-    where = f"track {track.node!r} {track.path}"
-    if times32[0] < 0:
-        raise InputDataError(f"{where}: time {track.times[0]:g} is negative; glTF animation times start at 0")
-    if not np.isfinite(times32).all():
-        raise InputDataError(f"{where}: time {track.times.max():g} s is too large for glTF's float32 times")
-    steps = np.diff(times32)
-    if steps.size and not (steps > 0).all():
-        k = int(np.flatnonzero(steps <= 0)[0])
+def _float32_times(track: Track) -> np.ndarray:
+    """The track's times as stored (little-endian float32), by timebase's float32 rule, said per track."""
+    try:
+        return check_float32(track.times).astype("<f4", copy=False)
+    except Float32TimeError as exc:
+        where = f"track {track.node!r} {track.path}"
+        if exc.kind == "negative":
+            raise InputDataError(
+                f"{where}: time {track.times[0]:g} is negative; glTF animation times start at 0"
+            ) from None
+        if exc.kind in ("not-finite", "overflow"):
+            raise InputDataError(
+                f"{where}: time {track.times.max():g} s is too large for glTF's float32 times"
+            ) from None
+        k = exc.rows[0]
         a, b = track.times[k], track.times[k + 1]
         resolution = float(np.spacing(np.float32(b)))
         raise InputDataError(
             f"{where}: keys {k} and {k + 1} at {a:.9g} s and {b:.9g} s fall on the same float32 time "
             f"(glTF stores times as float32, resolution {resolution:.2g} s there); resample with --fps or "
             "shift the times to start near 0"
-        )
+        ) from None
 
 
 def _continuous_values(track: Track) -> np.ndarray:
@@ -219,8 +226,7 @@ class DocumentBuilder:
         return len(accessors) - 1
 
     def times(self, track: Track) -> int:
-        times32 = track.times.astype("<f4")
-        _check_times(track, times32)
+        times32 = _float32_times(track)
         key = times32.tobytes()
         # Tracks with the same keys share one input accessor (glTF allows it; files get smaller).
         if key not in self._times:
