@@ -20,7 +20,9 @@ from quatconv.core.timebase import (
     TIME_UNITS,
     TimeError,
     apply_offset,
+    apply_time_rules,
     check_float32,
+    check_not_negative,
     choose_offset,
     convert_times,
     float32_holds_spacing,
@@ -460,6 +462,48 @@ def test_mean_quaternions_refuses_bad_input():
         mean_quaternions(np.zeros((0, 4)))
     with pytest.raises(RotationValueError):
         mean_quaternions(np.zeros((2, 4)))
+
+
+# --- the time rules together --------------------------------------------------------------------------------
+
+
+def test_apply_time_rules_leaves_one_increasing_node_as_it_is():
+    values = np.arange(6.0).reshape(3, 2)
+    done = apply_time_rules([0.5, 1.0, 2.0], [values], offset="none")
+    assert done.rows is None and done.merged == 0 and done.shift == 0.0
+    assert done.values[0] is values  # no copy for the common case
+    assert done.times.tolist() == [0.5, 1.0, 2.0]
+
+
+def test_apply_time_rules_sorts_merges_and_says_where_each_row_came_from():
+    # Two nodes interleaved; node 0 out of order, with a repeated time.
+    raw = [3.0, 0.0, 1.0, 1.0, 3.0]
+    groups = np.array([0, 1, 0, 1, 0])
+    values = np.array([[30.0], [0.0], [10.0], [11.0], [31.0]])
+    done = apply_time_rules(raw, [values], groups, offset="none", sort=True, duplicates="last")
+    assert done.merged == 1
+    # Sorted within node 0, nodes still interleaved; row 0 (time 3) merged into row 4, the last of its time.
+    assert done.rows.tolist() == [2, 1, 3, 4]
+    assert done.times.tolist() == [1.0, 0.0, 1.0, 3.0]
+    assert done.groups.tolist() == [0, 1, 1, 0]
+    assert done.values[0].ravel().tolist() == [10.0, 0.0, 11.0, 31.0]
+
+
+def test_apply_time_rules_names_rows_as_passed_in_every_error():
+    # The duplicate pair is found after sorting; its rows are still those of the input.
+    with pytest.raises(TimeError) as info:
+        apply_time_rules([2.0, 1.0, 2.0], [np.zeros((3, 1))], offset="none", sort=True)
+    assert info.value.rows == [0, 2]
+    with pytest.raises(TimeError, match="pass --sort") as info:
+        apply_time_rules([0.0, 2.0, 1.0], [np.zeros((3, 1))], offset="none")
+    assert info.value.rows == [1, 2]
+
+
+def test_check_not_negative_names_the_first_negative_row():
+    check_not_negative([0.0, 1.0])
+    with pytest.raises(TimeError, match=r"time -2 s is negative .*\(or SECONDS\)$") as info:
+        check_not_negative([0.0, -2.0, -3.0])
+    assert info.value.rows == [1]
 
 
 # --- float32 -----------------------------------------------------------------------------------------------

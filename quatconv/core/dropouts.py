@@ -6,12 +6,19 @@ Core module: numpy and the rest of the core only; rows are array indices, the re
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from quatconv.core import rotations
 from quatconv.core.interpolate import sample
 from quatconv.core.model import Track
 from quatconv.core.motion import unwrap as unwrap_angles
+from quatconv.errors import InputDataError
+
+ON_INVALID_POLICIES = ("error", "drop", "hold", "interpolate")
+DONE = {"drop": "dropped", "hold": "held", "interpolate": "filled"}
+"""What each policy did to the rows, as CsvInfo.invalid_rows counts them."""
 
 
 def invalid_rotations(representation: str, rep: np.ndarray) -> np.ndarray:
@@ -76,3 +83,54 @@ def fill_invalid(
                     filled = (filled + half_turn) % (2 * half_turn) - half_turn
                 out[missing, c] = filled
     return out
+
+
+class DropoutError(InputDataError):
+    """An --on-invalid policy cannot do its work: no valid row is left, or a node has none to fill from."""
+
+
+@dataclass(frozen=True)
+class Dropouts:
+    """What an --on-invalid policy did: the invalid rows, and the rows kept (drop) or the rotation
+    parameters with the invalid rows filled in (hold, interpolate)."""
+
+    bad: np.ndarray  # per row: its rotation was invalid
+    kept: np.ndarray | None  # drop: indices of the rows kept
+    filled: np.ndarray | None  # hold, interpolate: the rotation parameters of every row
+
+    @property
+    def count(self) -> int:
+        return int(self.bad.sum())
+
+
+def apply_on_invalid(
+    representation: str,
+    rep: np.ndarray,
+    times: np.ndarray,
+    group_ids: np.ndarray | None,
+    policy: str,
+    tolerance: float,
+    half_turn: float = 180.0,
+) -> Dropouts | None:
+    """The --on-invalid policy on rows of rotation parameters (times in order within each group): None
+    under "error" (the parser has refused such rows) or when every row is valid.
+
+    >>> rep = np.array([[0, 0, 0, 1.0], [0, 0, 0, 0], [0, 0, 1.0, 0]])
+    >>> apply_on_invalid("quat", rep, np.arange(3.0), None, "drop", 1e-3).kept.tolist()
+    [0, 2]
+    """
+    if policy == "error":
+        return None
+    bad = invalid_rotations(representation, rep)
+    if not bad.any():
+        return None
+    if policy == "drop":
+        kept = np.flatnonzero(~bad)
+        if kept.size == 0:
+            raise DropoutError("every row has an invalid rotation; nothing is left")
+        return Dropouts(bad, kept, None)
+    try:
+        filled = fill_invalid(representation, rep, times, group_ids, bad, policy, tolerance, half_turn)
+    except ValueError as exc:
+        raise DropoutError(f"--on-invalid {policy}: {exc}") from None
+    return Dropouts(bad, None, filled)

@@ -11,14 +11,14 @@ degrees (179 -> -179 is a 2-degree step); such columns are unwrapped first.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from quatconv import defaults
 from quatconv.core import rotations
 from quatconv.core.rotations import angle_between
-from quatconv.defaults import MAX_KEYS, REPRESENTATIONS
+from quatconv.defaults import MAX_KEYS
 from quatconv.errors import InputDataError
 
 MAX_STEP_DEGREES = defaults.MAX_STEP_DEGREES
@@ -181,10 +181,11 @@ class NodeMotion:
         degrees: bool,
         unwrap: str,
         max_step: float,
-        headers: list[str],
-        found: dict[str, int],
+        names: Sequence[str],
         max_keys: int = MAX_KEYS,
     ):
+        """columns: the rotation parameters of every row; names: their columns' names, in the order of
+        defaults.REPRESENTATIONS[representation] (what I-UNWRAPPED names)."""
         self.representation = representation
         self.max_keys = max_keys
         self.euler = euler
@@ -194,13 +195,12 @@ class NodeMotion:
         self.unwrapped: set[str] = set()
         self.inserted = 0
         self.order: list[int] | None = None
-        rep_columns = REPRESENTATIONS[representation]
         if representation == "euler":
             assert euler is not None
             # Angles in the order of the letters, as from_euler takes them (reordered per node, when used).
             self.order = ["xyz".index(a) for a in euler.lower()]
             self.params = columns
-            self.names = [headers[found[rep_columns[i]]] for i in self.order]
+            self.names = [names[i] for i in self.order]
         elif representation == "axis-angle":
             # Interpolated as the rotation vector axis * angle, the issue's "source parameters".
             axis = columns[:, :3]
@@ -210,7 +210,7 @@ class NodeMotion:
             self.names = []
         else:
             self.params = columns
-            self.names = [headers[found[c]] for c in rep_columns]
+            self.names = list(names)
 
     def _any_step_over(self, params: np.ndarray) -> bool:
         """Whether some step's bound exceeds max_step, in chunks so a million rows need no big temporaries."""

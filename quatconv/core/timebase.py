@@ -7,6 +7,8 @@ The steps, in the order a reader applies them (all vectorized; files may have a 
    cancels exactly instead of taking the low digits of every time with it.
 2. `order_rows`: rows in time order within each node, or the first out-of-order row (unless --sort).
 3. `resolve_duplicates`: equal times within a node are an error, or one row is kept (--duplicates).
+   `apply_time_rules` runs steps 1-3 as a reader needs them; `check_not_negative` then refuses times the
+   offset left below 0.
 4. `check_float32`: after the cast to float32, glTF's time type, times must be >= 0 and strictly increase.
    This is the one float32 time rule: the CSV reader and the glTF writer check their times with it.
 
@@ -23,6 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Collection, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -437,6 +440,90 @@ def resolve_duplicates(
         result[at] = means[merged]
         out.append(result)
     return kept, out
+
+
+# --- the time rules together --------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TimedRows:
+    """Rows after the time rules: seconds, in time order within each group, one row per time.
+
+    values are the value arrays at the rows now (merged under duplicates "mean"); rows gives, per row now,
+    its row as passed, or is None when no row moved or went (then values are the arrays as passed).
+    """
+
+    times: np.ndarray
+    values: list[np.ndarray]
+    groups: np.ndarray | None
+    rows: np.ndarray | None
+    shift: float  # seconds subtracted from every time
+    merged: int  # rows merged into another of the same time (duplicates first, last or mean)
+
+
+def apply_time_rules(
+    raw: ArrayLike,
+    values_list: Sequence[np.ndarray],
+    groups: np.ndarray | None = None,
+    *,
+    unit: str = DEFAULT_TIME_UNIT,
+    frame_rate: float | None = None,
+    offset: str | float = DEFAULT_TIME_OFFSET,
+    sort: bool = False,
+    duplicates: str = DEFAULT_DUPLICATES,
+    quaternions: Collection[int] = (),
+    angles: Collection[int] = (),
+    period: float = 360.0,
+) -> TimedRows:
+    """Steps 1-3 in order: convert_times, order_rows, resolve_duplicates (their arguments as there).
+
+    TimeError rows are rows as passed, whichever step found them. The common case, one group with
+    increasing times, needs neither ordering nor merging: their sorts and copies are skipped (a
+    million-row log would pay them in time and memory).
+
+    >>> done = apply_time_rules([2000, 1000, 1000], [np.array([1.0, 2.0, 3.0])], unit="ms", offset="none",
+    ...                         sort=True, duplicates="last")
+    >>> done.times.tolist(), done.values[0].tolist(), done.rows.tolist(), done.merged
+    ([1.0, 2.0], [3.0, 1.0], [2, 0], 1)
+    """
+    times, shift = convert_times(raw, unit, frame_rate, offset)
+    values = list(values_list)
+    if groups is None and bool(np.all(np.diff(times) > 0)):
+        return TimedRows(times, values, None, None, shift, 0)
+    order = order_rows(times, groups, sort=sort)
+    moved = bool((order != np.arange(order.size)).any())
+    if moved:
+        times, values = times[order], [v[order] for v in values]
+        groups = groups[order] if groups is not None else None
+    try:
+        kept, values = resolve_duplicates(
+            times, values, groups, duplicates, quaternions=quaternions, angles=angles, period=period
+        )
+    except TimeError as exc:
+        raise TimeError(exc.reason, [int(order[row]) for row in exc.rows]) from None
+    if kept.size < times.size:
+        groups = groups[kept] if groups is not None else None
+        return TimedRows(times[kept], values, groups, order[kept], shift, int(times.size - kept.size))
+    return TimedRows(times, values, groups, order if moved else None, shift, 0)
+
+
+def check_not_negative(times_s: ArrayLike) -> None:
+    """TimeError for the first time below 0, once the --time-offset policy has been applied.
+
+    >>> check_not_negative([0.0, -0.5])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    quatconv.core.timebase.TimeError: row 1: time -0.5 s is negative and glTF animation times start at 0; ...
+    """
+    t = np.asarray(times_s, dtype=np.float64)
+    negative = np.flatnonzero(t < 0)
+    if negative.size:
+        row = int(negative[0])
+        raise TimeError(
+            f"time {t[row]:g} s is negative and glTF animation times start at 0; shift the clip with "
+            "--time-offset auto (or SECONDS)",
+            [row],
+        )
 
 
 # --- float32 -----------------------------------------------------------------------------------------------

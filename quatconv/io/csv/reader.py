@@ -699,8 +699,7 @@ def read_csv(
             bool(degrees),
             unwrap,
             max_step,
-            headers,
-            found,
+            [headers[found[c]] for c in rep_columns],
             max_keys,
         )
         if representation in MOTION_REPRESENTATIONS
