@@ -292,17 +292,17 @@ def wide_csv(work: Path, notes: list[str]) -> list[Row]:
 
 
 def _fast_against_careful(path: Path, name: str, label: str, how: str, notes: list[str]) -> Row:
-    from quatconv.io.csv import reader as csv_io
+    from quatconv.io.csv import table as csv_table
     from quatconv.io.csv.reader import read_csv
 
     def careful() -> object:
         # Without the fast parser every file takes the careful reader.
-        saved = csv_io.parse_numeric
-        csv_io.parse_numeric = lambda *args: None
+        saved = csv_table.parse_numeric
+        csv_table.parse_numeric = lambda *args, **kwargs: None
         try:
             return read_csv(path, max_step=0, return_info=True)
         finally:
-            csv_io.parse_numeric = saved
+            csv_table.parse_numeric = saved
 
     def fast() -> object:
         return read_csv(path, max_step=0, return_info=True)

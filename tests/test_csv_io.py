@@ -416,9 +416,9 @@ def test_two_process_parse_leaves_bad_rows_to_the_careful_reader(tmp_path, monke
 
 
 def test_threaded_conversion_reports_the_first_bad_row(tmp_path):
-    from quatconv.io.csv import reader as csv_io
+    from quatconv.io.csv import tracks as csv_tracks
 
-    n = csv_io.THREADED_ROWS + 50_000
+    n = csv_tracks.THREADED_ROWS + 50_000
     q = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
     q[n - 10] = 0.0  # a zero quaternion late in the file, converted by the other thread
     q[300] = 0.0  # and the first one, which the message must name

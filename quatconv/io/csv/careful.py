@@ -1,0 +1,100 @@
+"""The careful parser: line by line with the csv module's rules, the authority on what a CSV means.
+
+It names the line and column of the first problem. The fast parser (fast.py) must agree with it on every
+file it accepts; everything it declines comes here.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+
+from quatconv.errors import InputDataError
+from quatconv.io.csv.header import Layout
+from quatconv.io.csv.text import CsvSource, cells, shown
+
+_NOT_FINITE = frozenset({"nan", "-nan", "+nan", "inf", "-inf", "+inf", "infinity", "-infinity", "+infinity"})
+
+
+def kept_lines(body_lines: list[str], first_line: int) -> tuple[list[str], list[int]]:
+    """The keyframe lines (neither blank nor comments) and their line numbers."""
+    kept: list[str] = []
+    line_numbers: list[int] = []
+    for offset, text in enumerate(body_lines):
+        stripped = text.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        kept.append(text)
+        line_numbers.append(first_line + offset)
+    return kept, line_numbers
+
+
+def _not_a_number(src: CsvSource, line: int, header: str, cell: str) -> InputDataError:
+    if cell.strip() == "":
+        return InputDataError(f"{src.at(line)}: column {header!r}: empty cell, expected a number")
+    hint = ""
+    if re.fullmatch(r"\s*[-+]?\d+,\d+\s*", cell):
+        hint = " (a decimal comma? quatconv reads '.' as the decimal point)"
+    return InputDataError(f"{src.at(line)}: column {header!r}: {shown(cell)} is not a number{hint}")
+
+
+def _row_values(
+    src: CsvSource, line: int, row: list[str], order: list[int], tolerant: frozenset[int], headers: list[str]
+) -> list[float]:
+    """The numbers of one row's cells at `order`; NaN for a blank or non-finite cell of a tolerant column."""
+    out: list[float] = []
+    for col in order:
+        cell = row[col]
+        if col in tolerant and (not cell.strip() or cell.strip().lower() in _NOT_FINITE):
+            out.append(math.nan)
+            continue
+        try:
+            # float() also takes '1_000' and non-ASCII digits; a CSV number is plain ASCII.
+            if "_" in cell or not cell.isascii():
+                raise ValueError(cell)
+            value = float(cell)
+        except ValueError:
+            raise _not_a_number(src, line, headers[col], cell) from None
+        if not math.isfinite(value):
+            raise InputDataError(
+                f"{src.at(line)}: column {headers[col]!r}: {shown(cell)} is not a finite number"
+            )
+        out.append(value)
+    return out
+
+
+def parse_careful(
+    src: CsvSource,
+    body_lines: list[str],
+    first_line: int,
+    layout: Layout,
+    tolerant: frozenset[int] = frozenset(),
+) -> tuple[np.ndarray, list[str] | None, np.ndarray]:
+    """Row by row, with the exact location of the first problem. Returns (values, nodes, line numbers):
+    values in the columns of layout.numeric_names, nodes None without a node column.
+
+    Cells of the tolerant columns (rotation columns under --on-invalid other than error) that are blank
+    or not finite become NaN instead of an error: the row is then a dropout for the policy to handle.
+    """
+    kept, line_numbers = kept_lines(body_lines, first_line)
+    delimiter, ncols, headers, node_index = layout.delimiter, layout.ncols, layout.headers, layout.node_index
+    order = list(layout.numeric.values())
+    values = np.empty((len(kept), len(order)))
+    nodes: list[str] = []
+    for row_index, (text, line) in enumerate(zip(kept, line_numbers, strict=True)):
+        # Line by line, so a quote left open cannot swallow the next lines and shift every location.
+        row = cells(src, line, text, delimiter) if '"' in text else text.split(delimiter)
+        if len(row) != ncols:
+            what = "short row" if len(row) < ncols else "long row"
+            raise InputDataError(
+                f"{src.at(line)}: {what}: expected {ncols} cells as in the header, got {len(row)}"
+            )
+        values[row_index] = _row_values(src, line, row, order, tolerant, headers)
+        if node_index is not None:
+            node = row[node_index].strip()
+            if not node:
+                raise InputDataError(f"{src.at(line)}: column {headers[node_index]!r}: empty node name")
+            nodes.append(node)
+    return values, (nodes if node_index is not None else None), np.asarray(line_numbers, dtype=np.int64)

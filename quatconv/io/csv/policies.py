@@ -1,0 +1,116 @@
+"""The row policies on a CSV's row table: the core's functions (timebase, dropouts) on its arrays, their
+rows said as file lines, and the notes they leave (I-DUPLICATES-MERGED, I-INVALID-ROWS, I-TIME-SHIFTED)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from quatconv.core.dropouts import DONE, DropoutError, apply_on_invalid
+from quatconv.core.timebase import TimeError, apply_time_rules, check_not_negative
+from quatconv.errors import InputDataError
+from quatconv.io.csv.header import Layout
+from quatconv.io.csv.table import RowTable
+from quatconv.io.csv.text import CsvSource
+from quatconv.options import CsvReading, TimeOptions
+
+Emit = Callable[[str, str], None]
+
+
+def located(src: CsvSource, layout: Layout, line_of: Callable[[int], int], exc: TimeError) -> InputDataError:
+    """A TimeError's rows as lines: the later row's line first, the earlier one's in parentheses."""
+    where = src.at(line_of(exc.rows[-1]))
+    also = f" (line {line_of(exc.rows[0])})" if len(exc.rows) > 1 else ""
+    return InputDataError(f"{where}: column {layout.header_of('time')!r}: {exc.reason}{also}")
+
+
+def apply_time(
+    src: CsvSource, table: RowTable, layout: Layout, time: TimeOptions, degrees: bool | None, emit: Emit
+) -> float:
+    """Times in seconds, rows in time order per node, one row per time (timebase.apply_time_rules);
+    returns the seconds subtracted from every time."""
+    values, width = table.values, len(layout.rep_columns)
+    representation = layout.representation
+    try:
+        done = apply_time_rules(
+            values[:, 0],
+            [values[:, 1 : 1 + width], values[:, 1 + width :]],
+            table.group_ids,
+            unit=time.get("time_unit"),
+            frame_rate=time.get("frame_rate"),
+            offset=time.get("time_offset"),
+            sort=time.get("sort"),
+            duplicates=time.get("duplicates"),
+            quaternions=[0] if representation == "quat" else (),
+            angles=[0] if representation in ("euler", "euler-sequence") else (),
+            period=360.0 if degrees else 2 * math.pi,
+        )
+    except TimeError as exc:
+        raise located(src, layout, table.file_line, exc) from None
+    if done.rows is None:
+        values[:, 0] = done.times
+    else:
+        table.rearrange(np.column_stack([done.times, *done.values]), done.groups, done.rows)
+    if done.merged:
+        emit(
+            "I-DUPLICATES-MERGED",
+            f"{src.at(None)}: {done.merged} row(s) repeating an earlier time were merged "
+            f"(--duplicates {time.get('duplicates')})",
+        )
+    return done.shift
+
+
+def apply_invalid(
+    src: CsvSource, table: RowTable, layout: Layout, reading: CsvReading, degrees: bool | None, emit: Emit
+) -> dict[str, int]:
+    """--on-invalid on rows whose rotation cannot be one (dropouts.apply_on_invalid); returns
+    {"dropped"|"held"|"filled": rows}, empty when there was nothing to do."""
+    policy, width = reading.get("on_invalid"), len(layout.rep_columns)
+    try:
+        dropouts = apply_on_invalid(
+            layout.representation,
+            table.values[:, 1 : 1 + width],
+            table.values[:, 0],
+            table.group_ids,
+            policy,
+            reading.get("matrix_tolerance"),
+            180.0 if degrees else math.pi,
+        )
+    except DropoutError as exc:
+        raise InputDataError(f"{src.at(None)}: {exc}") from None
+    if dropouts is None:
+        return {}
+    count = dropouts.count
+    if dropouts.kept is not None:
+        kept = dropouts.kept
+        group_ids = table.group_ids[kept] if table.group_ids is not None else None
+        table.rearrange(table.values[kept], group_ids, kept)
+        emit(
+            "I-INVALID-ROWS",
+            f"{src.at(None)}: {count} row(s) with a blank, NaN, zero or degenerate rotation "
+            "were dropped (--on-invalid drop)",
+        )
+    else:
+        table.values[:, 1 : 1 + width] = dropouts.filled
+        first = min(table.line_of(int(i)) for i in np.flatnonzero(dropouts.bad)[:1000])
+        emit(
+            "I-INVALID-ROWS",
+            f"{src.at(None)}: {count} row(s) with a blank, NaN, zero or degenerate rotation were "
+            f"{DONE[policy]} (--on-invalid {policy}); the first at line {first}",
+        )
+    return {DONE[policy]: count}
+
+
+def note_time_shift(src: CsvSource, shift: float, time_offset: str | float, emit: Emit) -> None:
+    if shift:
+        why = "to start at 0" if time_offset == "auto" else f"(--time-offset {time_offset:g})"
+        emit("I-TIME-SHIFTED", f"{src.at(None)}: times were shifted by {-shift:+.10g} s {why}")
+
+
+def check_times_not_negative(src: CsvSource, table: RowTable, layout: Layout) -> None:
+    try:
+        check_not_negative(table.values[:, 0])
+    except TimeError as exc:
+        raise located(src, layout, table.line_of, exc) from None

@@ -1,0 +1,149 @@
+"""The row table: the keyframe rows' numbers, the node of each row, and each row's line in the file.
+
+read_table picks the parser: numpy's on the raw bytes (fast.py) when the body is plain numbers, else the
+careful line-by-line one (careful.py), which names the line of every problem. The row policies then
+reorder, merge and drop rows; the table remembers where each came from, so messages name file lines.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from quatconv.errors import InputDataError
+from quatconv.io.csv.careful import kept_lines, parse_careful
+from quatconv.io.csv.fast import first_seen, parse_labels, parse_numeric, rows_are_whole
+from quatconv.io.csv.header import HeaderLine, Layout
+from quatconv.io.csv.text import CsvSource
+
+_SKIPPED_LINE = re.compile(rb"(?m)^[ \t\r]*(?:#[^\n]*)?(?:\n|\Z)")
+
+
+def _keyframe_rows(src: CsvSource, header: HeaderLine, limit: int) -> int:
+    """How many rows after the header are neither blank nor comments, without parsing them.
+
+    The line count bounds it and is cheap; the exact count is only needed when that bound exceeds limit.
+    """
+    if header.body_start < 0:
+        body = src.lines[header.index + 1 :]
+        if len(body) <= limit:
+            return len(body)
+        return sum(1 for line in body if line.strip() and not line.lstrip().startswith("#"))
+    data = src.data
+    lines = (
+        data.count(b"\n", header.body_start) + 1
+    )  # the text after the last line end is a line, maybe empty
+    if lines <= limit:
+        return lines
+    return lines - sum(1 for _ in _SKIPPED_LINE.finditer(data, header.body_start))
+
+
+def check_row_count(src: CsvSource, header: HeaderLine, max_keys: int) -> None:
+    """--max-keys, before any row is parsed."""
+    row_count = _keyframe_rows(src, header, max_keys)
+    if row_count > max_keys:
+        raise InputDataError(
+            f"{src.at(None)}: {row_count:,} keyframe rows, more than the limit of {max_keys:,} keys "
+            "(raise it with --max-keys N)"
+        )
+
+
+def _body_lines(src: CsvSource, header: HeaderLine) -> list[str]:
+    body = src.lines[header.index + 1 :]
+    return body[:-1] if body and body[-1] == "" else body
+
+
+@dataclass
+class RowTable:
+    """The keyframe rows: values in the columns of Layout.numeric_names (time, rotation, vectors), the
+    node id of each row (None: one node), and where each row is in the file."""
+
+    src: CsvSource
+    header: HeaderLine
+    values: np.ndarray
+    group_ids: np.ndarray | None
+    group_names: list[str]
+    parser: str  # "fast" when numpy's parser read the whole body at once, else "careful"
+    line_numbers: np.ndarray | None  # per parsed row, its line (None until a fast-parsed file needs one)
+    origin: np.ndarray | None = None  # per row now, the parsed row it came from (None: unmoved)
+
+    @property
+    def rows(self) -> int:
+        return int(self.values.shape[0])
+
+    def file_line(self, parsed_row: int) -> int:
+        """The line of a row as parsed (the fast path's lines are found on the first ask)."""
+        if self.line_numbers is None:
+            _, lines = kept_lines(_body_lines(self.src, self.header), self.header.line + 1)
+            self.line_numbers = np.asarray(lines, dtype=np.int64)
+        return int(self.line_numbers[parsed_row])
+
+    def line_of(self, row: int) -> int:
+        """The line of a row of the table as it is now."""
+        return self.file_line(int(self.origin[row]) if self.origin is not None else row)
+
+    def rearrange(self, values: np.ndarray, group_ids: np.ndarray | None, rows: np.ndarray) -> None:
+        """The table's rows replaced: rows[i] is the row now that row i of the new values came from."""
+        self.origin = (self.origin if self.origin is not None else np.arange(self.rows))[rows]
+        self.values, self.group_ids = values, group_ids
+
+
+def _parse_fast(
+    src: CsvSource, header: HeaderLine, layout: Layout
+) -> tuple[np.ndarray | None, tuple[np.ndarray, list[str]] | None]:
+    """numpy's parser on the raw body: (values in numeric_names columns, node ids and names) or (None, None)."""
+    ncols, node_index, delimiter = layout.ncols, layout.node_index, layout.delimiter
+    # The fast path reads the numbers with numpy, the node column apart, and skips the columns quatconv
+    # does not know (but the last, read as numbers so that numpy fails a row without it: see
+    # rows_are_whole; a text column there sends the file to the careful reader).
+    numeric_cols = sorted(layout.numeric.values())
+    ignored = [c for c in range(ncols) if c not in numeric_cols and c != node_index]
+    fast_groups: tuple[np.ndarray, list[str]] | None = None
+    usecols = None
+    if node_index is not None or ignored:
+        usecols = sorted({*numeric_cols, *([ncols - 1] if ncols - 1 in ignored else [])})
+    data, body_start, skip = src.data, header.body_start, header.index + 1
+    full = parse_numeric(data, body_start, skip, delimiter, ncols, usecols)
+    if full is not None and usecols is not None:
+        if not rows_are_whole(data, body_start, delimiter, ncols, full.shape[0]):
+            full = None
+        elif node_index is not None:
+            fast_groups = parse_labels(data, body_start, skip, delimiter, node_index, full.shape[0])
+            full = full if fast_groups is not None else None
+    if full is None:
+        return None, None
+    position = {c: k for k, c in enumerate(usecols or range(ncols))}
+    order = [position[c] for c in layout.numeric.values()]
+    # C order, as the careful reader builds it: full[:, order] is Fortran-ordered, and the row norms
+    # downstream would then round differently in the last bit.
+    values = full if order == list(range(full.shape[1])) else np.ascontiguousarray(full[:, order])
+    return values, fast_groups
+
+
+def read_table(
+    src: CsvSource, header: HeaderLine, layout: Layout, on_invalid: str, default_node: str
+) -> RowTable:
+    """The rows after the header, by the fast parser where it can, else the careful one. Under an
+    --on-invalid policy other than error, blank or non-finite rotation cells are read as NaN."""
+    values, fast_groups = _parse_fast(src, header, layout) if header.body_start >= 0 else (None, None)
+    line_numbers: np.ndarray | None = None
+    node_names: list[str] | None = None
+    parser = "fast" if values is not None else "careful"
+    if values is None:
+        rep_cols = layout.rep_columns
+        tolerant = frozenset(layout.found[c] for c in rep_cols) if on_invalid != "error" else frozenset()
+        values, node_names, line_numbers = parse_careful(
+            src, _body_lines(src, header), header.line + 1, layout, tolerant
+        )
+    if values.shape[0] == 0:
+        raise InputDataError(f"{src.at(header.line)}: no keyframe rows after the header")
+    # Node ids per row, numbered in first-seen order, for the per-node time rules and the grouping.
+    group_ids: np.ndarray | None = None
+    group_names: list[str] = [default_node]
+    if node_names is not None:
+        fast_groups = first_seen(node_names)
+    if fast_groups is not None:
+        group_ids, group_names = fast_groups
+    return RowTable(src, header, values, group_ids, group_names, parser, line_numbers)
