@@ -293,19 +293,21 @@ def wide_csv(work: Path, notes: list[str]) -> list[Row]:
 
 def _fast_against_careful(path: Path, name: str, label: str, how: str, notes: list[str]) -> Row:
     from quatconv.io.csv import table as csv_table
-    from quatconv.io.csv.reader import read_csv
+    from quatconv.io.csv.reader import read_csv_with_info
+    from quatconv.options import MotionOptions
 
     def careful() -> object:
         # Without the fast parser every file takes the careful reader.
         saved = csv_table.parse_numeric
         csv_table.parse_numeric = lambda *args, **kwargs: None
         try:
-            return read_csv(path, max_step=0, return_info=True)
+            return read_csv_with_info(path, motion=MotionOptions(max_step=0), parallel=True)
         finally:
             csv_table.parse_numeric = saved
 
     def fast() -> object:
-        return read_csv(path, max_step=0, return_info=True)
+        # parallel: as the CLI reads (the fast parser may fork for a large body).
+        return read_csv_with_info(path, motion=MotionOptions(max_step=0), parallel=True)
 
     a, b = time_pair(fast, careful, 3)
     (fast_clip, fast_info), (careful_clip, careful_info) = fast(), careful()

@@ -47,7 +47,7 @@ _EXPORTS = {
         "rotate_vectors",
     ),
     "core.interpolate": ("frame_times", "resample", "resample_clip", "sample", "slerp"),
-    "io.csv.reader": ("read_csv",),
+    "io.csv.reader": ("read_csv", "read_csv_with_info"),
     "io.gltf.reader": ("load_gltf", "read_gltf"),
     "io.gltf.writer": ("write_gltf",),
     "convert.flow": ("ConvertOptions", "convert"),
@@ -88,7 +88,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports
         UnsupportedError,
         UsageError,
     )
-    from quatconv.io.csv.reader import read_csv
+    from quatconv.io.csv.reader import read_csv, read_csv_with_info
     from quatconv.io.gltf.reader import load_gltf, read_gltf
     from quatconv.io.gltf.writer import write_gltf
 

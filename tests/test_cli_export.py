@@ -18,6 +18,7 @@ from quatconv.core.rotations import angle_between, from_axis_angle
 from quatconv.io.csv.reader import read_csv
 from quatconv.io.gltf.reader import read_gltf
 from quatconv.io.gltf.writer import write_gltf
+from quatconv.options import CsvReading, MotionOptions
 
 ROOT = Path(__file__).resolve().parent.parent
 REAL = ROOT / "tests" / "data" / "real-gltf"
@@ -56,7 +57,10 @@ def read_back(path: Path, rotation: str, flags: list[str]) -> Clip:
     degrees = None
     if rotation in ("euler", "axis-angle", "rotvec"):
         degrees = "--degrees" in flags
-    return read_csv(str(path), euler=euler, degrees=degrees, max_step=0, on_warning=lambda c, m: None)
+    reading = CsvReading(euler=euler, degrees=degrees)
+    return read_csv(
+        str(path), reading=reading, motion=MotionOptions(max_step=0), on_warning=lambda c, m: None
+    )
 
 
 @pytest.mark.parametrize(("rotation", "flags"), OUTPUTS, ids=[" ".join([r, *f]) for r, f in OUTPUTS])
@@ -102,8 +106,8 @@ def test_euler_csv_rewritten_keeps_its_convention_and_rotations(tmp_path):
     result = run(src, "-o", out, "--euler", "XYZ", "--degrees", "--rotation", "euler")
     assert result.exit_code == 0, result.output
     assert "read it back with --euler XYZ --degrees --max-step 0" in result.stderr
-    original = read_csv(str(src), euler="XYZ", degrees=True)
-    back = read_csv(str(out), euler="XYZ", degrees=True, max_step=0)
+    original = read_csv(str(src), reading=CsvReading(euler="XYZ", degrees=True))
+    back = read_csv(str(out), reading=CsvReading(euler="XYZ", degrees=True), motion=MotionOptions(max_step=0))
     np.testing.assert_array_equal(back.tracks[0].times, original.tracks[0].times)
     assert (
         angle_between(back.tracks[0].values, original.tracks[0].values, degrees=True).max() < ROUND_TRIP_DEG
@@ -114,7 +118,9 @@ def test_euler_csv_rewritten_keeps_its_convention_and_rotations(tmp_path):
                  "--out-radians")  # fmt: skip
     assert result.exit_code == 0, result.output
     assert other.read_text().startswith("time,node,rx,ry,rz\n")
-    zyx = read_csv(str(other), euler="zyx", degrees=False, max_step=0)
+    zyx = read_csv(
+        str(other), reading=CsvReading(euler="zyx", degrees=False), motion=MotionOptions(max_step=0)
+    )
     assert angle_between(zyx.tracks[0].values, original.tracks[0].values, degrees=True).max() < ROUND_TRIP_DEG
 
 
@@ -159,7 +165,7 @@ def test_step_input_is_noted_in_the_read_back_options(tmp_path):
     result = run(tmp_path / "step.glb", "-o", tmp_path / "step.csv")
     assert result.exit_code == 0, result.output
     assert "read it back with --interpolation step" in result.stderr
-    back = read_csv(str(tmp_path / "step.csv"), interpolation="STEP")
+    back = read_csv(str(tmp_path / "step.csv"), reading=CsvReading(interpolation="STEP"))
     assert back.tracks[0].interpolation == "STEP"
     stored = read_gltf(tmp_path / "step.glb")[0].tracks[0].values  # float32, as the CSV had it
     assert angle_between(back.tracks[0].values, stored, degrees=True).max() < ROUND_TRIP_DEG

@@ -12,19 +12,44 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from quatconv import InputDataError, QuatconvWarning, UsageError, read_csv
+from quatconv import InputDataError, QuatconvWarning, UsageError, read_csv, read_csv_with_info
 from quatconv.io.csv.reader import CsvInfo
+from quatconv.options import ConvertOptions, CsvReading, MotionOptions
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def read(text: str | bytes, **kw):
+def read(text: str | bytes, on_warning=None, **kw):
     # These tests are about parsing; motion (max_step) has its own tests in test_motion.py.
     kw.setdefault("max_step", 0)
     data = text.encode() if isinstance(text, str) else text
     stream = io.BytesIO(data)
     stream.name = "t.csv"
-    return read_csv(stream, return_info=True, **kw)
+    options = ConvertOptions.from_flat(**kw)  # the options by flat name, in their groups
+    return read_csv_with_info(
+        stream, reading=options.read, time=options.time, motion=options.motion, limits=options.limits,
+        on_warning=on_warning,
+    )  # fmt: skip
+
+
+def test_read_csv_gives_a_clip_and_read_csv_with_info_a_clip_and_its_info():
+    data = b"time,rx,ry,rz\n0,0,0,0\n1,0,0,120\n"
+    reading, motion = CsvReading(euler="XYZ", degrees=True), MotionOptions(max_step=45)
+    clip = read_csv(io.BytesIO(data), reading=reading, motion=motion)
+    also, info = read_csv_with_info(io.BytesIO(data), reading=reading, motion=motion)
+    assert isinstance(clip, type(also)) and isinstance(info, CsvInfo)
+    np.testing.assert_array_equal(clip.tracks[0].values, also.tracks[0].values)
+    assert info.inserted_keys == 2 and clip.tracks[0].key_count == 4
+
+
+def test_options_come_in_their_groups_only():
+    data = io.BytesIO(b"time,qx,qy,qz,qw\n0,0,0,0,1\n")
+    with pytest.raises(TypeError):
+        read_csv(data, node="door")  # type: ignore[call-arg]
+    with pytest.raises(TypeError):
+        read_csv(data, CsvReading())  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        read_csv(data, reading=CsvReading(), keep_stored=True)  # type: ignore[call-arg]
 
 
 def test_header_names_are_case_insensitive_and_any_quaternion_column_order():
@@ -143,7 +168,7 @@ def test_default_names_from_the_file_stem(tmp_path):
     path.write_text("time,qx,qy,qz,qw\n0,0,0,0,1\n")
     clip = read_csv(path)
     assert clip.name == "door_swing" and clip.nodes == ["door_swing"]
-    named = read_csv(path, node="Door", name="Open")
+    named = read_csv(path, reading=CsvReading(node="Door", name="Open"))
     assert named.name == "Open" and named.nodes == ["Door"]
 
 
@@ -154,7 +179,7 @@ def test_info_describes_what_was_read():
 
 
 def test_fixture_files_read(fixtures_dir):
-    clip = read_csv(fixtures_dir / "imu_rotvec.csv", columns={"time": "timestamp"})
+    clip = read_csv(fixtures_dir / "imu_rotvec.csv", reading=CsvReading(columns={"time": "timestamp"}))
     assert clip.tracks[0].key_count == 101
 
 
@@ -327,7 +352,7 @@ def test_two_process_parse_takes_rows_of_empty_ignored_cells(tmp_path, monkeypat
         f"time,qx,qy,qz,qw,{extra},last\n" + "".join(f"{k},0,0,0,1{',' * 12},5\n" for k in range(2000))
     )
     monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 1)
-    clip, info = read_csv(path, max_step=0, return_info=True)
+    clip, info = read_csv_with_info(path, motion=MotionOptions(max_step=0), parallel=True)
     assert (info.parser, clip.tracks[0].key_count) == ("fast", 2000)
 
 
@@ -353,10 +378,10 @@ def test_two_process_parse_of_a_node_file_equals_one_process_parse(tmp_path, mon
     path = tmp_path / "nodes.csv"
     path.write_text("node,time,rvx,rvy,rvz\n" + "\n".join(rows) + "\n")
     monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 10**12)
-    single, info = read_csv(path, max_step=0, return_info=True)
+    single, info = read_csv_with_info(path, motion=MotionOptions(max_step=0), parallel=True)
     monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 1)
     assert csv_fast._can_fork(), "this test needs Linux with two usable cores"
-    double = read_csv(path, max_step=0)
+    double = read_csv(path, motion=MotionOptions(max_step=0), parallel=True)
     assert info.parser == "fast" and single.nodes == double.nodes == [f"j{k}" for k in range(7)]
     for a, b in zip(single.tracks, double.tracks, strict=True):
         np.testing.assert_array_equal(a.times, b.times)
@@ -372,7 +397,7 @@ def test_large_file_takes_the_fast_path_and_keeps_precision(tmp_path):
     with path.open("w") as f:
         f.write("time,rx,ry,rz\n")
         np.savetxt(f, np.column_stack([t, angles]), fmt="%.9f", delimiter=",")
-    clip, info = read_csv(path, euler="XYZ", degrees=True, return_info=True)
+    clip, info = read_csv_with_info(path, reading=CsvReading(euler="XYZ", degrees=True))
     assert info.parser == "fast"
     np.testing.assert_allclose(clip.tracks[0].times, np.round(t, 9), rtol=0, atol=1e-12)
     assert clip.tracks[0].key_count == n
@@ -391,10 +416,11 @@ def test_two_process_parse_equals_one_process_parse(tmp_path, monkeypatch, newli
     path = tmp_path / "p.csv"
     path.write_bytes(("time,rx,ry,rz" + newline + newline.join(rows) + newline).encode())
     monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 10**12)
-    single = read_csv(path, euler="xyz", degrees=True, max_step=0, unwrap="never")
+    reading, motion = CsvReading(euler="xyz", degrees=True), MotionOptions(max_step=0, unwrap="never")
+    single = read_csv(path, reading=reading, motion=motion, parallel=True)
     monkeypatch.setattr(csv_fast, "PARALLEL_MIN_BYTES", 1)
     assert csv_fast._can_fork(), "this test needs Linux with two usable cores"
-    double = read_csv(path, euler="xyz", degrees=True, max_step=0, unwrap="never")
+    double = read_csv(path, reading=reading, motion=motion, parallel=True)
     np.testing.assert_array_equal(single.tracks[0].times, double.tracks[0].times)
     np.testing.assert_array_equal(single.tracks[0].values, double.tracks[0].values)
     assert double.tracks[0].key_count == 4000
@@ -412,7 +438,7 @@ def test_two_process_parse_leaves_bad_rows_to_the_careful_reader(tmp_path, monke
     with pytest.raises(
         InputDataError, match=rf"^{re.escape(str(path))}:{bad_row + 2}: column 'ry': 'zz' is not a number"
     ):
-        read_csv(path, euler="xyz", degrees=True)
+        read_csv(path, reading=CsvReading(euler="xyz", degrees=True), parallel=True)
 
 
 def test_threaded_conversion_reports_the_first_bad_row(tmp_path):

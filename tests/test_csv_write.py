@@ -1,4 +1,4 @@
-"""csv_write and as_euler_continuous: what is written reads back (csv_io.read_csv) to the same rotations,
+"""csv_write and as_euler_continuous: what is written reads back (read_csv) to the same rotations,
 times, translations and scales, for every representation and Euler sequence; scipy is the oracle."""
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from quatconv.core.rotations import (
 from quatconv.errors import UnsupportedError
 from quatconv.io.csv.reader import read_csv
 from quatconv.io.csv.writer import format_csv, format_numbers, rotation_columns, tabulate
+from quatconv.options import CsvReading, MotionOptions
 
 ROUND_TRIP_DEG = 1e-6
 """Bound on the angle between a written and a read-back rotation (float64 text); measured ~1e-12."""
@@ -42,10 +43,13 @@ def csv_bytes(clip: Clip, rotation: str = "quat", euler: str | None = None, degr
     return b"".join(format_csv(tables, rotation, euler=euler, degrees=degrees))
 
 
-def read_back(data: bytes, rotation: str, euler: str | None, degrees: bool, **options) -> Clip:
+def read_back(data: bytes, rotation: str, euler: str | None, degrees: bool) -> Clip:
     unit = degrees if rotation in ("euler", "axis-angle", "rotvec") else None
     return read_csv(
-        io.BytesIO(data), euler=euler, degrees=unit, max_step=0, on_warning=lambda c, m: None, **options
+        io.BytesIO(data),
+        reading=CsvReading(euler=euler, degrees=unit),
+        motion=MotionOptions(max_step=0),
+        on_warning=lambda c, m: None,
     )
 
 

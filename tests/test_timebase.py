@@ -597,12 +597,13 @@ def test_the_csv_reader_says_the_float32_rule_per_line(times, message):
     import io
 
     from quatconv.io.csv.reader import read_csv
+    from quatconv.options import TimeOptions
 
     rows = "".join(f"{t},0,0,0,1\n" for t in times.split())
     stream = io.BytesIO(f"time,qx,qy,qz,qw\n{rows}".encode())
     stream.name = "t.csv"
     with pytest.raises(InputDataError, match=message):
-        read_csv(stream, time_offset="none")
+        read_csv(stream, time=TimeOptions(time_offset="none"))
 
 
 # --- scale and the module as a whole -------------------------------------------------------------------------

@@ -71,13 +71,13 @@ def plot_command(
     """
     from quatconv.convert.inspection import read_keyframes
     from quatconv.convert.plotting import plot_rotations, require_matplotlib, rotation_tracks
-    from quatconv.core.motion import MAX_STEP_DEGREES
     from quatconv.io.atomic import write_files_atomically
     from quatconv.io.gltf.writer import format_size
+    from quatconv.options import MotionOptions
 
     require_matplotlib()  # before reading anything: say at once what is missing
     options = csv_options(settings)
-    clip, name = _pick(read_keyframes(input, options, max_step=MAX_STEP_DEGREES), animation)
+    clip, name = _pick(read_keyframes(input, options, motion=MotionOptions()), animation)
     tracks = rotation_tracks(clip, only)
     if not only and len(tracks) > MAX_NODES:
         click.echo(
@@ -88,7 +88,7 @@ def plot_command(
     others = []
     labels = (name, "")
     if compare:
-        other_clip, other_name = _pick(read_keyframes(compare, options, max_step=MAX_STEP_DEGREES), animation)
+        other_clip, other_name = _pick(read_keyframes(compare, options, motion=MotionOptions()), animation)
         others = [t for t in other_clip.tracks if t.path == "rotation"]
         labels = (name, other_name)
         unmatched = sorted({t.node for t in tracks} - {t.node for t in others})

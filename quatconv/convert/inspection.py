@@ -17,9 +17,10 @@ import numpy as np
 
 from quatconv.core.health import PROBLEMS, TrackHealth, track_health
 from quatconv.core.model import Clip
+from quatconv.options import ConvertOptions, MotionOptions
 
 CSV_READING_OPTIONS = ("euler", "degrees", "node", "columns", "delimiter", "time_unit", "frame_rate")
-"""read_csv keywords inspect and plot pass through; glTF input has no use for them."""
+"""CSV reading options (by flat name) inspect and plot pass through; glTF input has no use for them."""
 
 
 @dataclass
@@ -55,32 +56,34 @@ def _source(path: str) -> tuple[str, Any, bytes]:
 
 
 def read_keyframes(
-    path: str, csv_options: Mapping[str, Any] | None = None, *, max_step: float = 0.0
+    path: str, csv_options: Mapping[str, Any] | None = None, *, motion: MotionOptions | None = None
 ) -> KeyframeFile:
     """Read a CSV or glTF/GLB file ("-" for stdin) with the stored rotation keys beside the tracks.
 
-    csv_options: read_csv keywords (CSV_READING_OPTIONS), ignored for glTF. max_step: read_csv's, for
-    Euler, axis-angle and rotvec input; 0 (the default) keeps exactly the file's keys.
+    csv_options: CSV reading options by flat name (CSV_READING_OPTIONS), ignored for glTF. motion:
+    read_csv's, for Euler, axis-angle and rotvec input; by default max_step 0, which keeps exactly the
+    file's keys.
     """
     from quatconv.convert.flow import input_kind
 
     name, source, head = _source(path)
     if input_kind(name, head) == "csv":
-        return _read_csv(name, source, dict(csv_options or {}), max_step)
+        return _read_csv(name, source, dict(csv_options or {}), motion or MotionOptions(max_step=0.0))
     return _read_gltf(name, source)
 
 
-def _read_csv(name: str, source: Any, options: dict[str, Any], max_step: float) -> KeyframeFile:
+def _read_csv(name: str, source: Any, options: dict[str, Any], motion: MotionOptions) -> KeyframeFile:
     from quatconv.convert.flow import describe_csv
-    from quatconv.io.csv.reader import read_csv
+    from quatconv.io.csv.reader import read_csv_with_info
 
+    grouped = ConvertOptions.from_flat(**options)  # the reading and time groups (CSV_READING_OPTIONS)
     warnings: list[tuple[str, str]] = []
-    clip, info = read_csv(
+    clip, info = read_csv_with_info(
         source,
-        **options,
-        max_step=max_step,
+        reading=grouped.read,
+        time=grouped.time,
+        motion=motion,
         on_warning=lambda code, message: warnings.append((code, message)),
-        return_info=True,
         keep_stored=True,
     )
     stored = [info.stored_quaternions.get(t.node) if t.path == "rotation" else None for t in clip.tracks]

@@ -3,14 +3,15 @@ numpy's C parser on the raw bytes, in two processes when large; the node names a
 (parse_labels), and rows_are_whole checks what numpy does not when it reads only some columns.
 
 It only ever says "here are the numbers" or "not me" (None): any irregularity (comments, quotes, blank
-or short lines, anything numpy refuses) sends the file to csv_io's line-by-line reader, which is the
+or short lines, anything numpy refuses) sends the file to the line-by-line reader (careful.py), which is the
 authority on what a file means and names the line of every problem. The two must agree on every file the
 fast path accepts (tests/test_csv_io.py checks it).
 
 Parsing dominates the run time of large files (about 0.35 s per million 4-column rows here), and numpy's
-parser holds the GIL, so threads do not help. On Linux with two or more usable cores, a file over
-PARALLEL_MIN_BYTES is split at a line end: a forked child parses the second half into shared memory while
-the parent parses the first.
+parser holds the GIL, so threads do not help. When the caller allows it (parallel=True: the CLI does, a
+library call does not unless asked), on Linux with two or more usable cores, a file over PARALLEL_MIN_BYTES
+is split at a line end: a forked child parses the second half into shared memory while the parent parses
+the first.
 """
 
 from __future__ import annotations
@@ -66,6 +67,8 @@ def _loadtxt(
 
 
 def _can_fork() -> bool:
+    """Whether a fork is safe and worth it: Linux (fork with threads is unsafe on macOS, absent on
+    Windows), and two or more usable CPUs."""
     return sys.platform.startswith("linux") and hasattr(os, "fork") and usable_cpus() >= 2
 
 
@@ -76,11 +79,14 @@ def parse_numeric(
     delimiter: str,
     ncols: int,
     usecols: list[int] | None = None,
+    *,
+    parallel: bool = False,
 ) -> np.ndarray | None:
     """All rows after the header as an (N, ncols) float64 array, or None to leave the file to the careful
     reader. data: the whole file (ASCII); body_start: offset of the first row; skip_lines: lines before it.
     usecols: only these columns, in this order (numpy does not check that a row has no extra cells
-    then: rows_are_whole does).
+    then: rows_are_whole does). parallel: a body over PARALLEL_MIN_BYTES may be parsed in two processes
+    (a fork, where it is safe: see _can_fork); without it nothing forks, as a library call must not.
     """
     if data.find(b"#", body_start) >= 0 or data.find(b'"', body_start) >= 0:
         return None
@@ -90,7 +96,7 @@ def parse_numeric(
         return None
     if data.find(b"\r", body_start) >= 0 and data.count(b"\r", body_start) != data.count(b"\r\n", body_start):
         return None  # lone CR line ends: leave them to the line-by-line reader
-    if len(data) - body_start < PARALLEL_MIN_BYTES or not _can_fork():
+    if not parallel or len(data) - body_start < PARALLEL_MIN_BYTES or not _can_fork():
         return _loadtxt(data, delimiter, skip_lines, ncols, usecols)
     return _parse_in_two_processes(data, body_start, skip_lines, delimiter, ncols, usecols)
 

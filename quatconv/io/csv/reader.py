@@ -15,16 +15,13 @@ from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import BinaryIO
 
 import numpy as np
 
 from quatconv.core.model import Clip
-from quatconv.core.motion import MAX_STEP_DEGREES
-from quatconv.core.timebase import DEFAULT_DUPLICATES, DEFAULT_TIME_OFFSET, DEFAULT_TIME_UNIT
-from quatconv.defaults import MATRIX_TOLERANCE, MAX_INPUT_SIZE, MAX_KEYS
 from quatconv.errors import QuatconvWarning
 from quatconv.io.csv.header import locate_header, read_angles, read_layout
 from quatconv.io.csv.policies import apply_invalid, apply_time, check_times_not_negative, note_time_shift
@@ -84,13 +81,17 @@ class _Notes:
 
 def _read(
     source: str | os.PathLike[str] | BinaryIO,
-    reading: CsvReading,
-    time: TimeOptions,
-    motion: MotionOptions,
-    limits: Limits,
+    reading: CsvReading | None,
+    time: TimeOptions | None,
+    motion: MotionOptions | None,
+    limits: Limits | None,
     on_warning: WarningHandler | None,
+    parallel: bool,
     keep_stored: bool,
 ) -> tuple[Clip, CsvInfo]:
+    """The steps in order: bytes, header, columns, rows, the row policies, quaternions, tracks."""
+    reading, time = reading or CsvReading(), time or TimeOptions()
+    motion, limits = motion or MotionOptions(), limits or Limits()
     source_name, data, _ = read_input(source, "a CSV file", limits.get("max_input_size"))
     src = CsvSource(source_name, data)
     notes = _Notes(on_warning)
@@ -99,7 +100,9 @@ def _read(
     node = reading.get("node")
     angles = read_angles(src, layout, node, reading.get("euler"), reading.get("degrees"))
     check_row_count(src, header, limits.get("max_keys"))
-    table = read_table(src, header, layout, reading.get("on_invalid"), node or default_node(src.name))
+    table = read_table(
+        src, header, layout, reading.get("on_invalid"), node or default_node(src.name), parallel
+    )
     parser = table.parser
     time_shift = apply_time(src, table, layout, time, angles.degrees, notes)
     invalid_rows = apply_invalid(src, table, layout, reading, angles.degrees, notes)
@@ -146,46 +149,73 @@ def _read(
 def read_csv(
     source: str | os.PathLike[str] | BinaryIO,
     *,
-    euler: str | None = None,
-    degrees: bool | None = None,
-    matrix_tolerance: float = MATRIX_TOLERANCE,
-    node: str | None = None,
-    columns: Mapping[str, str] | None = None,
-    delimiter: str | None = None,
-    name: str | None = None,
-    interpolation: str = "LINEAR",
-    max_step: float = MAX_STEP_DEGREES,
-    unwrap: str = "auto",
-    time_unit: str = DEFAULT_TIME_UNIT,
-    frame_rate: float | None = None,
-    time_offset: str | float = DEFAULT_TIME_OFFSET,
-    sort: bool = False,
-    duplicates: str = DEFAULT_DUPLICATES,
-    on_invalid: str = "error",
+    reading: CsvReading | None = None,
+    time: TimeOptions | None = None,
+    motion: MotionOptions | None = None,
+    limits: Limits | None = None,
     on_warning: WarningHandler | None = None,
-    return_info: bool = False,
-    keep_stored: bool = False,
-    max_keys: int = MAX_KEYS,
-    max_input_size: int | None = MAX_INPUT_SIZE,
-) -> Clip | tuple[Clip, CsvInfo]:
+    parallel: bool = False,
+) -> Clip:
     """Read rotation keyframes from a CSV file ("-" for stdin) into a Clip of unit, sign-continuous tracks.
 
+    Each group holds the options of one kind (quatconv.options; a field left None takes its default):
+
+    reading (CsvReading): euler, the sequence for rx ry rz columns ("XYZ" intrinsic, "xyz" extrinsic, or
+    a preset such as blender:ZXY), required for Euler input; degrees, the unit of Euler and axis-angle
+    input (required for them; rotation vectors default to radians); node, the node name when the file has
+    no node column (default: the file's stem); name, the animation's; columns, canonical name -> header,
+    e.g. {"time": "timestamp", "rx": "roll"}; delimiter; interpolation; matrix_tolerance; on_invalid,
+    for rows whose rotation is blank, NaN, a zero quaternion or a degenerate matrix: "error" (naming the
+    line and column), "drop" them, "hold" the previous valid rotation, or "interpolate" between the valid
+    neighbours (by time, per node).
+    time (TimeOptions): time_unit, s, ms, us, ns or frame (with frame_rate); time_offset, "auto" shifts a
+    clip to start at 0 when its times are negative or too large for float32 to hold the key spacing (an
+    epoch log), "none", or seconds to subtract; sort, sort rows by time within each node instead of
+    refusing unsorted rows; duplicates, "error", or keep the "first" or "last" of rows with equal times,
+    or their "mean".
+    motion (MotionOptions): max_step, for Euler, axis-angle and rotation vectors keys are added
+    (interpolating the source parameters) so no step turns more than this many degrees, 0 turns it off;
+    for quaternions and matrices larger steps get a warning (they carry no turn count). unwrap, "auto"
+    unwraps angle columns that look wrapped at +-180 degrees; "always"; "never".
+    limits (Limits): max_keys, most keyframe rows in the file, and keys in one track after key
+    insertion; max_input_size, most bytes to read. Both are checked before arrays are built.
+    on_warning(code, message) receives warnings (default: warnings.warn with QuatconvWarning).
+    parallel: let the fast parser fork a child process for a large body (Linux with two or more usable
+    CPUs only); a library call never forks unless asked to.
+
     >>> import io
-    >>> clip = read_csv(io.BytesIO(b"time,qx,qy,qz,qw\\n0,0,0,0,1\\n1,0,0,0.6,0.8\\n"), node="door")
+    >>> from quatconv.options import CsvReading
+    >>> data = io.BytesIO(b"time,qx,qy,qz,qw\\n0,0,0,0,1\\n1,0,0,0.6,0.8\\n")
+    >>> clip = read_csv(data, reading=CsvReading(node="door"))
     >>> clip.tracks[0].node, clip.tracks[0].values[1].tolist()
     ('door', [0.0, 0.0, 0.6, 0.8])
     """
-    reading = CsvReading(
-        euler, degrees, matrix_tolerance, node, name, columns, delimiter, interpolation, on_invalid
-    )  # type: ignore[arg-type]
-    time = TimeOptions(time_unit, frame_rate, time_offset, sort, duplicates)  # type: ignore[arg-type]
-    clip, info = _read(
-        source,
-        reading,
-        time,
-        MotionOptions(max_step, unwrap),
-        Limits(max_keys, max_input_size),
-        on_warning,
-        keep_stored,
-    )  # type: ignore[arg-type]
-    return (clip, info) if return_info else clip
+    clip, _ = _read(source, reading, time, motion, limits, on_warning, parallel, keep_stored=False)
+    return clip
+
+
+def read_csv_with_info(
+    source: str | os.PathLike[str] | BinaryIO,
+    *,
+    reading: CsvReading | None = None,
+    time: TimeOptions | None = None,
+    motion: MotionOptions | None = None,
+    limits: Limits | None = None,
+    on_warning: WarningHandler | None = None,
+    parallel: bool = False,
+    keep_stored: bool = False,
+) -> tuple[Clip, CsvInfo]:
+    """read_csv, and how the file was read (CsvInfo: representation, columns, parser, warnings, ...).
+
+    keep_stored: for quaternion input, CsvInfo.stored_quaternions holds each node's keys as written,
+    before they are normalized and made sign-continuous (what `quatconv inspect` checks).
+
+    >>> import io
+    >>> from quatconv.options import CsvReading, MotionOptions
+    >>> data = io.BytesIO(b"t;rx;ry;rz\\n0;0;0;0\\n1;0;0;120\\n")
+    >>> clip, info = read_csv_with_info(data, reading=CsvReading(euler="XYZ", degrees=True),
+    ...                                 motion=MotionOptions(max_step=45))
+    >>> info.representation, info.delimiter, info.inserted_keys, clip.tracks[0].key_count
+    ('euler', ';', 2, 4)
+    """
+    return _read(source, reading, time, motion, limits, on_warning, parallel, keep_stored)

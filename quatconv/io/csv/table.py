@@ -91,7 +91,7 @@ class RowTable:
 
 
 def _parse_fast(
-    src: CsvSource, header: HeaderLine, layout: Layout
+    src: CsvSource, header: HeaderLine, layout: Layout, parallel: bool
 ) -> tuple[np.ndarray | None, tuple[np.ndarray, list[str]] | None]:
     """numpy's parser on the raw body: (values in numeric_names columns, node ids and names) or (None, None)."""
     ncols, node_index, delimiter = layout.ncols, layout.node_index, layout.delimiter
@@ -105,7 +105,7 @@ def _parse_fast(
     if node_index is not None or ignored:
         usecols = sorted({*numeric_cols, *([ncols - 1] if ncols - 1 in ignored else [])})
     data, body_start, skip = src.data, header.body_start, header.index + 1
-    full = parse_numeric(data, body_start, skip, delimiter, ncols, usecols)
+    full = parse_numeric(data, body_start, skip, delimiter, ncols, usecols, parallel=parallel)
     if full is not None and usecols is not None:
         if not rows_are_whole(data, body_start, delimiter, ncols, full.shape[0]):
             full = None
@@ -123,11 +123,18 @@ def _parse_fast(
 
 
 def read_table(
-    src: CsvSource, header: HeaderLine, layout: Layout, on_invalid: str, default_node: str
+    src: CsvSource,
+    header: HeaderLine,
+    layout: Layout,
+    on_invalid: str,
+    default_node: str,
+    parallel: bool = False,
 ) -> RowTable:
     """The rows after the header, by the fast parser where it can, else the careful one. Under an
-    --on-invalid policy other than error, blank or non-finite rotation cells are read as NaN."""
-    values, fast_groups = _parse_fast(src, header, layout) if header.body_start >= 0 else (None, None)
+    --on-invalid policy other than error, blank or non-finite rotation cells are read as NaN.
+    parallel: the fast parser may fork a child for a large body (fast.parse_numeric)."""
+    fast = header.body_start >= 0
+    values, fast_groups = _parse_fast(src, header, layout, parallel) if fast else (None, None)
     line_numbers: np.ndarray | None = None
     node_names: list[str] | None = None
     parser = "fast" if values is not None else "careful"
