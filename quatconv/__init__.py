@@ -7,7 +7,8 @@ The public API, about twenty names (docs/api.md):
   axis-angle, rotation vectors, products, angles);
 - files: read_csv, read_csv_with_info, read_gltf, write_gltf;
 - operations on clips: resample_clip, reduce_clip;
-- the whole `quatconv convert` job: convert, ConvertOptions, ConvertReport;
+- the whole `quatconv convert` job: convert_file, ConvertOptions, ConvertReport (the subpackage
+  quatconv.convert holds the flow, so the function has the longer name);
 - errors and warnings: QuatconvError, InputDataError, UsageError, UnsupportedError, OutputError,
   QuatconvWarning.
 
@@ -42,7 +43,7 @@ _EXPORTS = {
     "quatconv.io.csv.reader": ("read_csv", "read_csv_with_info"),
     "quatconv.io.gltf.reader": ("read_gltf",),
     "quatconv.io.gltf.writer": ("write_gltf",),
-    "quatconv.convert.flow": ("convert",),
+    "quatconv.convert.flow": ("convert_file",),
     "quatconv.convert.report": ("ConvertReport",),
     "quatconv.options": ("ConvertOptions",),
 }
@@ -51,7 +52,7 @@ _MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in nam
 __all__ = sorted([*_MODULE_OF, *_SUBMODULES, "__version__"])
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports on demand
-    from quatconv.convert.flow import convert
+    from quatconv.convert.flow import convert_file
     from quatconv.convert.report import ConvertReport
     from quatconv.core import rotations
     from quatconv.core.interpolate import resample_clip, slerp

@@ -202,6 +202,9 @@ class ConvertOptions:
     animations: tuple[str, ...] = ()  # glTF input: the animations to convert (empty: all)
     to: OutputKind | None = None  # the output format for "-" (GLB by default) or -d
     dry_run: bool = False
+    # Parse a large CSV body in two processes (a fork, where the platform has fork and two CPUs). A
+    # library call forks only when asked: the command line asks; a caller that holds threads should not.
+    parallel: bool = False
 
     GROUPS: ClassVar[dict[str, type[_Group]]] = {
         "read": CsvReading,

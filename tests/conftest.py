@@ -49,8 +49,8 @@ def walk_backend(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch
     """The reduction walk this run of the test uses, "c" or "numpy": quatconv.core.reduce calls it, and so
     do quatconv processes the test starts (QUATCONV_WALK). The compiled walk is required, not skipped
     when missing: CI always builds it."""
-    from quatconv.core import walk_backend as _walk_backend
     from quatconv.core import reduce
+    from quatconv.core import walk_backend as _walk_backend
 
     module = _walk_backend.load(request.param)
     monkeypatch.setattr(reduce, "_walk", module)

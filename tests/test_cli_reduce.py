@@ -441,8 +441,9 @@ def test_reduce_and_verify_from_the_library_on_random_tracks(
 ):
     # End to end through pipeline.convert: either the file passes --verify (read back from disk), or
     # the storage cannot meet the bound and says so (exit 2). Nothing else: no other error, no traceback.
-    from quatconv.convert.flow import ConvertOptions, convert
+    from quatconv.convert.flow import convert_file as convert
     from quatconv.errors import UsageError
+    from quatconv.options import ConvertOptions
 
     folder = tmp_path_factory.mktemp("random")
     quats = Rotation.from_rotvec(np.cumsum(steps, axis=0)).as_quat()

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from quatconv.convert.flow import ConvertOptions, convert
+from quatconv.convert.flow import convert_file as convert
+from quatconv.options import ConvertOptions
 from tests.consumer import ROTATION_DEG, compare_with_three
 
 ROOT = Path(__file__).resolve().parent.parent

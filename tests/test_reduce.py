@@ -15,7 +15,6 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from scipy.spatial.transform import Rotation, Slerp
 
-from quatconv.core import _walk as walk
 from quatconv.core import reduce as reduce_module
 from quatconv.core.model import Clip, Track
 from quatconv.core.reduce import reduce_clip, reduce_clip_with_stats, reduce_track

@@ -20,7 +20,9 @@ from quatconv.core.timebase import (
     TIME_UNITS,
     TimeError,
     apply_offset,
+    apply_time_rules,
     check_float32,
+    check_not_negative,
     choose_offset,
     convert_times,
     float32_holds_spacing,
@@ -462,6 +464,48 @@ def test_mean_quaternions_refuses_bad_input():
         mean_quaternions(np.zeros((2, 4)))
 
 
+# --- the time rules together --------------------------------------------------------------------------------
+
+
+def test_apply_time_rules_leaves_one_increasing_node_as_it_is():
+    values = np.arange(6.0).reshape(3, 2)
+    done = apply_time_rules([0.5, 1.0, 2.0], [values], offset="none")
+    assert done.rows is None and done.merged == 0 and done.shift == 0.0
+    assert done.values[0] is values  # no copy for the common case
+    assert done.times.tolist() == [0.5, 1.0, 2.0]
+
+
+def test_apply_time_rules_sorts_merges_and_says_where_each_row_came_from():
+    # Two nodes interleaved; node 0 out of order, with a repeated time.
+    raw = [3.0, 0.0, 1.0, 1.0, 3.0]
+    groups = np.array([0, 1, 0, 1, 0])
+    values = np.array([[30.0], [0.0], [10.0], [11.0], [31.0]])
+    done = apply_time_rules(raw, [values], groups, offset="none", sort=True, duplicates="last")
+    assert done.merged == 1
+    # Sorted within node 0, nodes still interleaved; row 0 (time 3) merged into row 4, the last of its time.
+    assert done.rows.tolist() == [2, 1, 3, 4]
+    assert done.times.tolist() == [1.0, 0.0, 1.0, 3.0]
+    assert done.groups.tolist() == [0, 1, 1, 0]
+    assert done.values[0].ravel().tolist() == [10.0, 0.0, 11.0, 31.0]
+
+
+def test_apply_time_rules_names_rows_as_passed_in_every_error():
+    # The duplicate pair is found after sorting; its rows are still those of the input.
+    with pytest.raises(TimeError) as info:
+        apply_time_rules([2.0, 1.0, 2.0], [np.zeros((3, 1))], offset="none", sort=True)
+    assert info.value.rows == [0, 2]
+    with pytest.raises(TimeError, match="pass --sort") as info:
+        apply_time_rules([0.0, 2.0, 1.0], [np.zeros((3, 1))], offset="none")
+    assert info.value.rows == [1, 2]
+
+
+def test_check_not_negative_names_the_first_negative_row():
+    check_not_negative([0.0, 1.0])
+    with pytest.raises(TimeError, match=r"time -2 s is negative .*\(or SECONDS\)$") as info:
+        check_not_negative([0.0, -2.0, -3.0])
+    assert info.value.rows == [1]
+
+
 # --- float32 -----------------------------------------------------------------------------------------------
 
 
@@ -508,6 +552,58 @@ def test_check_float32_reports_times_that_do_not_increase_as_such():
     with pytest.raises(TimeError, match="does not increase") as info:
         check_float32([0.0, 1.0, 1.0])
     assert info.value.rows == [1, 2]
+
+
+@pytest.mark.parametrize(
+    ("times", "kind"),
+    [
+        ([0.0, 1.0, 2.0], None),
+        ([1000.0, 1000.00001], "collision"),
+        ([0.0, 1.0, 1e39], "overflow"),
+        ([-0.5, 1.0], "negative"),
+        ([-1e-50, 1.0], None),  # stored as -0.0: not below 0
+        ([16777216.0, 16777217.0], "collision"),
+    ],
+)
+def test_the_csv_reader_and_the_gltf_writer_follow_check_float32(times, kind, tmp_path):
+    # One float32 time rule: what check_float32 refuses, the writer refuses; what it takes, the writer takes.
+    from quatconv.core.model import Track
+    from quatconv.core.timebase import Float32TimeError
+    from quatconv.io.gltf.writer import DocumentBuilder
+
+    if kind is None:
+        check_float32(times)
+    else:
+        with pytest.raises(Float32TimeError) as info:
+            check_float32(times)
+        assert info.value.kind == kind
+    track = Track("n", "translation", np.array(times), np.zeros((len(times), 3)))
+    builder = DocumentBuilder()
+    if kind is None:
+        builder.times(track)
+    else:
+        with pytest.raises(InputDataError, match=r"^track 'n' translation: "):
+            builder.times(track)
+
+
+@pytest.mark.parametrize(
+    ("times", "message"),
+    [
+        ("0\n1e39\n", r"^t\.csv:3: time 1e\+39 s is too large for glTF's float32 times$"),
+        ("1000\n1000.00001\n", r"^t\.csv:3: time 1000\.00001 and line 2's 1000\.0 are the same in float32"),
+    ],
+)
+def test_the_csv_reader_says_the_float32_rule_per_line(times, message):
+    import io
+
+    from quatconv.io.csv.reader import read_csv
+    from quatconv.options import TimeOptions
+
+    rows = "".join(f"{t},0,0,0,1\n" for t in times.split())
+    stream = io.BytesIO(f"time,qx,qy,qz,qw\n{rows}".encode())
+    stream.name = "t.csv"
+    with pytest.raises(InputDataError, match=message):
+        read_csv(stream, time=TimeOptions(time_offset="none"))
 
 
 # --- scale and the module as a whole -------------------------------------------------------------------------

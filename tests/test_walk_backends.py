@@ -21,8 +21,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from numpy.typing import ArrayLike
 
-from quatconv.core import walk_backend as _walk_backend
 from quatconv.core import _walk_numpy
+from quatconv.core import walk_backend as _walk_backend
 from quatconv.core.interpolate import NLERP_ANGLE
 from quatconv.core.reduce import MAX_KEY_ANGLE_DEG
 from quatconv.core.rotations import from_rotvec, make_continuous

@@ -18,6 +18,7 @@ from typing import Any
 
 from quatconv.cli import render
 from quatconv.errors import CheckError, QuatconvError, UsageError, WarningAsError
+from quatconv.system import usable_cpus
 
 WARNING_CODES = (
     "W-AMBIGUOUS-STEP", "W-CSV-CHANNELS-LEFT-OUT", "W-CSV-INTERPOLATION", "W-CSV-NODES-RENAMED",
@@ -124,7 +125,7 @@ def run_job(job: Job, settings: RunSettings, emit: Callable[[str], None]) -> Any
 
     Raises QuatconvError on failure; with --check, CheckError when the file on disk is missing or stale.
     """
-    from quatconv.convert.flow import convert
+    from quatconv.convert.flow import convert_file
     from quatconv.io.atomic import capture_writes
 
     def on_warning(code: str, message: str) -> None:
@@ -142,12 +143,12 @@ def run_job(job: Job, settings: RunSettings, emit: Callable[[str], None]) -> Any
     started = time.perf_counter()
     if settings.check:
         with capture_writes() as produced:
-            report = convert(job.input, job.output, settings.options, on_warning, on_read)
+            report = convert_file(job.input, job.output, settings.options, on_warning, on_read)
         problems = [p for p in (_compare(path, data) for path, data in produced) if p]
         if problems:
             raise CheckError("; ".join(problems))
     else:
-        report = convert(job.input, job.output, settings.options, on_warning, on_read)
+        report = convert_file(job.input, job.output, settings.options, on_warning, on_read)
     if settings.quiet:
         if settings.options.dry_run:  # what a dry run prints is its result
             emit(render.summary(report))
@@ -224,7 +225,7 @@ def work(job: Job, settings: RunSettings) -> JobResult:
 def worker_count(jobs: int, files: int) -> int:
     """-j N: N processes (0 = the CPUs this process may use), never more than there are files."""
     if jobs == 0:
-        jobs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+        jobs = usable_cpus()
     return max(1, min(jobs, files))
 
 

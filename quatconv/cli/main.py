@@ -577,7 +577,7 @@ def _convert_options(ctx: click.Context, output: str | None, given: dict[str, An
         given[name] = value
     if "animations" in given and not given["animations"]:
         del given["animations"]
-    options = ConvertOptions.from_flat(**given)
+    options = ConvertOptions.from_flat(**given, parallel=True)
     try:
         options.validate(output=output)
     except UsageError as exc:

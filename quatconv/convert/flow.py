@@ -29,7 +29,7 @@ from quatconv.convert.sources import first_frames, open_input, read_source
 from quatconv.options import ConvertOptions, output_kind_of
 
 
-def convert(
+def convert_file(
     input: str,
     output: str,
     options: ConvertOptions | None = None,
@@ -44,7 +44,7 @@ def convert(
 
     >>> import tempfile, os
     >>> out = os.path.join(tempfile.mkdtemp(), "arm.glb")
-    >>> report = convert("fixtures/arm_quat.csv", out, ConvertOptions.from_flat(fps=30.0))
+    >>> report = convert_file("fixtures/arm_quat.csv", out, ConvertOptions.from_flat(fps=30.0))
     >>> report.format, report.fps, report.files[0][0] == out
     ('glb', 30.0, True)
     """

@@ -101,16 +101,17 @@ def first_frames(read: SourceRead, events: Events) -> None:
 
 
 def _read_csv(name: str, source: Any, options: ConvertOptions, events: Events) -> SourceRead:
-    from quatconv.io.csv.reader import read_csv
+    from quatconv.io.csv.reader import read_csv_with_info
 
-    flat = {}
-    for group in ("read", "time", "motion", "limits"):
-        g = getattr(options, group)
-        for f in [x.name for x in __import__("dataclasses").fields(g)]:
-            if g.get(f) is not None:
-                flat[f] = g.get(f)
-    flat["columns"] = dict(flat.get("columns", {}))
-    clip, info = read_csv(source, **flat, on_warning=events.on_warning, return_info=True)
+    clip, info = read_csv_with_info(
+        source,
+        reading=options.read,
+        time=options.time,
+        motion=options.motion,
+        limits=options.limits,
+        on_warning=events.on_warning,
+        parallel=options.parallel,
+    )
     events.emit(
         Read(
             name, describe_csv(info), 1, len(clip.tracks), clip.key_count - info.inserted_keys, clip.key_count

@@ -18,18 +18,18 @@ errors; see walk_backend); the tracks of a large clip are reduced in parallel th
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from quatconv.core.walk_backend import WALK_BACKEND as WALK_BACKEND
-from quatconv.core.walk_backend import walk_module as _walk
 from quatconv.core.interpolate import NLERP_ANGLE, sample
 from quatconv.core.model import Clip, Track
 from quatconv.core.rotations import angle_between, make_continuous
+from quatconv.core.walk_backend import WALK_BACKEND as WALK_BACKEND
+from quatconv.core.walk_backend import walk_module as _walk
 from quatconv.errors import UsageError
+from quatconv.system import usable_cpus
 
 Store = Callable[[str, np.ndarray], np.ndarray]
 """store(path, values) -> the values as the output file will decode them (float32 rounding, or normalized
@@ -235,7 +235,7 @@ def _prepare(track: Track, bound: float, exact: bool, store: Store | None) -> _P
 
 
 def _usable_cpus() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    return usable_cpus()
 
 
 def _reduce_all(
