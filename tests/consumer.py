@@ -36,7 +36,7 @@ INTEGER_ROTATION_DEG = {5122: 2e-3, 5123: 2e-3, 5120: 0.2, 5121: 0.2}
 not renormalized; a SHORT key is 1 +- 3e-5 long, a BYTE key up to 1 +- 0.0077, and slerp of keys that
 are not unit turns the result away from the slerp of the unit keys, more the larger the step: measured up
 to 1.2e-4 degrees for SHORT and 0.03 for BYTE on smooth tracks, 0.16 for BYTE between random rotations
-(steps near 180 degrees; tests/test_cli_reduce.py). quatconv samples the normalized keys, as the glTF
+(steps near 180 degrees; tests/cli/test_reduce.py). quatconv samples the normalized keys, as the glTF
 spec intends. The bounds leave room above those."""
 VECTOR_RTOL = 1e-5
 """Translations, scales and weights: relative to max(1, |value|) (three's results are float32)."""

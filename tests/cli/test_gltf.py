@@ -15,10 +15,9 @@ from click.testing import CliRunner
 
 from quatconv.cli.main import cli
 from tests import gltf_readback, spec_eval
+from tests.paths import FIXTURES, REAL_GLTF
 
-ROOT = Path(__file__).resolve().parent.parent
-REAL = ROOT / "tests" / "data" / "real-gltf"
-FIXTURES = ROOT / "fixtures"
+REAL = REAL_GLTF
 ANIMATED = sorted(
     p for p in REAL.rglob("*.gl*") if p.suffix in (".gltf", ".glb") and p.name != "quad_skin.glb"
 )

@@ -9,7 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-FIXTURES = Path(__file__).resolve().parent.parent / "fixtures"
+from tests.paths import FIXTURES
 
 
 def test_empty_environment_and_a_read_only_input_folder(tmp_path):

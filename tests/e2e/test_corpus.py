@@ -3,7 +3,7 @@
 Every case runs `python -m quatconv convert CASE -o OUT ARGS` in a child process, with an earlier good
 output already at OUT (the writer never looks at whether OUT exists: it writes a temporary file and
 renames it, so "OUT untouched and nothing else in its folder" also shows no output would be made where
-none was; tests/test_cli_convert.py and tests/test_gltf_errors.py run fresh folders too). The run must give the case's exit code and exactly
+none was; tests/cli/test_convert.py and tests/e2e/test_gltf_errors.py run fresh folders too). The run must give the case's exit code and exactly
 one `Error:` line naming the input and holding the expected fragment (short: a sentence, not a dump of
 the input), no traceback, nothing on stdout, no output file or temporary file, the earlier output byte
 for byte as it was, and stay within a few seconds of CPU and 500 MB of memory. The runs go on three
@@ -20,12 +20,11 @@ from pathlib import Path
 
 import pytest
 
+from tests.paths import CORPUS, FIXTURES
 from tests.processes import Finished, run_quatconv
 
-CORPUS = Path(__file__).resolve().parent / "corpus"
 BAD = CORPUS / "bad"
 EXPECTED = json.loads((BAD / "EXPECTED.json").read_text())
-FIXTURES = Path(__file__).resolve().parent.parent / "fixtures"
 
 PEAK_RSS_MB = 500
 CPU_SECONDS = 5.0  # "within a few seconds"; CPU time, which another engineer's load does not inflate

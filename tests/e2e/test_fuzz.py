@@ -30,9 +30,8 @@ from hypothesis import strategies as st
 from quatconv.convert.flow import ConvertOptions, convert
 from quatconv.errors import QuatconvError
 from tests.gltf_builder import SHORT, GltfBuilder, glb_container
+from tests.paths import FIXTURES
 
-ROOT = Path(__file__).resolve().parent.parent
-FIXTURES = ROOT / "fixtures"
 EXAMPLES = int(os.environ.get("QUATCONV_FUZZ_EXAMPLES", "2000"))
 FUZZ = settings(
     max_examples=EXAMPLES,

@@ -16,8 +16,8 @@ from click.testing import CliRunner
 from quatconv.cli.main import cli
 from quatconv.core.health import PROBLEMS
 from tests.gltf_builder import SHORT, GltfBuilder
+from tests.paths import FIXTURES, REAL_GLTF, ROOT
 
-FIXTURES = Path(__file__).resolve().parent.parent / "fixtures"
 QUATCONV = [sys.executable, "-m", "quatconv"]
 
 # Quaternion keys (qw first in the file, as arm_quat.csv has it): key 2 is -q of a small turn (a sign
@@ -351,7 +351,7 @@ def test_stdin_is_read_once_and_named(tmp_path):
 
 
 def test_real_gltf_samples_pass_the_schema():
-    samples = sorted((Path(__file__).parent / "data" / "real-gltf" / "khronos").glob("*.gltf"))
+    samples = sorted((REAL_GLTF / "khronos").glob("*.gltf"))
     assert samples
     report = report_of(run("--json", *map(str, samples)))
     assert all("error" not in f for f in report["files"])
@@ -370,7 +370,7 @@ def test_help_has_examples_and_the_reading_options():
 
 
 def test_readme_shows_real_inspect_output():
-    root = Path(__file__).resolve().parent.parent
+    root = ROOT
     block = re.search(r"```\n\$ quatconv (inspect [^\n]*)\n(.*?)```", (root / "README.md").read_text(), re.S)
     assert block, "README lacks the inspect example"
     result = run(*block.group(1).split()[1:], cwd=root)

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 from click.testing import CliRunner
 
 from quatconv.cli.main import cli
+from tests.paths import ROOT
 
-README = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+README = (ROOT / "README.md").read_text()
 
 
 def test_readme_quotes_convert_help_exactly():
@@ -28,12 +28,12 @@ def test_readme_documents_every_exit_code():
 def test_readme_shows_what_make_demo_prints(tmp_path, monkeypatch):
     block = re.search(r"`make demo` prints what it read and wrote:\n\n```\n(.*?)\n```", README, re.S)
     assert block, "README lacks the demo output"
-    makefile = (Path(__file__).resolve().parent.parent / "Makefile").read_text()
+    makefile = (ROOT / "Makefile").read_text()
     command = re.search(r"\$\(BIN\)/quatconv (convert .*)", makefile).group(1).split()
     monkeypatch.chdir(tmp_path)
     (tmp_path / "fixtures").mkdir()
     (tmp_path / "build").mkdir()
-    fixture = Path(__file__).resolve().parent.parent / "fixtures" / "door_euler.csv"
+    fixture = ROOT / "fixtures" / "door_euler.csv"
     (tmp_path / "fixtures" / "door_euler.csv").write_bytes(fixture.read_bytes())
     result = CliRunner().invoke(cli, command)
     assert result.exit_code == 0, result.output
@@ -47,7 +47,7 @@ def test_readme_reduction_example_is_what_quatconv_prints(tmp_path, monkeypatch)
     monkeypatch.chdir(tmp_path)
     (tmp_path / "fixtures").mkdir()
     (tmp_path / "build").mkdir()
-    fixture = Path(__file__).resolve().parent.parent / "fixtures" / "arm_quat.csv"
+    fixture = ROOT / "fixtures" / "arm_quat.csv"
     (tmp_path / "fixtures" / "arm_quat.csv").write_bytes(fixture.read_bytes())
     result = CliRunner().invoke(cli, block.group(1).split())
     assert result.exit_code == 0, result.output

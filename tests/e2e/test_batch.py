@@ -16,8 +16,8 @@ from pathlib import Path
 import pytest
 
 from quatconv.cli.batch import WARNING_CODES
+from tests.paths import FIXTURES, ROOT
 
-FIXTURES = Path(__file__).resolve().parent.parent / "fixtures"
 QUATCONV = [sys.executable, "-m", "quatconv"]
 EULER = ["--euler", "XYZ", "--degrees"]
 
@@ -198,7 +198,7 @@ def test_error_on_refuses_unknown_codes(tmp_path):
 
 def test_every_warning_code_in_the_sources_is_known():
     found = set()
-    for path in (Path(__file__).resolve().parent.parent / "quatconv").rglob("*.py"):
+    for path in (ROOT / "quatconv").rglob("*.py"):
         found |= set(re.findall(r"""["']([WI]-[A-Z0-9]+(?:-[A-Z0-9]+)*)["']""", path.read_text()))
     assert found == set(WARNING_CODES)
 

@@ -18,10 +18,9 @@ from quatconv.core.rotations import angle_between, from_axis_angle
 from quatconv.io.csv.reader import read_csv
 from quatconv.io.gltf.reader import read_gltf
 from quatconv.io.gltf.writer import write_gltf
+from tests.paths import FIXTURES, REAL_GLTF
 
-ROOT = Path(__file__).resolve().parent.parent
-REAL = ROOT / "tests" / "data" / "real-gltf"
-FIXTURES = ROOT / "fixtures"
+REAL = REAL_GLTF
 ROUND_TRIP_DEG = 1e-6
 OUTPUTS = [
     ("quat", []),

@@ -17,8 +17,7 @@ from quatconv.core.model import Clip, Track
 from quatconv.core.reduce import reduce_clip, reduce_clip_with_stats, reduce_track
 from quatconv.core.rotations import from_rotvec, make_continuous
 from quatconv.errors import UsageError
-
-from . import spec_eval
+from tests import spec_eval
 
 
 def rotation_track(rotvecs: np.ndarray, fps: float = 60.0) -> Track:

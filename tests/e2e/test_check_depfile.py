@@ -12,9 +12,8 @@ from pathlib import Path
 import pytest
 
 from quatconv.io.depfile import dependency_rules, escape_make_path
+from tests.paths import FIXTURES
 
-ROOT = Path(__file__).resolve().parent.parent
-FIXTURES = ROOT / "fixtures"
 QUATCONV = [sys.executable, "-m", "quatconv"]
 DOOR = ["convert", str(FIXTURES / "door_euler.csv"), "--euler", "XYZ", "--degrees"]
 

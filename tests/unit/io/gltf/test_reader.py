@@ -37,8 +37,9 @@ from tests.gltf_builder import (
     GltfBuilder,
     encode,
 )
+from tests.paths import REAL_GLTF
 
-CORPUS = Path(__file__).parent / "data" / "real-gltf"
+CORPUS = REAL_GLTF
 NORMALIZED_TYPES = [BYTE, UNSIGNED_BYTE, SHORT, UNSIGNED_SHORT]
 TYPE_NAMES = {
     FLOAT: "FLOAT",

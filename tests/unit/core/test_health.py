@@ -21,11 +21,12 @@ from quatconv.core.health import (
     track_health,
 )
 from quatconv.core.model import Track
+from tests.paths import ROOT
 
 
 @pytest.mark.parametrize("module", [health, inspection])
 def test_docstring_examples(module, monkeypatch):
-    monkeypatch.chdir(__import__("pathlib").Path(__file__).resolve().parent.parent)
+    monkeypatch.chdir(ROOT)
     result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0 and result.failed == 0
 

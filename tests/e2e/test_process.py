@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-FIXTURES = Path(__file__).resolve().parent.parent / "fixtures"
+from tests.paths import FIXTURES
+
 QUATCONV = [sys.executable, "-m", "quatconv"]
 
 

@@ -19,9 +19,9 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from quatconv.cli.main import cli
 from tests import gltf_readback, spec_eval
+from tests.paths import REAL_GLTF
 
-ROOT = Path(__file__).resolve().parent.parent
-REAL = ROOT / "tests" / "data" / "real-gltf"
+REAL = REAL_GLTF
 
 
 def run(*args: str):

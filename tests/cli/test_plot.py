@@ -16,10 +16,10 @@ from scipy.spatial.transform import Rotation
 
 from quatconv.cli.main import cli
 from tests.gltf_builder import GltfBuilder
+from tests.paths import FIXTURES
 
 pytest.importorskip("matplotlib")  # the test extra installs it; only a bare environment skips
 
-FIXTURES = Path(__file__).resolve().parent.parent / "fixtures"
 QUATCONV = [sys.executable, "-m", "quatconv"]
 
 

@@ -12,8 +12,8 @@ import pytest
 from click.testing import CliRunner
 
 from quatconv.cli.main import cli
+from tests.paths import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 # The order matters: later examples use what earlier ones wrote (door.glb, arm.glb, anim/).
 COMMANDS = [[], ["convert"], ["inspect"], ["plot"]]
 

@@ -14,9 +14,8 @@ from scipy.spatial.transform import Rotation
 
 from quatconv.cli.main import cli
 from tests import gltf_readback, oracle
+from tests.paths import FIXTURES
 
-ROOT = Path(__file__).resolve().parent.parent
-FIXTURES = ROOT / "fixtures"
 QUATCONV = [sys.executable, "-m", "quatconv"]
 
 

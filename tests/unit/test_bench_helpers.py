@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import importlib.util
 import sys
-from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
-_spec = importlib.util.spec_from_file_location(
-    "bench_glb", Path(__file__).resolve().parent.parent / "bench" / "glb.py"
-)
+from tests.paths import ROOT
+
+_spec = importlib.util.spec_from_file_location("bench_glb", ROOT / "bench" / "glb.py")
 glb = importlib.util.module_from_spec(_spec)
 sys.modules["bench_glb"] = glb  # dataclasses look their module up there
 _spec.loader.exec_module(glb)

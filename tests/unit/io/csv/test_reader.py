@@ -5,7 +5,6 @@ from __future__ import annotations
 import io
 import re
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,8 +13,6 @@ from hypothesis import strategies as st
 
 from quatconv import InputDataError, QuatconvWarning, UsageError, read_csv
 from quatconv.io.csv.reader import CsvInfo
-
-ROOT = Path(__file__).resolve().parent.parent
 
 
 def read(text: str | bytes, **kw):

@@ -15,9 +15,8 @@ import pytest
 
 from quatconv.convert.flow import ConvertOptions, convert
 from tests.consumer import ROTATION_DEG, compare_with_three
+from tests.paths import FIXTURES, ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
-FIXTURES = ROOT / "fixtures"
 REAL = sorted((ROOT / "tests" / "data" / "real-gltf").rglob("*.gl*"))
 FIXTURE_OPTIONS = {
     "arm_quat.csv": {},
