@@ -1,8 +1,10 @@
-"""Run the real quatconv CLI in a child process and measure it: exit code, output, peak memory, CPU time.
+"""The e2e tier's one way to start a child process: run() and run_process() to the end with the output
+captured, and run_quatconv() measured (exit code, output, peak memory, CPU time).
 
-Peak memory is the child's own (ru_maxrss from os.wait4, through a small launcher), not the test
-process's. An address-space limit (RLIMIT_AS) is set for the child as a safety net, so a reader that believed a hostile count fails there
-with MemoryError instead of swapping the machine; the measured peak is what the tests bound.
+run_quatconv's peak memory is the child's own (ru_maxrss from os.wait4, through a small launcher), not
+the test process's. An address-space limit (RLIMIT_AS) is set for the child as a safety net, so a reader
+that believed a hostile count fails there with MemoryError instead of swapping the machine; the measured
+peak is what the tests bound.
 """
 
 from __future__ import annotations
@@ -13,11 +15,53 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import IO
 
 QUATCONV = [sys.executable, "-m", "quatconv"]
 ADDRESS_SPACE = 2 * 1024**3
+
+
+def run_process(
+    command: list[str | Path],
+    *,
+    cwd: Path | str | None = None,
+    stdin: bytes | str | None = None,
+    env: dict[str, str] | None = None,
+    text: bool = True,
+    timeout: float | None = 300.0,
+    check: bool = False,
+    stdout: IO | None = None,
+    preexec_fn: Callable[[], None] | None = None,
+) -> subprocess.CompletedProcess:
+    """command in a child process, to the end; stdout and stderr captured (stdout=FILE sends stdout there).
+
+    stdin: fed to the child (str with text, bytes without); None leaves it this process's. env: the
+    child's whole environment (None: this one's). text: decode the output (and encode stdin) as text.
+    timeout raises subprocess.TimeoutExpired; check=True raises CalledProcessError on a non-zero exit.
+    preexec_fn runs in the child before it starts the command (resource limits, signal dispositions).
+    """
+    return subprocess.run(
+        [str(part) for part in command],
+        cwd=cwd,
+        input=stdin,
+        env=env,
+        text=text,
+        timeout=timeout,
+        check=check,
+        stdout=subprocess.PIPE if stdout is None else stdout,
+        stderr=subprocess.PIPE,
+        preexec_fn=preexec_fn,
+    )
+
+
+def run(*args: object, code: str | None = None, **options) -> subprocess.CompletedProcess:
+    """`python -m quatconv ARGS` in a child process (see run_process for the options). With code,
+    `python -c CODE ARGS` instead: a script standing in for quatconv's entry point, or any probe."""
+    command = [sys.executable, "-c", code] if code is not None else QUATCONV
+    return run_process([*command, *(str(a) for a in args)], **options)
 
 
 @dataclass
