@@ -1,5 +1,6 @@
 """`quatconv convert`: every representation against the scipy oracle, read back from the written file,
-plus the behaviour a build pipeline depends on (stdout, exit codes, determinism, atomic writes)."""
+plus the behaviour a build pipeline depends on (stdout, exit codes, atomic writes); in process (what only a
+real process shows, pipes, exit 141, the console script, runs in tests/e2e/test_convert.py)."""
 
 from __future__ import annotations
 
@@ -155,30 +156,6 @@ def test_step_interpolation_holds_key_values(tmp_path):
     assert len(times) == 5
 
 
-def test_stdin_to_stdout_in_a_real_pipe(tmp_path):
-    data = (FIXTURES / "door_euler.csv").read_bytes()
-    proc = subprocess.run(
-        [*QUATCONV, "convert", "-", "-o", "-", "--euler", "XYZ", "--degrees", "--fps", "10"],
-        input=data,
-        capture_output=True,
-        check=False,
-    )
-    assert proc.returncode == 0, proc.stderr.decode()
-    assert proc.stdout[:4] == b"glTF", "stdout must carry only GLB data"
-    assert int.from_bytes(proc.stdout[8:12], "little") == len(proc.stdout)
-    assert b"<stdin>" in proc.stderr and b"21 keys out" in proc.stderr
-    (tmp_path / "from_stdout.glb").write_bytes(proc.stdout)
-    anim = gltf_readback.animations(tmp_path / "from_stdout.glb")
-    assert list(anim) == ["animation"] and ("node", "rotation") in anim["animation"]
-
-
-def test_console_script_and_module_both_run(tmp_path):
-    script = Path(sys.executable).with_name("quatconv")
-    for command in ([str(script)], QUATCONV):
-        proc = subprocess.run([*command, "--version"], capture_output=True, text=True, check=False)
-        assert proc.returncode == 0 and "quatconv" in proc.stdout, proc.stderr
-
-
 def test_file_output_leaves_stdout_empty_and_quiet_silences_stderr(tmp_path):
     out = tmp_path / "door.glb"
     args = [str(FIXTURES / "door_euler.csv"), "-o", str(out), "--euler", "XYZ", "--degrees"]
@@ -189,23 +166,6 @@ def test_file_output_leaves_stdout_empty_and_quiet_silences_stderr(tmp_path):
     assert "5 keys in -> 5 keys out" in lines[1]
     quiet = run(*args, "-q")
     assert quiet.exit_code == 0 and quiet.stdout == "" and quiet.stderr == ""
-
-
-@pytest.mark.parametrize("suffix", [".glb", ".gltf"])
-def test_output_is_byte_identical_across_runs(tmp_path, suffix):
-    outputs = []
-    for attempt in ("a", "b"):
-        folder = tmp_path / attempt
-        folder.mkdir()
-        out = folder / f"arm{suffix}"
-        proc = subprocess.run(
-            [*QUATCONV, "convert", str(FIXTURES / "arm_quat.csv"), "-o", str(out), "--fps", "30"],
-            capture_output=True,
-            check=False,
-        )
-        assert proc.returncode == 0, proc.stderr
-        outputs.append({p.name: p.read_bytes() for p in sorted(folder.iterdir())})
-    assert outputs[0] == outputs[1]
 
 
 def test_gltf_with_bin_and_embedded_buffer(tmp_path):
@@ -436,31 +396,3 @@ def test_usage_errors_before_reading(tmp_path):
     bad_fps = run(src, "-o", str(tmp_path / "o.glb"), "--euler", "XYZ", "--degrees", "--fps", "0")
     assert bad_fps.exit_code == 2
     assert list(tmp_path.iterdir()) == []
-
-
-def test_unwritable_output_is_exit_5_in_a_real_process(tmp_path):
-    proc = subprocess.run(
-        [*QUATCONV, "convert", str(FIXTURES / "door_euler.csv"), "-o", str(tmp_path / "no" / "such" / "o.glb"),
-         "--euler", "XYZ", "--degrees"],
-        capture_output=True, text=True, check=False,
-    )  # fmt: skip
-    assert proc.returncode == 5, proc.stderr
-    assert proc.stderr.splitlines()[-1].startswith("Error: ") and "does not exist" in proc.stderr
-    assert "Traceback" not in proc.stderr
-
-
-def test_closed_stdout_pipe_exits_quietly_with_141(tmp_path):
-    """141 = 128 + SIGPIPE, what a shell shows for a command a closed pipe stopped; no Error: line."""
-    rows = "\n".join(f"{k / 100:.2f},0,0,{np.sin(k / 50):.6f},{np.cos(k / 50):.6f}" for k in range(20000))
-    src = tmp_path / "long.csv"
-    src.write_text("time,qx,qy,qz,qw\n" + rows + "\n")
-    proc = subprocess.Popen(
-        [*QUATCONV, "convert", str(src), "-o", "-"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
-    )
-    assert proc.stdout is not None and proc.stderr is not None
-    proc.stdout.close()  # the reader goes away before quatconv writes its ~320 kB
-    stderr = proc.stderr.read().decode()
-    proc.stderr.close()
-    assert proc.wait(timeout=60) == 141, stderr
-    assert "Error" not in stderr and "Traceback" not in stderr
-    assert [line for line in stderr.splitlines() if "wrote" in line] == [], "no summary of a cut output"

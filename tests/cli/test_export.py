@@ -1,10 +1,9 @@
 """`quatconv convert IN -o OUT.csv`: real glTF files -> CSV -> quatconv's CSV reader gives back the same
-rotations, times, translations and scales; stdout; option rules; what CSV cannot hold."""
+rotations, times, translations and scales; option rules; what CSV cannot hold (stdout in a real process:
+tests/e2e/test_export.py)."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -129,27 +128,6 @@ def test_a_720_degree_turn_exports_as_continuous_angles(tmp_path):
     rows = np.loadtxt(out, delimiter=",", skiprows=1, usecols=(2, 3, 4))
     assert np.abs(np.diff(rows, axis=0)).max() <= 45.0 + 1e-4
     np.testing.assert_allclose(rows[-1], [0.0, 720.0, 0.0], atol=1e-4)
-
-
-def test_stdout_gets_the_same_bytes_as_a_file(tmp_path):
-    source = REAL / "khronos" / "BoxAnimated.gltf"
-    args = ["--animation", "animation0", "--rotation", "euler", "--euler", "YXZ", "--degrees"]
-    assert run(source, "-o", tmp_path / "box.csv", *args).exit_code == 0
-    piped = subprocess.run(
-        [sys.executable, "-m", "quatconv", "convert", str(source), "-o", "-", "--to", "csv", *args],
-        capture_output=True,
-        timeout=120,
-    )
-    assert piped.returncode == 0, piped.stderr
-    assert piped.stdout == (tmp_path / "box.csv").read_bytes()
-    assert piped.stdout.startswith(b"time,node,rx,ry,rz\n1.25,node2,")
-    assert b"\r" not in piped.stdout
-    again = subprocess.run(
-        [sys.executable, "-m", "quatconv", "convert", str(source), "-o", "-", "--to", "csv", *args],
-        capture_output=True,
-        timeout=120,
-    )
-    assert again.stdout == piped.stdout
 
 
 def test_step_input_is_noted_in_the_read_back_options(tmp_path):

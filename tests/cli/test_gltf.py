@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -221,20 +219,6 @@ def test_csv_options_with_gltf_input_are_a_usage_error(tmp_path):
     result = run(str(REAL / "khronos" / "BoxAnimated.gltf"), "-o", str(tmp_path / "x.glb"), "--euler", "XYZ")
     assert result.exit_code == 2 and "--euler" in result.stderr
     assert not (tmp_path / "x.glb").exists()
-
-
-def test_glb_from_stdin(tmp_path, allow_issues_of):
-    source = REAL / "assimp" / "simple_skin" / "simple_skin.gltf"
-    allow_issues_of(source)
-    glb = tmp_path / "s.glb"
-    assert run(str(source), "-o", str(glb)).exit_code == 0
-    proc = subprocess.run(
-        [sys.executable, "-m", "quatconv", "convert", "-", "-o", "-", "--fps", "24"],
-        input=glb.read_bytes(), capture_output=True, check=False,
-    )  # fmt: skip
-    assert proc.returncode == 0, proc.stderr.decode()
-    (tmp_path / "from_stdin.glb").write_bytes(proc.stdout)
-    assert b"<stdin>" in proc.stderr
 
 
 def test_file_without_animations_is_an_error(tmp_path, allow_issues_of):

@@ -1,12 +1,11 @@
 """`quatconv convert --max-error ...`: keyframe reduction from the CLI, read back from the file on disk and
 judged by independent evaluators (scipy's Slerp, glTF's Appendix C in spec_eval), plus the report,
---drop-constant and --verify (whose failure is provoked by corrupting the written file in a real process)."""
+--drop-constant and --verify (tests/e2e/test_reduce.py provokes its failure by corrupting the written file
+in a real process)."""
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -235,34 +234,6 @@ def test_drop_constant_keeps_a_channel_another_animation_would_lose(tmp_path):
     assert gltf_readback.load(out).nodes[0].translation in (None, [0, 0, 0])
 
 
-def test_report_json_to_stdout_and_on_failure(tmp_path):
-    src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(301, 60.0)})
-    result = subprocess.run(
-        [sys.executable, "-m", "quatconv", "convert", str(src), "-o", str(tmp_path / "o.glb"), "-q",
-         "--max-error", "0.05", "--report", "json"],
-        capture_output=True, text=True, check=False,
-    )  # fmt: skip
-    assert result.returncode == 0 and result.stderr == ""
-    report = json.loads(result.stdout)
-    assert report["keys_in"] == 301 and report["keys_out"] == report["reduction"]["channels"][0]["keys_out"]
-    assert report["reduction"]["bounds"] == {"max_error_deg": 0.05}
-    assert 0 < report["reduction"]["max_error_deg"] <= 0.05
-    assert report["exit_code"] == 0 and report["warnings"] == []
-    bad = tmp_path / "bad.csv"
-    bad.write_text("time,qx,qy,qz,qw\n0,0,0,0,1\n0.1,0,0,zero,1\n")
-    result = subprocess.run(
-        [sys.executable, "-m", "quatconv", "convert", str(bad), "-o", str(tmp_path / "b.glb"), "--report", "json"],
-        capture_output=True, text=True, check=False,
-    )  # fmt: skip
-    assert result.returncode == 3
-    failure = json.loads(result.stdout)
-    assert failure["exit_code"] == 3 and failure["error"].endswith(
-        "bad.csv:3: column 'qz': 'zero' is not a number"
-    )
-    result = run(str(src), "-o", "-", "--report", "json")
-    assert result.exit_code == 2 and "write the report to a file" in result.output
-
-
 def test_many_channels_give_one_summary_line(tmp_path):
     tracks = {f"bone{i:02d}": smooth_quats(121, 60.0) for i in range(25)}
     src = write_quat_csv(tmp_path / "in.csv", tracks)
@@ -271,69 +242,6 @@ def test_many_channels_give_one_summary_line(tmp_path):
     line = next(x for x in result.output.splitlines() if "reduction" in x)
     assert "25 channels, 3,025 ->" in line and "worst rotation" in line and "--report json" in line
     assert not any(" bone03 " in x for x in result.output.splitlines())
-
-
-CORRUPT_AFTER_WRITE = """
-import sys
-import numpy as np
-import quatconv.io.gltf.writer as gw
-
-original = gw.write_document
-
-def write_then_corrupt(doc, blob, output, **kw):
-    result = original(doc, blob, output, **kw)
-    # Turn one stored rotation key by about 10 degrees, in the file on disk.
-    accessor = doc["accessors"][doc["animations"][0]["samplers"][0]["output"]]
-    view = doc["bufferViews"][accessor["bufferView"]]
-    data = bytearray(open(output, "rb").read())
-    start = len(data) - len(blob) + view.get("byteOffset", 0) + accessor.get("byteOffset", 0) + 16 * 3
-    q = np.frombuffer(bytes(data[start:start + 16]), "<f4").astype(np.float64)
-    turned = np.array([np.sin(0.0873), 0, 0, np.cos(0.0873)])
-    x1, y1, z1, w1 = turned; x2, y2, z2, w2 = q
-    p = np.array([w1*x2 + x1*w2 + y1*z2 - z1*y2, w1*y2 - x1*z2 + y1*w2 + z1*x2,
-                  w1*z2 + x1*y2 - y1*x2 + z1*w2, w1*w2 - x1*x2 - y1*y2 - z1*z2])
-    data[start:start + 16] = p.astype("<f4").tobytes()
-    open(output, "wb").write(bytes(data))
-    return result
-
-gw.write_document = write_then_corrupt
-import quatconv.convert.flow
-quatconv.convert.flow.write_document = write_then_corrupt
-from quatconv.cli.main import main
-sys.argv = ["quatconv", *sys.argv[1:]]
-main()
-"""
-
-
-@pytest.mark.no_validate  # the corrupted file is valid glTF, but this test made it, not quatconv
-def test_verify_fails_on_a_corrupted_file(tmp_path):
-    src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(301, 60.0)})
-    out = tmp_path / "out.glb"
-    args = [str(src), "-o", str(out), "--max-error", "0.05"]
-    clean = subprocess.run(
-        [sys.executable, "-m", "quatconv", "convert", *args, "--verify"],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert clean.returncode == 0, clean.stderr
-    result = subprocess.run(
-        [sys.executable, "-c", CORRUPT_AFTER_WRITE, "convert", *args, "--verify"],
-        capture_output=True, text=True, check=False,
-    )  # fmt: skip
-    assert result.returncode == 1, result.stderr
-    assert "Traceback" not in result.stderr
-    message = result.stderr.strip().splitlines()[-1]
-    assert message.startswith(f"Error: verify: {out}: animation 'in' node 'arm' rotation: ")
-    assert "deg off at t=" in message and "(bound 0.05" in message
-    # Without --verify the same corruption goes unnoticed: the check is what catches it.
-    result = subprocess.run(
-        [sys.executable, "-c", CORRUPT_AFTER_WRITE, "convert", *args],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert result.returncode == 0
 
 
 def test_verify_needs_a_file(tmp_path):

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import re
-import subprocess
 import sys
 from pathlib import Path
 
@@ -684,23 +683,6 @@ def test_dry_run_writes_nothing_and_prints_frame_0_of_each_node(tmp_path):
     # Given -o, a dry run still writes nothing.
     with_output = run(src, "--dry-run", "-o", tmp_path / "walk.glb", "--euler", "ZXY", "--degrees")
     assert with_output.exit_code == 0 and not (tmp_path / "walk.glb").exists()
-
-
-def test_dry_run_in_a_real_process(tmp_path):
-    src, first = _two_node_file(tmp_path)
-    proc = subprocess.run(
-        [*QUATCONV, "convert", src.name, "--dry-run", "--euler", "ZXY", "--degrees", "--time-unit", "ms"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout == ""
-    assert [p.name for p in tmp_path.iterdir()] == ["walk.csv"]
-    lines = proc.stderr.splitlines()
-    assert " read as euler ZXY (intrinsic, degrees" in lines[-2]
-    assert_first_frames(lines[-1], first)
 
 
 def test_missing_output_without_dry_run_is_a_usage_error(tmp_path):

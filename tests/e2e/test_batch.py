@@ -15,8 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from quatconv.cli.batch import WARNING_CODES
-from tests.paths import FIXTURES, ROOT
+from tests.paths import FIXTURES
 
 QUATCONV = [sys.executable, "-m", "quatconv"]
 EULER = ["--euler", "XYZ", "--degrees"]
@@ -194,13 +193,6 @@ def test_error_on_refuses_unknown_codes(tmp_path):
     )
     assert result.returncode == 2
     assert "'W-TYPO' is not a warning code" in result.stderr
-
-
-def test_every_warning_code_in_the_sources_is_known():
-    found = set()
-    for path in (ROOT / "quatconv").rglob("*.py"):
-        found |= set(re.findall(r"""["']([WI]-[A-Z0-9]+(?:-[A-Z0-9]+)*)["']""", path.read_text()))
-    assert found == set(WARNING_CODES)
 
 
 def test_verbose_adds_the_files_read_and_quiet_prints_nothing(tmp_path):

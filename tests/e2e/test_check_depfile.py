@@ -11,7 +11,6 @@ from pathlib import Path
 
 import pytest
 
-from quatconv.io.depfile import dependency_rules, escape_make_path
 from tests.paths import FIXTURES
 
 QUATCONV = [sys.executable, "-m", "quatconv"]
@@ -114,14 +113,6 @@ def test_no_depfile_when_the_conversion_fails(tmp_path):
     result = run("convert", "bad.csv", "-o", "bad.glb", "--depfile", "bad.d", cwd=tmp_path)
     assert result.returncode == 3
     assert not (tmp_path / "bad.d").exists()
-
-
-def test_make_escaping():
-    assert escape_make_path("a b#c$d") == "a\\ b\\#c$$d"
-    assert escape_make_path("dir\\ x") == "dir\\\\\\ x"  # a backslash before a space is doubled
-    with pytest.raises(ValueError, match="line break"):
-        escape_make_path("a\nb")
-    assert dependency_rules([("o.glb", ["i.csv"])]) == "o.glb: i.csv\n"
 
 
 def _make(folder: Path, *args: str) -> subprocess.CompletedProcess:

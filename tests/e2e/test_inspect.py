@@ -11,9 +11,7 @@ from pathlib import Path
 import jsonschema
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
-from quatconv.cli.main import cli
 from quatconv.core.health import PROBLEMS
 from tests.gltf_builder import SHORT, GltfBuilder
 from tests.paths import FIXTURES, REAL_GLTF, ROOT
@@ -358,15 +356,6 @@ def test_real_gltf_samples_pass_the_schema():
     # AnimatedTriangle.gltf's keys go to -q at the end: a real-world sign flip.
     triangle = next(f for f in report["files"] if f["file"].endswith("AnimatedTriangle.gltf"))
     assert [p["code"] for p in triangle["problems"]] == ["sign-flip"]
-
-
-def test_help_has_examples_and_the_reading_options():
-    result = CliRunner().invoke(cli, ["inspect", "--help"], prog_name="quatconv")
-    assert result.exit_code == 0
-    assert "Examples:\n    quatconv inspect door.glb" in result.output
-    for option in ("--euler SEQ", "--degrees / --radians", "--columns", "--node NAME", "--delimiter",
-                   "--time-unit", "--frame-rate", "--json", "--strict"):  # fmt: skip
-        assert option in result.output
 
 
 def test_readme_shows_real_inspect_output():

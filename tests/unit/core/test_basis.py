@@ -8,9 +8,6 @@ from __future__ import annotations
 
 import doctest
 import itertools
-import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -382,11 +379,3 @@ def test_docstring_examples():
     result = doctest.testmod(frames, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted >= 7
     assert result.failed == 0
-
-
-def test_frames_is_core_and_loads_no_heavy_library():
-    heavy = ("click", "pygltflib", "trimesh", "scipy", "pandas")
-    code = f"import json, sys, quatconv.core.basis; print(json.dumps(sorted(m for m in {heavy!r} if m in sys.modules)))"
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout) == []

@@ -1,11 +1,9 @@
-"""curves.py: rotation curves for plots, against scipy; and the new core modules load no heavy library."""
+"""curves.py: rotation curves for plots, against scipy (tests/e2e/core/test_curves.py: it loads no heavy
+library)."""
 
 from __future__ import annotations
 
 import doctest
-import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -19,18 +17,6 @@ from quatconv.core.model import Track
 def test_docstring_examples():
     result = doctest.testmod(curves, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0 and result.failed == 0
-
-
-@pytest.mark.parametrize("module", ["quatconv.core.health", "quatconv.core.curves"])
-def test_core_module_loads_no_cli_io_or_plotting(module):
-    code = (
-        f"import {module}, sys, json; "
-        "print(json.dumps(sorted(m for m in ('click', 'matplotlib', 'scipy', 'quatconv.io.csv.reader', "
-        "'quatconv.io.gltf.reader', 'quatconv.cli.main') if m in sys.modules)))"
-    )
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout) == []
 
 
 def test_sample_times_hold_every_key_and_the_grid():

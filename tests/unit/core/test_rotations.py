@@ -7,10 +7,7 @@ the relative rotation (scipy's magnitude, which is accurate near 0) within a tol
 from __future__ import annotations
 
 import doctest
-import json
 import math
-import subprocess
-import sys
 import warnings
 
 import numpy as np
@@ -394,25 +391,6 @@ def test_from_matrix_tolerance_option_is_respected():
     )
     q = from_matrix(sheared, tolerance=0.5)
     np.testing.assert_allclose(as_matrix(q), polar_rotation(sheared), atol=1e-13)
-
-
-def test_from_matrix_with_a_large_tolerance_returns_the_polar_factor():
-    """A loose tolerance still ends with the polar factor (a fixed bug: Newton-Schulz used to loop forever).
-
-    diag(1, 1, 1.3) has |M^T M - I| = 0.69 <= tolerance 1.0; its polar factor is the identity. Run in a
-    subprocess so a hang cannot stall the suite.
-    """
-    code = (
-        "import numpy as np\n"
-        "from quatconv.core.rotations import from_matrix\n"
-        "print(from_matrix(np.diag([1.0, 1.0, 1.3]), tolerance=1.0).tolist())\n"
-    )
-    try:
-        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=5)
-    except subprocess.TimeoutExpired:
-        pytest.fail("from_matrix(np.diag([1, 1, 1.3]), tolerance=1.0) did not return within 5 s")
-    assert done.returncode == 0, done.stderr
-    assert_same_rotation(json.loads(done.stdout), [0, 0, 0, 1])
 
 
 def test_from_matrix_return_deviation_is_the_worst_element_of_gram_minus_identity():

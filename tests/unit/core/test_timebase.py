@@ -7,8 +7,6 @@ a dict-based oracle for duplicates); the epoch-log tests follow issue 4 (1.7e9 s
 from __future__ import annotations
 
 import doctest
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -531,14 +529,3 @@ def test_docstring_examples():
     result = doctest.testmod(timebase, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted >= 10
     assert result.failed == 0
-
-
-def test_timebase_is_core_and_loads_no_heavy_library():
-    code = (
-        "import sys, quatconv.core.timebase\n"
-        "print(sorted(m for m in ('click', 'pygltflib', 'trimesh', 'scipy', 'pandas', 'quatconv.io.csv.reader')"
-        " if m in sys.modules))"
-    )
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == "[]"

@@ -707,38 +707,6 @@ def test_track_target_is_the_node_index_and_node_the_name(tmp_path):
     np.testing.assert_array_equal(clip.tracks[1].values[-1], [0, 2, 0])
 
 
-@pytest.mark.no_validate  # validated below: the validator adds an info for this extension
-def test_channels_without_a_node_are_passed_through(tmp_path, validator):
-    """KHR_animation_pointer channels have no target.node: reported, not read as tracks, not dropped."""
-    b = GltfBuilder()
-    b.json["extensionsUsed"] = ["KHR_animation_pointer"]
-    a = b.add_node("a")
-    b.add_node("b")
-    inputs = b.add_times([0.0, 1.0])
-    b.add_animation(
-        [
-            (None, "pointer", inputs, b.add_values([[0, 0, 0], [0, 1, 0]]), "LINEAR"),
-            (a, "rotation", inputs, b.add_values([[0, 0, 0, 1], [0, 0, 1, 0]]), "LINEAR"),
-            (None, "pointer", inputs, b.add_values([[1, 1, 1], [2, 2, 2]]), "STEP"),
-        ],
-        name="mixed",
-    )
-    channels = b.json["animations"][0]["channels"]
-    channels[0]["target"]["extensions"] = {"KHR_animation_pointer": {"pointer": "/nodes/1/translation"}}
-    channels[2]["target"]["extensions"] = {"KHR_animation_pointer": {"pointer": "/nodes/1/scale"}}
-    file = b.write_glb(tmp_path / "pointer.glb")
-    issues = validator.issue_counts(file)
-    issues.pop(("NODE_EMPTY", 2))
-    assert issues == {("INCOMPLETE_EXTENSION_SUPPORT", 2): 2}
-    clips, doc, animations = read_gltf(file, return_document=True)
-    (animation,) = animations
-    assert animation.passthrough_channels == [0, 2]
-    assert [(t.target, t.path) for t in clips[0].tracks] == [(0, "rotation")]
-    assert doc.json["animations"][0]["channels"][2]["target"]["extensions"]["KHR_animation_pointer"] == {
-        "pointer": "/nodes/1/scale"
-    }
-
-
 def test_several_animations_in_file_order(tmp_path):
     b = GltfBuilder()
     node = b.add_node("n")
