@@ -1,29 +1,18 @@
 """`quatconv convert`: every representation against the scipy oracle, read back from the written file,
-plus the behaviour a build pipeline depends on (stdout, exit codes, atomic writes); in process (what only a
-real process shows, pipes, exit 141, the console script, runs in tests/e2e/test_convert.py)."""
+plus the behaviour a build pipeline depends on (stdout, exit codes, atomic writes), in process; real pipes,
+exit 141 and the console script run in tests/e2e/test_convert.py."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from scipy.spatial.transform import Rotation
 
-from quatconv.cli.main import cli
 from tests import gltf_readback, oracle
+from tests.cli.runner import convert
 from tests.paths import FIXTURES
-
-QUATCONV = [sys.executable, "-m", "quatconv"]
-
-
-def run(*args: str) -> object:
-    result = CliRunner().invoke(cli, ["convert", *args], catch_exceptions=False)
-    return result
-
 
 # (fixture, extra CLI args, oracle kwargs, node names)
 CASES = [
@@ -52,7 +41,7 @@ def _time(row: dict[str, str]) -> float:
 def test_conversion_matches_scipy_slerp_oracle(tmp_path, fixture, args, oracle_kw, fps):
     out = tmp_path / "out.glb"
     extra = ["--fps", str(fps)] if fps else []
-    result = run(str(FIXTURES / fixture), "-o", str(out), *args, *extra)
+    result = convert(str(FIXTURES / fixture), "-o", str(out), *args, *extra)
     assert result.exit_code == 0, result.output
     animation = gltf_readback.animations(out)[Path(fixture).stem]
     groups = _rows_by_node(FIXTURES / fixture)
@@ -83,7 +72,7 @@ def test_rx_ry_rz_are_angles_about_their_axes_in_every_order(tmp_path, seq):
     src.write_text("time,rz,rx,ry\n0,30,10,20\n1,-60,170,-80\n")
     out = tmp_path / "e.glb"
     # --max-step 0: only the keys themselves, no keys added for the large second step.
-    assert run(str(src), "-o", str(out), "--euler", seq, "--degrees", "--max-step", "0").exit_code == 0
+    assert convert(str(src), "-o", str(out), "--euler", seq, "--degrees", "--max-step", "0").exit_code == 0
     _, values, _ = gltf_readback.animations(out)["e"][("e", "rotation")]
     about = {"x": [10, 170], "y": [20, -80], "z": [30, -60]}
     expected = Rotation.from_euler(seq, np.array([about[a] for a in seq.lower()]).T, degrees=True)
@@ -95,8 +84,8 @@ def test_ros_roll_pitch_yaw_equals_aerospace_yaw_pitch_roll(tmp_path):
     src.write_text("time,roll,pitch,yaw\n0,10,20,30\n1,-40,50,170\n")
     columns = ["--columns", "rx=roll,ry=pitch,rz=yaw", "--degrees"]
     ros, aero = tmp_path / "ros.glb", tmp_path / "aero.glb"
-    assert run(str(src), "-o", str(ros), "--euler", "xyz", *columns).exit_code == 0
-    assert run(str(src), "-o", str(aero), "--euler", "ZYX", *columns).exit_code == 0
+    assert convert(str(src), "-o", str(ros), "--euler", "xyz", *columns).exit_code == 0
+    assert convert(str(src), "-o", str(aero), "--euler", "ZYX", *columns).exit_code == 0
     _, a, _ = gltf_readback.animations(ros)["rpy"][("rpy", "rotation")]
     _, b, _ = gltf_readback.animations(aero)["rpy"][("rpy", "rotation")]
     np.testing.assert_allclose(a, b, atol=1e-7)
@@ -107,20 +96,20 @@ def test_proper_euler_takes_e1_e2_e3_and_refuses_rx_ry_rz(tmp_path, seq):
     src = tmp_path / "p.csv"
     src.write_text("time,e1,e2,e3\n0,10,20,30\n1,100,-50,-170\n")
     out = tmp_path / "p.glb"
-    assert run(str(src), "-o", str(out), "--euler", seq, "--degrees", "--max-step", "0").exit_code == 0
+    assert convert(str(src), "-o", str(out), "--euler", seq, "--degrees", "--max-step", "0").exit_code == 0
     _, values, _ = gltf_readback.animations(out)["p"][("p", "rotation")]
     expected = Rotation.from_euler(seq, [[10, 20, 30], [100, -50, -170]], degrees=True)
     assert oracle.max_angle_deg(values, expected) < 1e-4
     ambiguous = tmp_path / "a.csv"
     ambiguous.write_text("time,rx,ry,rz\n0,10,20,30\n")
-    refused = run(str(ambiguous), "-o", str(tmp_path / "a.glb"), "--euler", seq, "--degrees")
+    refused = convert(str(ambiguous), "-o", str(tmp_path / "a.glb"), "--euler", seq, "--degrees")
     assert refused.exit_code == 2 and "e1, e2, e3" in refused.stderr
     assert not (tmp_path / "a.glb").exists()
 
 
 def test_translation_and_scale_channels_hold_the_csv_values(tmp_path):
     out = tmp_path / "arm.gltf"
-    assert run(str(FIXTURES / "arm_quat.csv"), "-o", str(out)).exit_code == 0
+    assert convert(str(FIXTURES / "arm_quat.csv"), "-o", str(out)).exit_code == 0
     anim = gltf_readback.animations(out)["arm_quat"]
     groups = _rows_by_node(FIXTURES / "arm_quat.csv")
     for node, rows in groups.items():
@@ -132,7 +121,7 @@ def test_translation_and_scale_channels_hold_the_csv_values(tmp_path):
     inputs = {s.input for s in doc.animations[0].samplers}
     assert len(inputs) == 1
     out2 = tmp_path / "hinge.glb"
-    assert run(str(FIXTURES / "hinge_axis_angle.csv"), "-o", str(out2), "--degrees").exit_code == 0
+    assert convert(str(FIXTURES / "hinge_axis_angle.csv"), "-o", str(out2), "--degrees").exit_code == 0
     _times, values, _ = gltf_readback.animations(out2)["hinge_axis_angle"][("hinge_axis_angle", "scale")]
     rows = oracle.read_table(FIXTURES / "hinge_axis_angle.csv")
     np.testing.assert_allclose(values[:, 0], [float(r["sx"]) for r in rows], atol=1e-6)
@@ -140,7 +129,7 @@ def test_translation_and_scale_channels_hold_the_csv_values(tmp_path):
 
 def test_step_interpolation_holds_key_values(tmp_path):
     out = tmp_path / "door.glb"
-    result = run(
+    result = convert(
         str(FIXTURES / "door_euler.csv"),
         "-o",
         str(out),
@@ -159,32 +148,35 @@ def test_step_interpolation_holds_key_values(tmp_path):
 def test_file_output_leaves_stdout_empty_and_quiet_silences_stderr(tmp_path):
     out = tmp_path / "door.glb"
     args = [str(FIXTURES / "door_euler.csv"), "-o", str(out), "--euler", "XYZ", "--degrees"]
-    loud = run(*args)
+    loud = convert(*args)
     assert loud.exit_code == 0 and loud.stdout == ""
     lines = loud.stderr.splitlines()
     assert len(lines) == 2 and "read as euler XYZ (intrinsic, degrees" in lines[0]
     assert "5 keys in -> 5 keys out" in lines[1]
-    quiet = run(*args, "-q")
+    quiet = convert(*args, "-q")
     assert quiet.exit_code == 0 and quiet.stdout == "" and quiet.stderr == ""
 
 
 def test_gltf_with_bin_and_embedded_buffer(tmp_path):
     src = str(FIXTURES / "tumble_matrix.csv")
-    assert run(src, "-o", str(tmp_path / "a.gltf")).exit_code == 0
+    assert convert(src, "-o", str(tmp_path / "a.gltf")).exit_code == 0
     assert (tmp_path / "a.bin").exists()
     assert '"uri": "a.bin"' in (tmp_path / "a.gltf").read_text()
     embedded = tmp_path / "e" / "b.gltf"
     embedded.parent.mkdir()
-    assert run(src, "-o", str(embedded), "--embed").exit_code == 0
+    assert convert(src, "-o", str(embedded), "--embed").exit_code == 0
     assert sorted(p.name for p in embedded.parent.iterdir()) == ["b.gltf"]
     assert "data:application/octet-stream;base64," in embedded.read_text()
-    misuse = run(src, "-o", str(tmp_path / "c.glb"), "--embed")
+    misuse = convert(src, "-o", str(tmp_path / "c.glb"), "--embed")
     assert misuse.exit_code == 2 and not (tmp_path / "c.glb").exists()
 
 
 def test_generator_and_single_scene(tmp_path):
     out = tmp_path / "door.glb"
-    assert run(str(FIXTURES / "door_euler.csv"), "-o", str(out), "--euler", "XYZ", "--degrees").exit_code == 0
+    assert (
+        convert(str(FIXTURES / "door_euler.csv"), "-o", str(out), "--euler", "XYZ", "--degrees").exit_code
+        == 0
+    )
     doc = gltf_readback.load(out)
     assert doc.asset.generator.startswith("quatconv ")
     assert len(doc.scenes) == 1 and doc.scene == 0 and doc.scenes[0].nodes == [0]
@@ -194,26 +186,26 @@ def test_generator_and_single_scene(tmp_path):
 def test_mesh_none_and_mesh_file(tmp_path):
     src = str(FIXTURES / "door_euler.csv")
     bare = tmp_path / "bare.glb"
-    assert run(src, "-o", str(bare), "--euler", "XYZ", "--degrees", "--mesh", "none").exit_code == 0
+    assert convert(src, "-o", str(bare), "--euler", "XYZ", "--degrees", "--mesh", "none").exit_code == 0
     doc = gltf_readback.load(bare)
     assert doc.meshes == [] and doc.nodes[0].mesh is None
     obj = tmp_path / "tetra.obj"
     obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
     with_mesh = tmp_path / "tetra.glb"
-    result = run(src, "-o", str(with_mesh), "--euler", "XYZ", "--degrees", "--mesh", str(obj))
+    result = convert(src, "-o", str(with_mesh), "--euler", "XYZ", "--degrees", "--mesh", str(obj))
     assert result.exit_code == 0, result.output
     doc = gltf_readback.load(with_mesh)
     positions = gltf_readback.accessor(doc, with_mesh, doc.meshes[0].primitives[0].attributes.POSITION)
     assert positions.shape == (4, 3)
-    missing = run(src, "-o", str(tmp_path / "x.glb"), "--euler", "XYZ", "--degrees", "--mesh", "nope.stl")
+    missing = convert(src, "-o", str(tmp_path / "x.glb"), "--euler", "XYZ", "--degrees", "--mesh", "nope.stl")
     assert missing.exit_code == 2 and "nope.stl" in missing.stderr
     textured = tmp_path / "uv.obj"  # texture coordinates, as most Blender exports have
     textured.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n")
-    uv = run(src, "-o", str(tmp_path / "uv.glb"), "--euler", "XYZ", "--degrees", "--mesh", str(textured))
+    uv = convert(src, "-o", str(tmp_path / "uv.glb"), "--euler", "XYZ", "--degrees", "--mesh", str(textured))
     assert uv.exit_code == 0, uv.output
     junk = tmp_path / "junk.stl"
     junk.write_bytes(bytes(range(84)))
-    broken = run(src, "-o", str(tmp_path / "j.glb"), "--euler", "XYZ", "--degrees", "--mesh", str(junk))
+    broken = convert(src, "-o", str(tmp_path / "j.glb"), "--euler", "XYZ", "--degrees", "--mesh", str(junk))
     assert (
         broken.exit_code == 3
         and broken.stderr.splitlines()[-1].startswith(f"Error: {junk}:")
@@ -225,7 +217,7 @@ def test_columns_and_delimiter_options(tmp_path):
     csv_path = tmp_path / "imu.csv"
     csv_path.write_text("stamp|roll|pitch|yaw\n0|0|0|0\n1|10|20|30\n".replace("|", ";"))
     out = tmp_path / "imu.glb"
-    result = run(
+    result = convert(
         str(csv_path), "-o", str(out), "--columns", "time=stamp,rx=roll,ry=pitch,rz=yaw",
         "--euler", "xyz", "--degrees", "--delimiter", "semicolon",
     )  # fmt: skip
@@ -238,7 +230,7 @@ def test_columns_and_delimiter_options(tmp_path):
 def test_lone_cr_line_ends_read(tmp_path):
     src = tmp_path / "mac.csv"
     src.write_bytes(b"time,qx,qy,qz,qw\r0,0,0,0,1\r1,0,0,1,0\r")
-    result = run(str(src), "-o", str(tmp_path / "mac.glb"))
+    result = convert(str(src), "-o", str(tmp_path / "mac.glb"))
     assert result.exit_code == 0, result.output
     assert "2 keys in" in result.stderr
 
@@ -246,14 +238,16 @@ def test_lone_cr_line_ends_read(tmp_path):
 def test_rotation_vectors_in_degrees_by_mistake_warn(tmp_path):
     src = tmp_path / "rv.csv"
     src.write_text("time,rvx,rvy,rvz\n0,0,0,0\n1,0,0,90\n")
-    result = run(str(src), "-o", str(tmp_path / "rv.glb"))
+    result = convert(str(src), "-o", str(tmp_path / "rv.glb"))
     assert result.exit_code == 0 and "W-RADIANS-LOOK-LIKE-DEGREES" in result.stderr
-    quiet = run(str(src), "-o", str(tmp_path / "rv2.glb"), "--degrees")
+    quiet = convert(str(src), "-o", str(tmp_path / "rv2.glb"), "--degrees")
     assert "W-RADIANS" not in quiet.stderr
 
 
 def test_options_that_do_nothing_for_the_input_warn(tmp_path):
-    result = run(str(FIXTURES / "arm_quat.csv"), "-o", str(tmp_path / "a.glb"), "--euler", "XYZ", "--degrees")
+    result = convert(
+        str(FIXTURES / "arm_quat.csv"), "-o", str(tmp_path / "a.glb"), "--euler", "XYZ", "--degrees"
+    )
     assert result.exit_code == 0
     assert "--euler and --degrees/--radians have no effect on quat input [W-OPTION-IGNORED]" in result.stderr
 
@@ -269,7 +263,7 @@ def test_many_interleaved_nodes_group_correctly(tmp_path):
     src = tmp_path / "crowd.csv"
     src.write_text("\n".join(lines) + "\n")
     out = tmp_path / "crowd.glb"
-    result = run(str(src), "-o", str(out), "--mesh", "none")
+    result = convert(str(src), "-o", str(out), "--mesh", "none")
     assert result.exit_code == 0, result.output
     anim = gltf_readback.animations(out)["crowd"]
     assert len(anim) == nodes
@@ -280,7 +274,7 @@ def test_many_interleaved_nodes_group_correctly(tmp_path):
 def test_radians_column_with_degree_values_warns(tmp_path):
     csv_path = tmp_path / "deg.csv"
     csv_path.write_text("time,rx,ry,rz\n0,0,0,0\n1,0,45,90\n")
-    result = run(str(csv_path), "-o", str(tmp_path / "deg.glb"), "--euler", "XYZ", "--radians")
+    result = convert(str(csv_path), "-o", str(tmp_path / "deg.glb"), "--euler", "XYZ", "--radians")
     assert result.exit_code == 0
     assert "column 'ry'" in result.stderr and "--degrees" in result.stderr
     assert "W-RADIANS-LOOK-LIKE-DEGREES" in result.stderr
@@ -289,9 +283,9 @@ def test_radians_column_with_degree_values_warns(tmp_path):
 def test_node_and_name_options(tmp_path):
     out = tmp_path / "x.glb"
     args = [str(FIXTURES / "door_euler.csv"), "-o", str(out), "--euler", "XYZ", "--degrees"]
-    assert run(*args, "--node", "Door", "--name", "Open").exit_code == 0
+    assert convert(*args, "--node", "Door", "--name", "Open").exit_code == 0
     assert list(gltf_readback.animations(out)["Open"]) == [("Door", "rotation")]
-    clash = run(str(FIXTURES / "arm_quat.csv"), "-o", str(out), "--node", "X")
+    clash = convert(str(FIXTURES / "arm_quat.csv"), "-o", str(out), "--node", "X")
     assert clash.exit_code == 2 and "node column" in clash.stderr
 
 
@@ -345,21 +339,9 @@ _PREVIOUS: list[bytes] = []
 def _previous_build_output() -> bytes:
     """A real GLB from an earlier good run, as a build folder would hold."""
     if not _PREVIOUS:
-        proc = subprocess.run(
-            [
-                *QUATCONV,
-                "convert",
-                str(FIXTURES / "door_euler.csv"),
-                "-o",
-                "-",
-                "--euler",
-                "XYZ",
-                "--degrees",
-            ],
-            capture_output=True,
-            check=True,
-        )
-        _PREVIOUS.append(proc.stdout)
+        result = convert(str(FIXTURES / "door_euler.csv"), "-o", "-", "--euler", "XYZ", "--degrees")
+        assert result.exit_code == 0, result.stderr
+        _PREVIOUS.append(result.stdout_bytes)
     return _PREVIOUS[0]
 
 
@@ -370,7 +352,7 @@ def test_errors_exit_code_message_and_nothing_written(tmp_path, monkeypatch, csv
     src = tmp_path / "in.csv"
     src.write_bytes(csv_bytes)
     monkeypatch.chdir(tmp_path)
-    fresh = run("in.csv", "-o", "fresh.glb", *args)
+    fresh = convert("in.csv", "-o", "fresh.glb", *args)
     assert fresh.exit_code == code, fresh.output
     assert fragment in fresh.stderr, fresh.stderr
     assert "Traceback" not in fresh.output
@@ -381,7 +363,7 @@ def test_errors_exit_code_message_and_nothing_written(tmp_path, monkeypatch, csv
     existing = tmp_path / "existing.glb"
     previous = _previous_build_output()
     existing.write_bytes(previous)
-    again = run("in.csv", "-o", "existing.glb", *args)
+    again = convert("in.csv", "-o", "existing.glb", *args)
     assert again.exit_code == code
     assert existing.read_bytes() == previous
     assert sorted(p.name for p in tmp_path.iterdir()) == ["existing.glb", "in.csv"], "no temporary files left"
@@ -389,10 +371,10 @@ def test_errors_exit_code_message_and_nothing_written(tmp_path, monkeypatch, csv
 
 def test_usage_errors_before_reading(tmp_path):
     src = str(FIXTURES / "door_euler.csv")
-    bad_ext = run(src, "-o", str(tmp_path / "out.obj"), "--euler", "XYZ", "--degrees")
+    bad_ext = convert(src, "-o", str(tmp_path / "out.obj"), "--euler", "XYZ", "--degrees")
     assert bad_ext.exit_code == 2 and "must end in .glb, .gltf or .csv" in bad_ext.stderr
-    missing = run(str(tmp_path / "nope.csv"), "-o", str(tmp_path / "o.glb"))
+    missing = convert(str(tmp_path / "nope.csv"), "-o", str(tmp_path / "o.glb"))
     assert missing.exit_code == 2 and "does not exist" in missing.stderr
-    bad_fps = run(src, "-o", str(tmp_path / "o.glb"), "--euler", "XYZ", "--degrees", "--fps", "0")
+    bad_fps = convert(src, "-o", str(tmp_path / "o.glb"), "--euler", "XYZ", "--degrees", "--fps", "0")
     assert bad_fps.exit_code == 2
     assert list(tmp_path.iterdir()) == []

@@ -4,19 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from scipy.spatial.transform import Rotation
 
-from quatconv.cli.main import cli
 from tests import gltf_readback, oracle
+from tests.cli.runner import convert
 
 DROPOUTS = (
     "time,qx,qy,qz,qw\n0,0,0,0,1\n1,,,,\n2,0,0,0.7071068,0.7071068\n3,0,0,0,0\n4,nan,0,0,1\n5,0,0,1,0\n"
 )
-
-
-def run(*args: str):
-    return CliRunner().invoke(cli, ["convert", *args], catch_exceptions=False)
 
 
 def _rotation(out):
@@ -32,7 +27,7 @@ def dropouts(tmp_path):
 
 
 def test_default_is_an_error_naming_line_and_column(tmp_path, dropouts):
-    result = run(str(dropouts), "-o", str(tmp_path / "x.glb"))
+    result = convert(str(dropouts), "-o", str(tmp_path / "x.glb"))
     assert result.exit_code == 3
     assert "imu.csv:3: column 'qx': empty cell, expected a number" in result.stderr
     assert not (tmp_path / "x.glb").exists()
@@ -40,7 +35,7 @@ def test_default_is_an_error_naming_line_and_column(tmp_path, dropouts):
 
 def test_drop_removes_the_rows(tmp_path, dropouts):
     out = tmp_path / "imu.glb"
-    result = run(str(dropouts), "-o", str(out), "--on-invalid", "drop", "--max-step", "0")
+    result = convert(str(dropouts), "-o", str(out), "--on-invalid", "drop", "--max-step", "0")
     assert result.exit_code == 0, result.output
     assert "3 invalid rotation row(s) dropped" in result.stderr and "[I-INVALID-ROWS]" in result.stderr
     times, values, _ = _rotation(out)
@@ -51,7 +46,7 @@ def test_drop_removes_the_rows(tmp_path, dropouts):
 
 def test_hold_repeats_the_previous_valid_rotation(tmp_path, dropouts):
     out = tmp_path / "imu.glb"
-    result = run(str(dropouts), "-o", str(out), "--on-invalid", "hold", "--max-step", "0")
+    result = convert(str(dropouts), "-o", str(out), "--on-invalid", "hold", "--max-step", "0")
     assert result.exit_code == 0, result.output
     assert "3 invalid rotation row(s) held" in result.stderr
     times, values, _ = _rotation(out)
@@ -63,7 +58,7 @@ def test_hold_repeats_the_previous_valid_rotation(tmp_path, dropouts):
 
 def test_interpolate_fills_by_slerp_between_valid_neighbours(tmp_path, dropouts):
     out = tmp_path / "imu.glb"
-    result = run(str(dropouts), "-o", str(out), "--on-invalid", "interpolate", "--max-step", "0")
+    result = convert(str(dropouts), "-o", str(out), "--on-invalid", "interpolate", "--max-step", "0")
     assert result.exit_code == 0, result.output
     _, values, _ = _rotation(out)
     # Rotations about z: 0 at t=0, 90 at t=2, 180 at t=5; the gaps at 1, 3, 4 fall on that line.
@@ -77,7 +72,7 @@ def test_interpolate_euler_parameters_and_matrices(tmp_path):
     euler.write_text("time,rx,ry,rz\n0,0,0,0\n1,,,\n2,0,0,80\n")
     out = tmp_path / "e.glb"
     assert (
-        run(
+        convert(
             str(euler), "-o", str(out), "--euler", "xyz", "--degrees", "--on-invalid", "interpolate"
         ).exit_code
         == 0
@@ -89,7 +84,7 @@ def test_interpolate_euler_parameters_and_matrices(tmp_path):
         "time,m00,m01,m02,m10,m11,m12,m20,m21,m22\n0,1,0,0,0,1,0,0,0,1\n1,0,0,0,0,0,0,0,0,0\n2,0,-1,0,1,0,0,0,0,1\n"
     )
     out = tmp_path / "m.glb"
-    assert run(str(matrix), "-o", str(out), "--on-invalid", "interpolate").exit_code == 0
+    assert convert(str(matrix), "-o", str(out), "--on-invalid", "interpolate").exit_code == 0
     _, values, _ = _rotation(out)
     assert oracle.max_angle_deg(values, Rotation.from_euler("z", [[0], [45], [90]], degrees=True)) < 1e-4
 
@@ -98,7 +93,7 @@ def test_multi_node_holds_within_each_node(tmp_path):
     path = tmp_path / "two.csv"
     path.write_text("time,node,qx,qy,qz,qw\n0,a,0,0,0,1\n0,b,0,0,1,0\n1,a,,,,\n1,b,,,,\n")
     out = tmp_path / "two.glb"
-    assert run(str(path), "-o", str(out), "--on-invalid", "hold", "--max-step", "0").exit_code == 0
+    assert convert(str(path), "-o", str(out), "--on-invalid", "hold", "--max-step", "0").exit_code == 0
     anim = gltf_readback.animations(out)["two"]
     np.testing.assert_allclose(np.abs(anim[("a", "rotation")][1][1]), [0, 0, 0, 1], atol=1e-7)
     np.testing.assert_allclose(np.abs(anim[("b", "rotation")][1][1]), [0, 0, 1, 0], atol=1e-7)
@@ -107,9 +102,9 @@ def test_multi_node_holds_within_each_node(tmp_path):
 def test_a_node_without_any_valid_rotation_is_an_error(tmp_path):
     path = tmp_path / "none.csv"
     path.write_text("time,qx,qy,qz,qw\n0,,,,\n1,0,0,0,0\n")
-    result = run(str(path), "-o", str(tmp_path / "n.glb"), "--on-invalid", "hold")
+    result = convert(str(path), "-o", str(tmp_path / "n.glb"), "--on-invalid", "hold")
     assert result.exit_code == 3 and "no valid rotation" in result.stderr
-    dropped = run(str(path), "-o", str(tmp_path / "n.glb"), "--on-invalid", "drop")
+    dropped = convert(str(path), "-o", str(tmp_path / "n.glb"), "--on-invalid", "drop")
     assert dropped.exit_code == 3 and "nothing is left" in dropped.stderr
     assert not (tmp_path / "n.glb").exists()
 
@@ -119,7 +114,9 @@ def test_interpolating_a_gap_in_a_wrapped_column_takes_the_short_way(tmp_path):
     path.write_text("time,rx,ry,rz\n0,0,0,170\n1,0,0,179\n2,0,0,\n3,0,0,-179\n4,0,0,-170\n")
     out = tmp_path / "yaw.glb"
     assert (
-        run(str(path), "-o", str(out), "--euler", "XYZ", "--degrees", "--on-invalid", "interpolate").exit_code
+        convert(
+            str(path), "-o", str(out), "--euler", "XYZ", "--degrees", "--on-invalid", "interpolate"
+        ).exit_code
         == 0
     )
     _, values, _ = _rotation(out)
@@ -131,7 +128,7 @@ def test_duplicate_mean_of_wrapped_angles_is_taken_on_the_circle(tmp_path):
     path = tmp_path / "dup.csv"
     path.write_text("time,rx,ry,rz\n0,0,0,170\n1,0,0,179\n1,0,0,-179\n2,0,0,-170\n")
     out = tmp_path / "dup.glb"
-    result = run(str(path), "-o", str(out), "--euler", "XYZ", "--degrees", "--duplicates", "mean")
+    result = convert(str(path), "-o", str(out), "--euler", "XYZ", "--degrees", "--duplicates", "mean")
     assert result.exit_code == 0, result.output
     _, values, _ = _rotation(out)
     assert oracle.max_angle_deg(values, Rotation.from_euler("z", [[170], [180], [190]], degrees=True)) < 1e-4
@@ -143,7 +140,7 @@ def test_loop_holds_a_track_that_ends_early(tmp_path):
         "time,node,qx,qy,qz,qw\n0,a,0,0,0,1\n1,a,0,0,0.3826834,0.9238795\n0,b,0,0,0,1\n4,b,0,0,0,1\n"
     )
     out = tmp_path / "loop.glb"
-    assert run(str(path), "-o", str(out), "--loop", "--max-step", "0").exit_code == 0
+    assert convert(str(path), "-o", str(out), "--loop", "--max-step", "0").exit_code == 0
     times, values, _ = gltf_readback.animations(out)["loop"][("a", "rotation")]
     np.testing.assert_array_equal(times, [0, 1, 4, 6.5])  # one median step (of 1 and 4) after the end
     np.testing.assert_allclose(np.abs(values[2]), np.abs(values[1]), atol=1e-7)  # held until the clip's end

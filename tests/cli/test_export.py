@@ -8,15 +8,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
-from quatconv.cli.main import cli
 from quatconv.core.interpolate import sample
 from quatconv.core.model import Clip, Track
 from quatconv.core.rotations import angle_between, from_axis_angle
 from quatconv.io.csv.reader import read_csv
 from quatconv.io.gltf.reader import read_gltf
 from quatconv.io.gltf.writer import write_gltf
+from tests.cli.runner import convert
 from tests.paths import FIXTURES, REAL_GLTF
 
 REAL = REAL_GLTF
@@ -30,10 +29,6 @@ OUTPUTS = [
     ("matrix", []),
 ]
 REST = {"rotation": [0.0, 0.0, 0.0, 1.0], "translation": [0.0, 0.0, 0.0], "scale": [1.0, 1.0, 1.0]}
-
-
-def run(*args: str):
-    return CliRunner().invoke(cli, ["convert", *map(str, args)], catch_exceptions=False)
 
 
 def exportable(path: Path) -> list[str]:
@@ -61,7 +56,7 @@ def read_back(path: Path, rotation: str, flags: list[str]) -> Clip:
 @pytest.mark.parametrize(("source", "animation"), CASES, ids=[f"{p.parent.name}/{p.name}" for p, _ in CASES])
 def test_real_gltf_round_trips_through_csv(tmp_path, source, animation, rotation, flags):
     out = tmp_path / "out.csv"
-    result = run(source, "-o", out, "--animation", animation, "--rotation", rotation, *flags)
+    result = convert(source, "-o", out, "--animation", animation, "--rotation", rotation, *flags)
     assert result.exit_code == 0, result.output
     assert "read it back with" in result.stderr or rotation in ("quat", "matrix")
     _, doc, animations = read_gltf(source, return_document=True)
@@ -97,7 +92,7 @@ def test_real_gltf_round_trips_through_csv(tmp_path, source, animation, rotation
 def test_euler_csv_rewritten_keeps_its_convention_and_rotations(tmp_path):
     src = FIXTURES / "door_euler.csv"
     out = tmp_path / "door.csv"
-    result = run(src, "-o", out, "--euler", "XYZ", "--degrees", "--rotation", "euler")
+    result = convert(src, "-o", out, "--euler", "XYZ", "--degrees", "--rotation", "euler")
     assert result.exit_code == 0, result.output
     assert "read it back with --euler XYZ --degrees --max-step 0" in result.stderr
     original = read_csv(str(src), euler="XYZ", degrees=True)
@@ -108,7 +103,7 @@ def test_euler_csv_rewritten_keeps_its_convention_and_rotations(tmp_path):
     )
     # Other conventions for the output: --out-euler and --out-radians.
     other = tmp_path / "door_zyx.csv"
-    result = run(src, "-o", other, "--euler", "XYZ", "--degrees", "--rotation", "euler", "--out-euler", "zyx",
+    result = convert(src, "-o", other, "--euler", "XYZ", "--degrees", "--rotation", "euler", "--out-euler", "zyx",
                  "--out-radians")  # fmt: skip
     assert result.exit_code == 0, result.output
     assert other.read_text().startswith("time,node,rx,ry,rz\n")
@@ -122,7 +117,9 @@ def test_a_720_degree_turn_exports_as_continuous_angles(tmp_path):
     write_gltf(Clip("spin", [Track("top", "rotation", times, q)]), tmp_path / "spin.glb")
     out = tmp_path / "spin.csv"
     assert (
-        run(tmp_path / "spin.glb", "-o", out, "--rotation", "euler", "--euler", "XYZ", "--degrees").exit_code
+        convert(
+            tmp_path / "spin.glb", "-o", out, "--rotation", "euler", "--euler", "XYZ", "--degrees"
+        ).exit_code
         == 0
     )
     rows = np.loadtxt(out, delimiter=",", skiprows=1, usecols=(2, 3, 4))
@@ -133,7 +130,7 @@ def test_a_720_degree_turn_exports_as_continuous_angles(tmp_path):
 def test_step_input_is_noted_in_the_read_back_options(tmp_path):
     clip = Clip("c", [Track("n", "rotation", [0.0, 1.0], [[0, 0, 0, 1], [0, 0, 0.5, 0.75**0.5]], "STEP")])
     write_gltf(clip, tmp_path / "step.glb")
-    result = run(tmp_path / "step.glb", "-o", tmp_path / "step.csv")
+    result = convert(tmp_path / "step.glb", "-o", tmp_path / "step.csv")
     assert result.exit_code == 0, result.output
     assert "read it back with --interpolation step" in result.stderr
     back = read_csv(str(tmp_path / "step.csv"), interpolation="STEP")
@@ -150,11 +147,11 @@ def test_cubicspline_and_weights_get_warnings(tmp_path):
     write_gltf(
         Clip("c", [Track("n", "rotation", clip.tracks[0].times, cubic, "CUBICSPLINE")]), tmp_path / "c.glb"
     )
-    result = run(tmp_path / "c.glb", "-o", tmp_path / "c.csv")
+    result = convert(tmp_path / "c.glb", "-o", tmp_path / "c.csv")
     assert result.exit_code == 0, result.output
     assert "[W-CSV-INTERPOLATION]" in result.stderr
     morph = REAL / "assimp" / "AnimatedMorphCube" / "AnimatedMorphCube.gltf"
-    result = run(morph, "-o", tmp_path / "m.csv")
+    result = convert(morph, "-o", tmp_path / "m.csv")
     assert result.exit_code == 3
     assert "[W-CSV-CHANNELS-LEFT-OUT]" in result.stderr
     assert "has no rotation, translation or scale channel to write as CSV" in result.stderr
@@ -176,7 +173,7 @@ def test_cubicspline_and_weights_get_warnings(tmp_path):
 )  # fmt: skip
 def test_usage_errors_write_nothing(tmp_path, args, fragment):
     args = [str(tmp_path / a) if a.startswith("OUT.") else a for a in args]
-    result = run(REAL / "khronos" / "BoxAnimated.gltf", *args)
+    result = convert(REAL / "khronos" / "BoxAnimated.gltf", *args)
     assert result.exit_code == 2, result.output
     assert fragment in result.stderr
     assert result.stdout == ""
@@ -185,7 +182,7 @@ def test_usage_errors_write_nothing(tmp_path, args, fragment):
 
 def test_a_node_name_csv_cannot_hold_is_unsupported(tmp_path):
     write_gltf(Clip("c", [Track(" hips", "rotation", [0.0], [[0, 0, 0, 1]])]), tmp_path / "n.glb")
-    result = run(tmp_path / "n.glb", "-o", tmp_path / "n.csv")
+    result = convert(tmp_path / "n.glb", "-o", tmp_path / "n.csv")
     assert result.exit_code == 4, result.output
     assert "node ' hips': a node name with a line break or leading or trailing space" in result.stderr
     assert not (tmp_path / "n.csv").exists()

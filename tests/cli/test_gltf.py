@@ -9,10 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
-from quatconv.cli.main import cli
 from tests import gltf_readback, spec_eval
+from tests.cli.runner import convert
 from tests.paths import FIXTURES, REAL_GLTF
 
 REAL = REAL_GLTF
@@ -21,10 +20,6 @@ ANIMATED = sorted(
 )
 # What passes through untouched, compared as JSON after accessor references are resolved to their data.
 PASS_THROUGH = ("materials", "textures", "samplers", "cameras", "scenes", "scene", "extensions", "extras")
-
-
-def run(*args: str):
-    return CliRunner().invoke(cli, ["convert", *args], catch_exceptions=False)
 
 
 def _json(path: Path) -> dict:
@@ -89,7 +84,7 @@ def test_real_files_convert_and_keep_everything_else(tmp_path, allow_issues_of, 
     allow_issues_of(source)
     out = tmp_path / "out" / f"{source.stem}{suffix}"
     out.parent.mkdir()
-    result = run(str(source), "-o", str(out), *(["--fps", fps] if fps else []))
+    result = convert(str(source), "-o", str(out), *(["--fps", fps] if fps else []))
     assert result.exit_code == 0, result.output
     before, after = _json(source), _json(out)
     for key in PASS_THROUGH:
@@ -107,7 +102,7 @@ def test_resampled_output_follows_the_input_curve(tmp_path, allow_issues_of, sou
     """Each output key equals the input evaluated at that time with the spec's formulas."""
     allow_issues_of(source)
     out = tmp_path / "r.glb"
-    assert run(str(source), "-o", str(out), "--fps", "30").exit_code == 0
+    assert convert(str(source), "-o", str(out), "--fps", "30").exit_code == 0
     inputs = gltf_readback.animations_by_index(source)
     outputs = gltf_readback.animations_by_index(out)
     assert len(outputs) == len(inputs)
@@ -135,9 +130,9 @@ def test_resampled_output_follows_the_input_curve(tmp_path, allow_issues_of, sou
 
 def test_csv_to_glb_to_glb_keeps_the_keys(tmp_path):
     first = tmp_path / "arm.glb"
-    assert run(str(FIXTURES / "arm_quat.csv"), "-o", str(first)).exit_code == 0
+    assert convert(str(FIXTURES / "arm_quat.csv"), "-o", str(first)).exit_code == 0
     second = tmp_path / "again.glb"
-    assert run(str(first), "-o", str(second)).exit_code == 0
+    assert convert(str(first), "-o", str(second)).exit_code == 0
     a, b = gltf_readback.animations(first), gltf_readback.animations(second)
     assert a.keys() == b.keys()
     for name in a:
@@ -154,10 +149,10 @@ def test_glb_to_gltf_to_glb_keeps_meshes_materials_names_and_extras(tmp_path, al
     gltf = tmp_path / "b" / "b.gltf"
     gltf.parent.mkdir()
     back = tmp_path / "c.glb"
-    assert run(str(source), "-o", str(glb)).exit_code == 0
-    assert run(str(glb), "-o", str(gltf)).exit_code == 0
+    assert convert(str(source), "-o", str(glb)).exit_code == 0
+    assert convert(str(glb), "-o", str(gltf)).exit_code == 0
     assert (gltf.parent / "b.bin").exists()
-    assert run(str(gltf), "-o", str(back)).exit_code == 0
+    assert convert(str(gltf), "-o", str(back)).exit_code == 0
     for key in ("materials", "extras", "scenes"):
         assert _json(back).get(key) == _json(source).get(key)
     assert _nodes_without_trs(_json(back)) == _nodes_without_trs(_json(source))
@@ -169,11 +164,11 @@ def test_gltf_with_images_to_another_folder_carries_them(tmp_path, allow_issues_
     allow_issues_of(source)
     out = tmp_path / "elsewhere" / "stress.gltf"
     out.parent.mkdir()
-    assert run(str(source), "-o", str(out), "--fps", "10").exit_code == 0
+    assert convert(str(source), "-o", str(out), "--fps", "10").exit_code == 0
     for image in _json(out)["images"]:
         assert (out.parent / image["uri"]).read_bytes() == (source.parent / image["uri"]).read_bytes()
     glb = tmp_path / "stress.glb"
-    assert run(str(source), "-o", str(glb)).exit_code == 0
+    assert convert(str(source), "-o", str(glb)).exit_code == 0
     images = _json(glb)["images"]
     assert all(
         "uri" not in image and "bufferView" in image and image["mimeType"] == "image/png" for image in images
@@ -184,7 +179,7 @@ def test_animation_pointer_channels_pass_through(tmp_path, allow_issues_of):
     source = REAL / "blender_io" / "24_animation_pointer" / "24_animation_pointer.gltf"
     allow_issues_of(source)
     out = tmp_path / "p.glb"
-    assert run(str(source), "-o", str(out), "--fps", "30").exit_code == 0
+    assert convert(str(source), "-o", str(out), "--fps", "30").exit_code == 0
     before, after = _json(source)["animations"][0], _json(out)["animations"][0]
     assert [c["target"] for c in after["channels"]] == [c["target"] for c in before["channels"]]
     src_doc, out_doc = gltf_readback.load(source), gltf_readback.load(out)
@@ -204,25 +199,27 @@ def test_animation_option_converts_only_the_named_ones(tmp_path, allow_issues_of
     name = "only"
     # BoxAnimated's animations are unnamed ("animation0", "animation1" to quatconv).
     out = tmp_path / f"{name}.glb"
-    assert run(str(source), "-o", str(out), "--fps", "10", "--animation", "animation1").exit_code == 0
+    assert convert(str(source), "-o", str(out), "--fps", "10", "--animation", "animation1").exit_code == 0
     before, after = gltf_readback.animations_by_index(source), gltf_readback.animations_by_index(out)
     key0 = next(iter(before[0]))
     np.testing.assert_array_equal(after[0][key0][0], before[0][key0][0])  # untouched: the original keys
     key1 = next(iter(before[1]))
     assert len(after[1][key1][0]) > len(before[1][key1][0])  # resampled at 10 fps
     assert len(_json(out)["animations"]) == len(whole["animations"])
-    wrong = run(str(source), "-o", str(tmp_path / "x.glb"), "--animation", "Walk")
+    wrong = convert(str(source), "-o", str(tmp_path / "x.glb"), "--animation", "Walk")
     assert wrong.exit_code == 2 and "animation0, animation1" in wrong.stderr
 
 
 def test_csv_options_with_gltf_input_are_a_usage_error(tmp_path):
-    result = run(str(REAL / "khronos" / "BoxAnimated.gltf"), "-o", str(tmp_path / "x.glb"), "--euler", "XYZ")
+    result = convert(
+        str(REAL / "khronos" / "BoxAnimated.gltf"), "-o", str(tmp_path / "x.glb"), "--euler", "XYZ"
+    )
     assert result.exit_code == 2 and "--euler" in result.stderr
     assert not (tmp_path / "x.glb").exists()
 
 
 def test_file_without_animations_is_an_error(tmp_path, allow_issues_of):
-    result = run(str(REAL / "assimp" / "simple_skin" / "quad_skin.glb"), "-o", str(tmp_path / "q.glb"))
+    result = convert(str(REAL / "assimp" / "simple_skin" / "quad_skin.glb"), "-o", str(tmp_path / "q.glb"))
     assert result.exit_code == 3 and "no animations" in result.stderr
     assert not (tmp_path / "q.glb").exists()
 
@@ -233,7 +230,7 @@ def test_file_without_animations_is_an_error(tmp_path, allow_issues_of):
 @pytest.mark.parametrize(("storage", "component", "scale"), [("short", 5122, 32767), ("byte", 5120, 127)])
 def test_rotation_storage_as_normalized_integers(tmp_path, storage, component, scale):
     out = tmp_path / f"{storage}.glb"
-    result = run(
+    result = convert(
         str(FIXTURES / "tumble_matrix.csv"), "-o", str(out), "--fps", "30", "--rotation-storage", storage
     )
     assert result.exit_code == 0, result.output
@@ -256,10 +253,10 @@ def test_rotation_storage_as_normalized_integers(tmp_path, storage, component, s
 
 def test_rotation_storage_refuses_cubicspline_without_resampling(tmp_path, allow_issues_of):
     source = REAL / "blender_io" / "01_cs_rotate" / "01_cs_rotate.gltf"
-    result = run(str(source), "-o", str(tmp_path / "x.glb"), "--rotation-storage", "short")
+    result = convert(str(source), "-o", str(tmp_path / "x.glb"), "--rotation-storage", "short")
     assert result.exit_code == 2 and "CUBICSPLINE" in result.stderr
     allow_issues_of(source)
-    ok = run(str(source), "-o", str(tmp_path / "y.glb"), "--rotation-storage", "short", "--fps", "30")
+    ok = convert(str(source), "-o", str(tmp_path / "y.glb"), "--rotation-storage", "short", "--fps", "30")
     assert ok.exit_code == 0, ok.output
 
 
@@ -278,7 +275,7 @@ def test_attach_targets_nodes_by_name_and_decomposes_a_matrix(tmp_path, rigged_m
         tmp_path, "time,node,qx,qy,qz,qw\n0,Root,0,0,0,1\n1,Root,0,0,1,0\n0,hand,0,0,0,1\n1,hand,1,0,0,0\n"
     )
     out = tmp_path / "out.glb"
-    result = run(str(csv_path), "--model", str(rigged_model), "-o", str(out), "--node-map", "hand=Bone2")
+    result = convert(str(csv_path), "--model", str(rigged_model), "-o", str(out), "--node-map", "hand=Bone2")
     assert result.exit_code == 0, result.output
     doc = _json(out)
     assert [a["name"] for a in doc["animations"]] == ["Wave", "walk"]
@@ -302,12 +299,13 @@ def test_attach_replaces_an_animation_of_the_same_name_unless_append(tmp_path, r
     csv_path = _csv(tmp_path, "time,node,qx,qy,qz,qw\n0,Bone1,0,0,0,1\n1,Bone1,0,0,1,0\n")
     replaced = tmp_path / "replaced.glb"
     assert (
-        run(str(csv_path), "--model", str(rigged_model), "-o", str(replaced), "--name", "Wave").exit_code == 0
+        convert(str(csv_path), "--model", str(rigged_model), "-o", str(replaced), "--name", "Wave").exit_code
+        == 0
     )
     animations = _json(replaced)["animations"]
     assert [a["name"] for a in animations] == ["Wave"] and len(animations[0]["channels"]) == 1
     appended = tmp_path / "appended.glb"
-    result = run(
+    result = convert(
         str(csv_path), "--model", str(rigged_model), "-o", str(appended), "--name", "Wave", "--append"
     )
     assert result.exit_code == 0, result.output
@@ -316,14 +314,14 @@ def test_attach_replaces_an_animation_of_the_same_name_unless_append(tmp_path, r
 
 def test_attach_missing_or_ambiguous_node_names(tmp_path, rigged_model):
     csv_path = _csv(tmp_path, "time,node,qx,qy,qz,qw\n0,Spine,0,0,0,1\n")
-    result = run(str(csv_path), "--model", str(rigged_model), "-o", str(tmp_path / "x.glb"))
+    result = convert(str(csv_path), "--model", str(rigged_model), "-o", str(tmp_path / "x.glb"))
     assert result.exit_code == 3
     assert "no node named 'Spine'" in result.stderr and "Armature, Bone1, Bone2, Mesh, Root" in result.stderr
     doc = json.loads(rigged_model.read_text())
     doc["nodes"][4]["name"] = "Bone1"
     twin = rigged_model.with_name("twin.gltf")
     twin.write_text(json.dumps(doc))
-    ambiguous = run(
+    ambiguous = convert(
         str(_csv(tmp_path, "time,node,qx,qy,qz,qw\n0,Bone1,0,0,0,1\n")),
         "--model",
         str(twin),
@@ -341,7 +339,7 @@ def test_attach_refuses_a_sheared_matrix_naming_the_node(tmp_path, rigged_model)
     sheared = rigged_model.with_name("sheared.gltf")
     sheared.write_text(json.dumps(doc))
     csv_path = _csv(tmp_path, "time,node,qx,qy,qz,qw\n0,Root,0,0,0,1\n")
-    result = run(str(csv_path), "--model", str(sheared), "-o", str(tmp_path / "x.glb"))
+    result = convert(str(csv_path), "--model", str(sheared), "-o", str(tmp_path / "x.glb"))
     assert result.exit_code == 3 and "/nodes/0" in result.stderr and "shear" in result.stderr
     assert not (tmp_path / "x.glb").exists()
 
@@ -355,7 +353,7 @@ def test_model_with_external_buffers_and_images_attaches(tmp_path, allow_issues_
     node = next(n for n in names if n)
     csv_path = _csv(tmp_path, f"time,node,qx,qy,qz,qw\n0,{node},0,0,0,1\n1,{node},0,1,0,0\n")
     out = tmp_path / "attached.glb"
-    result = run(str(csv_path), "--model", str(model), "-o", str(out), "--fps", "10")
+    result = convert(str(csv_path), "--model", str(model), "-o", str(out), "--fps", "10")
     assert result.exit_code == 0, result.output
     assert len(_json(out)["animations"]) == len(_json(model)["animations"]) + 1
 
@@ -369,7 +367,7 @@ def test_options_for_csv_are_refused_with_gltf_input(tmp_path):
         ["--sort"],
         ["--max-step", "30"],
     ):
-        result = run(source, "-o", str(tmp_path / "x.glb"), *option)
+        result = convert(source, "-o", str(tmp_path / "x.glb"), *option)
         assert result.exit_code == 2 and "apply to CSV input" in result.stderr, option
     assert not (tmp_path / "x.glb").exists()
 
@@ -380,7 +378,7 @@ def test_broken_reference_outside_the_animations_is_a_data_error(tmp_path):
     doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 99
     broken = tmp_path / "broken.gltf"
     broken.write_text(json.dumps(doc))
-    result = run(str(broken), "-o", str(tmp_path / "out.glb"), "--fps", "10")
+    result = convert(str(broken), "-o", str(tmp_path / "out.glb"), "--fps", "10")
     assert result.exit_code == 3 and "Traceback" not in result.output
     assert result.stderr.splitlines()[-1] == (
         f"Error: {broken}: /meshes/0/primitives/0/attributes/POSITION: refers to accessor 99, but the file has "
@@ -393,7 +391,7 @@ def test_stray_buffer_view_keys_are_data_not_references(tmp_path, allow_issues_o
     # Found by fuzzing: a "bufferView" key where no spec puts one (a scene, extras) kept the view it
     # named alive after its accessor was replaced, and the output gained UNUSED_OBJECT infos.
     made = tmp_path / "made.gltf"
-    assert run(str(FIXTURES / "arm_quat.csv"), "-o", str(made), "--embed").exit_code == 0
+    assert convert(str(FIXTURES / "arm_quat.csv"), "-o", str(made), "--embed").exit_code == 0
     doc = json.loads(made.read_text())
     output_view = doc["accessors"][doc["animations"][0]["samplers"][0]["output"]]["bufferView"]
     doc["scenes"][0]["bufferView"] = output_view
@@ -402,7 +400,7 @@ def test_stray_buffer_view_keys_are_data_not_references(tmp_path, allow_issues_o
     source.write_text(json.dumps(doc))
     allow_issues_of(source)
     out = tmp_path / "out.glb"
-    assert run(str(source), "-o", str(out), "--fps", "10").exit_code == 0
+    assert convert(str(source), "-o", str(out), "--fps", "10").exit_code == 0
     written = _json(out)
     assert written["scenes"][0]["extras"] == {"bufferView": output_view}  # passed through as it was
     views_used = {a["bufferView"] for a in written["accessors"]}

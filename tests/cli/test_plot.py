@@ -4,39 +4,16 @@ from __future__ import annotations
 
 import re
 import struct
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from scipy.spatial.transform import Rotation
 
-from quatconv.cli.main import cli
+from tests.cli.runner import AsProcess, invoke
 from tests.paths import FIXTURES
 
 pytest.importorskip("matplotlib")  # the test extra installs it; only a bare environment skips
-
-QUATCONV = [sys.executable, "-m", "quatconv"]
-
-
-def run(*args: str, cwd: Path | None = None, code: str | None = None) -> subprocess.CompletedProcess:
-    command = [sys.executable, "-c", code, "plot", *args] if code else [*QUATCONV, "plot", *args]
-    return subprocess.run(command, cwd=cwd, capture_output=True, text=True, timeout=300)
-
-
-class InProcess:
-    """The command in this process (matplotlib imported once): for what the output holds. Exit codes are
-    checked with real processes (run)."""
-
-    def __init__(self, result):
-        self.returncode, self.stderr = result.exit_code, result.stderr
-
-
-def invoke(*args: str, cwd: Path, monkeypatch: pytest.MonkeyPatch) -> InProcess:
-    monkeypatch.chdir(cwd)
-    return InProcess(CliRunner().invoke(cli, ["plot", *args], catch_exceptions=False))
 
 
 def png_size(data: bytes) -> tuple[int, int]:
@@ -56,19 +33,21 @@ def _turn_csv(path: Path, middle_offset_deg: float) -> Path:
     return path
 
 
-def test_png_of_a_csv_is_written_with_one_row_per_node(tmp_path, monkeypatch):
-    result = invoke(str(FIXTURES / "arm_quat.csv"), "-o", "arm.png", cwd=tmp_path, monkeypatch=monkeypatch)
+def test_png_of_a_csv_is_written_with_one_row_per_node(tmp_path):
+    result = AsProcess(invoke("plot", str(FIXTURES / "arm_quat.csv"), "-o", "arm.png", cwd=tmp_path))
     assert result.returncode == 0, result.stderr
     data = (tmp_path / "arm.png").read_bytes()
     width, height = png_size(data)
-    one_node = invoke(
-        str(FIXTURES / "arm_quat.csv"),
-        "-o",
-        "one.png",
-        "--only",
-        "elbow",
-        cwd=tmp_path,
-        monkeypatch=monkeypatch,
+    one_node = AsProcess(
+        invoke(
+            "plot",
+            str(FIXTURES / "arm_quat.csv"),
+            "-o",
+            "one.png",
+            "--only",
+            "elbow",
+            cwd=tmp_path,
+        )
     )
     assert one_node.returncode == 0, one_node.stderr
     one_width, one_height = png_size((tmp_path / "one.png").read_bytes())
@@ -79,23 +58,31 @@ def test_png_of_a_csv_is_written_with_one_row_per_node(tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["arm.png", "one.png"]  # no temporary left
 
 
-def test_compare_reports_the_largest_angle_between_the_files(tmp_path, monkeypatch):
+def test_compare_reports_the_largest_angle_between_the_files(tmp_path):
     _turn_csv(tmp_path / "exact.csv", 0.0)
     _turn_csv(tmp_path / "off.csv", 10.0)
-    result = invoke(
-        "exact.csv", "--compare", "off.csv", "-o", "cmp.png", cwd=tmp_path, monkeypatch=monkeypatch
+    result = AsProcess(
+        invoke(
+            "plot",
+            "exact.csv",
+            "--compare",
+            "off.csv",
+            "-o",
+            "cmp.png",
+            cwd=tmp_path,
+        )
     )
     assert result.returncode == 0, result.stderr
     # The middle key is 10 degrees off, and slerp carries that linearly to the neighbouring keys.
     assert "largest angle between them 10 deg (node 'hinge' at 0.5 s)" in result.stderr
     three_columns, _ = png_size((tmp_path / "cmp.png").read_bytes())
-    alone = invoke("exact.csv", "-o", "alone.png", cwd=tmp_path, monkeypatch=monkeypatch)
+    alone = AsProcess(invoke("plot", "exact.csv", "-o", "alone.png", cwd=tmp_path))
     assert alone.returncode == 0, alone.stderr
     assert three_columns > png_size((tmp_path / "alone.png").read_bytes())[0] * 1.3
 
 
 def test_help_has_examples():
-    result = CliRunner().invoke(cli, ["plot", "--help"], prog_name="quatconv")
+    result = invoke("plot", "--help", prog_name="quatconv")
     assert result.exit_code == 0
     assert "Examples:\n    quatconv plot door.glb -o door.png" in result.output
     assert "--compare OTHER" in result.output and "--euler SEQ" in result.output

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import re
 
-from click.testing import CliRunner
-
-from quatconv.cli.main import cli
+from tests.cli.runner import invoke
 from tests.paths import ROOT
 
 README = (ROOT / "README.md").read_text()
@@ -15,7 +13,7 @@ README = (ROOT / "README.md").read_text()
 def test_readme_quotes_convert_help_exactly():
     block = re.search(r"<!-- help:convert -->\n```\n(.*?)```\n<!-- /help:convert -->", README, re.S)
     assert block, "README lacks the convert --help block"
-    result = CliRunner().invoke(cli, ["convert", "--help"], prog_name="quatconv")
+    result = invoke("convert", "--help", prog_name="quatconv")
     assert result.exit_code == 0
     assert block.group(1) == result.output
 
@@ -35,7 +33,7 @@ def test_readme_shows_what_make_demo_prints(tmp_path, monkeypatch):
     (tmp_path / "build").mkdir()
     fixture = ROOT / "fixtures" / "door_euler.csv"
     (tmp_path / "fixtures" / "door_euler.csv").write_bytes(fixture.read_bytes())
-    result = CliRunner().invoke(cli, command)
+    result = invoke(*command)
     assert result.exit_code == 0, result.output
     assert result.stderr.strip() == block.group(1)
 
@@ -49,6 +47,6 @@ def test_readme_reduction_example_is_what_quatconv_prints(tmp_path, monkeypatch)
     (tmp_path / "build").mkdir()
     fixture = ROOT / "fixtures" / "arm_quat.csv"
     (tmp_path / "fixtures" / "arm_quat.csv").write_bytes(fixture.read_bytes())
-    result = CliRunner().invoke(cli, block.group(1).split())
+    result = invoke(*block.group(1).split())
     assert result.exit_code == 0, result.output
     assert result.stderr.strip() == block.group(2)

@@ -10,21 +10,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from scipy.spatial.transform import Rotation, Slerp
 
-from quatconv.cli.main import cli
 from tests import gltf_readback, spec_eval
+from tests.cli.runner import convert
 from tests.paths import REAL_GLTF
 
 REAL = REAL_GLTF
-
-
-def run(*args: str):
-    return CliRunner().invoke(cli, ["convert", *args], catch_exceptions=False)
 
 
 def piecewise_quats(segments: int, keys_each: int, seed: int) -> np.ndarray:
@@ -75,7 +70,7 @@ def test_csv_reduction_meets_the_bound_in_the_written_file(tmp_path):
     tracks = {"spin": piecewise_quats(4, 150, seed=1), "sway": smooth_quats(601, 60.0)}
     src = write_quat_csv(tmp_path / "in.csv", tracks)
     out = tmp_path / "out.glb"
-    result = run(str(src), "-o", str(out), "--max-error", "0.05")
+    result = convert(str(src), "-o", str(out), "--max-error", "0.05")
     assert result.exit_code == 0, result.output
     channels = gltf_readback.animations(out)["in"]
     for node, quats in tracks.items():
@@ -99,10 +94,10 @@ def test_csv_reduction_meets_the_bound_in_the_written_file(tmp_path):
 def test_gltf_input_reduction_with_and_without_fps(tmp_path, fps):
     src_csv = write_quat_csv(tmp_path / "baked.csv", {"arm": smooth_quats(1201, 120.0)}, fps=120.0)
     baked = tmp_path / "baked.glb"
-    assert run(str(src_csv), "-o", str(baked)).exit_code == 0
+    assert convert(str(src_csv), "-o", str(baked)).exit_code == 0
     out = tmp_path / "out.glb"
     extra = ["--fps", fps] if fps else []
-    result = run(str(baked), "-o", str(out), "--max-error", "0.02", "--verify", *extra)
+    result = convert(str(baked), "-o", str(out), "--max-error", "0.02", "--verify", *extra)
     assert result.exit_code == 0, result.output
     t0, q0, _ = gltf_readback.animations(baked)["baked"][("arm", "rotation")]
     t1, q1, _ = gltf_readback.animations(out)["baked"][("arm", "rotation")]
@@ -123,7 +118,7 @@ def test_max_error_zero_is_lossless(tmp_path):
     noisy = Rotation.from_rotvec(rng.normal(0, 0.2, (300, 3))).as_quat()
     src = write_quat_csv(tmp_path / "in.csv", {"straight": straight, "noisy": noisy})
     out = tmp_path / "out.glb"
-    result = run(str(src), "-o", str(out), "--max-error", "0", "--verify")
+    result = convert(str(src), "-o", str(out), "--max-error", "0", "--verify")
     assert result.exit_code == 0, result.output
     channels = gltf_readback.animations(out)["in"]
     assert len(channels[("straight", "rotation")][0]) == 2
@@ -137,7 +132,7 @@ def test_step_tracks_keep_their_switch_times(tmp_path):
     quats = np.repeat(piecewise_quats(3, 1, seed=2), [5, 7, 3, 6], axis=0)
     src = write_quat_csv(tmp_path / "in.csv", {"lamp": quats}, fps=10.0)
     out = tmp_path / "out.glb"
-    result = run(str(src), "-o", str(out), "--interpolation", "step", "--max-error", "0.01", "--verify")
+    result = convert(str(src), "-o", str(out), "--interpolation", "step", "--max-error", "0.01", "--verify")
     assert result.exit_code == 0, result.output
     times, values, interpolation = gltf_readback.animations(out)["in"][("lamp", "rotation")]
     assert interpolation == "STEP"
@@ -151,7 +146,7 @@ def test_cubicspline_input_becomes_linear_within_the_bound(tmp_path, allow_issue
     source = REAL / "blender_io" / "01_cs_translate" / "01_cs_translate.gltf"
     allow_issues_of(source)
     out = tmp_path / "out.glb"
-    result = run(str(source), "-o", str(out), "--max-error-translation", "0.001", "--verify")
+    result = convert(str(source), "-o", str(out), "--max-error-translation", "0.001", "--verify")
     assert result.exit_code == 0, result.output
     ((t0, v0, interp0),) = gltf_readback.animations_by_index(source)[0].values()
     ((t1, v1, interp1),) = gltf_readback.animations_by_index(out)[0].values()
@@ -165,13 +160,17 @@ def test_cubicspline_input_becomes_linear_within_the_bound(tmp_path, allow_issue
 def test_integer_rotation_storage_is_part_of_the_bound(tmp_path):
     src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(601, 60.0)})
     out = tmp_path / "out.glb"
-    result = run(str(src), "-o", str(out), "--max-error", "0.05", "--rotation-storage", "short", "--verify")
+    result = convert(
+        str(src), "-o", str(out), "--max-error", "0.05", "--rotation-storage", "short", "--verify"
+    )
     assert result.exit_code == 0, result.output
     t, q, _ = gltf_readback.animations(out)["in"][("arm", "rotation")]
     src_t = (np.arange(601) / 60.0).astype(np.float32).astype(np.float64)
     assert slerp_error_deg(src_t, smooth_quats(601, 60.0), t, q).max() <= 0.05 + 1e-7
     # 8-bit storage is about a degree off on its own: a bound below that cannot be met, and says why.
-    result = run(str(src), "-o", str(tmp_path / "b.glb"), "--max-error", "0.05", "--rotation-storage", "byte")
+    result = convert(
+        str(src), "-o", str(tmp_path / "b.glb"), "--max-error", "0.05", "--rotation-storage", "byte"
+    )
     assert result.exit_code == 2
     assert "as the file stores them are already" in result.output and "'arm' rotation" in result.output
     assert not (tmp_path / "b.glb").exists()
@@ -188,14 +187,14 @@ def test_drop_constant_moves_the_value_onto_the_node(tmp_path):
     src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(n, 60.0)}, extra=extra)
     kept = tmp_path / "kept.glb"
     assert (
-        run(str(src), "-o", str(kept), "--max-error", "0.05", "--max-error-translation", "1e-4").exit_code
+        convert(str(src), "-o", str(kept), "--max-error", "0.05", "--max-error-translation", "1e-4").exit_code
         == 0
     )
     channels = gltf_readback.animations(kept)["in"]
     assert len(channels[("arm", "translation")][0]) == 1  # constant within the bound: one key
     assert len(channels[("arm", "scale")][0]) == n  # no scale bound: not reduced
     out = tmp_path / "out.glb"
-    result = run(
+    result = convert(
         str(src), "-o", str(out), "--max-error", "0.05", "--max-error-translation", "1e-4", "--drop-constant",
         "--verify", "--report", str(tmp_path / "r.json"),
     )  # fmt: skip
@@ -219,11 +218,11 @@ def test_drop_constant_keeps_a_channel_another_animation_would_lose(tmp_path):
     idle = write_quat_csv(tmp_path / "idle.csv", {"arm": piecewise_quats(1, n - 1, 3)}, extra=raised)
     wave = write_quat_csv(tmp_path / "wave.csv", {"arm": smooth_quats(n, 60.0)})
     model = tmp_path / "model.glb"
-    assert run(str(wave), "-o", str(model)).exit_code == 0
+    assert convert(str(wave), "-o", str(model)).exit_code == 0
     both = tmp_path / "both.glb"
-    assert run(str(idle), "--model", str(model), "-o", str(both)).exit_code == 0
+    assert convert(str(idle), "--model", str(model), "-o", str(both)).exit_code == 0
     out = tmp_path / "out.glb"
-    result = run(
+    result = convert(
         str(both), "-o", str(out), "--max-error", "0.01", "--max-error-translation", "1e-4", "--drop-constant",
         "--verify",
     )  # fmt: skip
@@ -237,7 +236,7 @@ def test_drop_constant_keeps_a_channel_another_animation_would_lose(tmp_path):
 def test_many_channels_give_one_summary_line(tmp_path):
     tracks = {f"bone{i:02d}": smooth_quats(121, 60.0) for i in range(25)}
     src = write_quat_csv(tmp_path / "in.csv", tracks)
-    result = run(str(src), "-o", str(tmp_path / "o.glb"), "--max-error", "0.05")
+    result = convert(str(src), "-o", str(tmp_path / "o.glb"), "--max-error", "0.05")
     assert result.exit_code == 0, result.output
     line = next(x for x in result.output.splitlines() if "reduction" in x)
     assert "25 channels, 3,025 ->" in line and "worst rotation" in line and "--report json" in line
@@ -246,7 +245,7 @@ def test_many_channels_give_one_summary_line(tmp_path):
 
 def test_verify_needs_a_file(tmp_path):
     src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(31, 60.0)})
-    result = run(str(src), "-o", "-", "--verify")
+    result = convert(str(src), "-o", "-", "--verify")
     assert result.exit_code == 2 and "needs -o FILE" in result.output
 
 
@@ -255,7 +254,7 @@ def test_verify_needs_a_file(tmp_path):
 
 def test_max_step_zero_turns_the_step_limit_off_not_the_reduction(tmp_path):
     src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(601, 60.0)})
-    result = run(str(src), "-o", str(tmp_path / "o.glb"), "--max-error", "0.05", "--max-step", "0")
+    result = convert(str(src), "-o", str(tmp_path / "o.glb"), "--max-error", "0.05", "--max-step", "0")
     assert result.exit_code == 0, result.output
     times, _, _ = gltf_readback.animations(tmp_path / "o.glb")["in"][("arm", "rotation")]
     assert len(times) * 5 <= 601
@@ -269,7 +268,7 @@ def test_storage_that_tips_a_near_half_turn_is_refused(tmp_path):
         "1,-0.33493125465779794,0.4428207563605285,-0.03952193144615264,0.8307640154246021\n"
     )
     out = tmp_path / "t.glb"
-    result = run(str(src), "-o", str(out), "--rotation-storage", "byte", "--max-error", "5")
+    result = convert(str(src), "-o", str(out), "--rotation-storage", "byte", "--max-error", "5")
     assert result.exit_code == 2
     assert "180 deg off at t=0.5 s between two keys, over the bound 5 deg" in result.output
     assert not out.exists()
@@ -287,7 +286,7 @@ def test_verify_holds_integer_storage_to_the_stored_curve(tmp_path):
     for storage in ("byte", "short"):
         for bound in ([], ["--max-error", "0"]):
             out = tmp_path / f"{storage}{len(bound)}.glb"
-            result = run(
+            result = convert(
                 str(src), "-o", str(out), "--rotation-storage", storage, "--verify", "--time-offset", "none",
                 *bound,
             )  # fmt: skip
@@ -304,7 +303,9 @@ def test_drop_constant_and_verify_on_a_model_node_with_a_matrix(tmp_path, rigged
     rows += [f"Bone1,{t},0,0,{np.sin(t / 4):.8f},{np.cos(t / 4):.8f}" for t in (0, 1, 2)]
     csv.write_text("\n".join(rows) + "\n")
     out = tmp_path / "out.gltf"
-    result = run(str(csv), "--model", str(model), "-o", str(out), "--append", "--drop-constant", "--verify")
+    result = convert(
+        str(csv), "--model", str(model), "-o", str(out), "--append", "--drop-constant", "--verify"
+    )
     assert result.exit_code == 0, result.output
     written = json.loads(out.read_text())
     channels = written["animations"][-1]["channels"]
@@ -314,7 +315,7 @@ def test_drop_constant_and_verify_on_a_model_node_with_a_matrix(tmp_path, rigged
 def test_drop_constant_needs_one_value_not_keys_within_a_huge_bound(tmp_path):
     src = write_quat_csv(tmp_path / "in.csv", {"arm": smooth_quats(601, 60.0)})
     out = tmp_path / "o.glb"
-    result = run(str(src), "-o", str(out), "--max-error", "100", "--drop-constant", "--verify")
+    result = convert(str(src), "-o", str(out), "--max-error", "100", "--drop-constant", "--verify")
     assert result.exit_code == 0, result.output
     assert ("arm", "rotation") in gltf_readback.animations(out)["in"]
 
@@ -323,7 +324,7 @@ def test_max_error_zero_keeps_a_spline_as_it_is(tmp_path, allow_issues_of):
     source = REAL / "blender_io" / "01_cs_rotate" / "01_cs_rotate.gltf"
     allow_issues_of(source)
     out = tmp_path / "out.glb"
-    result = run(str(source), "-o", str(out), "--max-error", "0", "--verify")
+    result = convert(str(source), "-o", str(out), "--max-error", "0", "--verify")
     assert result.exit_code == 0, result.output
     ((t0, v0, i0),) = gltf_readback.animations_by_index(source)[0].values()
     ((t1, v1, i1),) = gltf_readback.animations_by_index(out)[0].values()

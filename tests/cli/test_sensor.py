@@ -9,25 +9,17 @@ from __future__ import annotations
 
 import math
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from scipy.spatial.transform import Rotation
 
-from quatconv.cli.main import cli
 from quatconv.core.basis import FRAME_PRESETS, change_basis_rotations, change_basis_vectors
 from quatconv.core.interpolate import sample
 from quatconv.core.model import Track
 from tests import gltf_readback, oracle
-
-QUATCONV = [sys.executable, "-m", "quatconv"]
-
-
-def run(*args: object):
-    return CliRunner().invoke(cli, ["convert", *map(str, args)])
+from tests.cli.runner import convert
 
 
 def write_csv(path: Path, header: str, rows: list) -> Path:
@@ -155,7 +147,7 @@ def test_multi_turn_motion_survives(tmp_path, case, total, max_step):
     src = write_csv(tmp_path / "turn.csv", header, rows)
     out = tmp_path / "turn.glb"
     extra = ["--max-step", max_step] if max_step is not None else []
-    result = run(src, "-o", out, *args, *extra)
+    result = convert(src, "-o", out, *args, *extra)
     assert result.exit_code == 0, result.output
     times, values = rotation_keys(out)
     limit = 90 if max_step is None else max_step
@@ -176,7 +168,7 @@ def test_multi_turn_motion_survives(tmp_path, case, total, max_step):
 def test_max_step_0_keeps_the_keys_as_they_are(tmp_path):
     src = write_csv(tmp_path / "spin.csv", "time,rx,ry,rz", [[0, 0, 0, 0], [2, 0, 0, 720]])
     out = tmp_path / "spin.glb"
-    result = run(src, "-o", out, "--euler", "xyz", "--degrees", "--max-step", 0)
+    result = convert(src, "-o", out, "--euler", "xyz", "--degrees", "--max-step", 0)
     assert result.exit_code == 0, result.output
     times, values = rotation_keys(out)
     assert times.tolist() == [0, 2]
@@ -185,7 +177,7 @@ def test_max_step_0_keeps_the_keys_as_they_are(tmp_path):
     assert np.abs(turn_about(dense, [0, 0, 1])).max() < 1e-4
     three_quarter = write_csv(tmp_path / "door.csv", "time,rx,ry,rz", [[0, 0, 0, 0], [2, 0, 0, 270]])
     out2 = tmp_path / "door.glb"
-    assert run(three_quarter, "-o", out2, "--euler", "xyz", "--degrees", "--max-step", 0).exit_code == 0
+    assert convert(three_quarter, "-o", out2, "--euler", "xyz", "--degrees", "--max-step", 0).exit_code == 0
     _, _, dense = dense_samples(*rotation_keys(out2), 201)
     assert turn_about(dense, [0, 0, 1])[-1] == pytest.approx(-90, abs=1e-3)
 
@@ -209,7 +201,7 @@ def _travel(out: Path) -> tuple[np.ndarray, np.ndarray]:
 def test_wrapped_yaw_takes_the_short_way(tmp_path, radians):
     src, args = _yaw_file(tmp_path, [170, 179, -179, -170], radians)
     out = tmp_path / "yaw.glb"
-    result = run(src, "-o", out, *args)
+    result = convert(src, "-o", out, *args)
     assert result.exit_code == 0, result.output
     times, turn = _travel(out)
     assert len(times) == 4, "no keys are needed for steps of 9, 2 and 9 degrees"
@@ -224,7 +216,7 @@ def test_wrapped_yaw_takes_the_short_way(tmp_path, radians):
 def test_wrapped_yaw_with_unwrap_never_goes_the_long_way(tmp_path, radians):
     src, args = _yaw_file(tmp_path, [170, 179, -179, -170], radians)
     out = tmp_path / "yaw.glb"
-    result = run(src, "-o", out, *args, "--unwrap", "never")
+    result = convert(src, "-o", out, *args, "--unwrap", "never")
     assert result.exit_code == 0, result.output
     times, turn = _travel(out)
     # 179 -> -179 as written is 358 degrees back: four parts of 89.5 degrees, three keys added.
@@ -237,7 +229,7 @@ def test_wrapped_yaw_with_unwrap_never_goes_the_long_way(tmp_path, radians):
 def test_a_curve_beyond_180_degrees_is_taken_as_written(tmp_path):
     src, args = _yaw_file(tmp_path, [0, 270, 540], radians=False)
     out = tmp_path / "yaw.glb"
-    result = run(src, "-o", out, *args)
+    result = convert(src, "-o", out, *args)
     assert result.exit_code == 0, result.output
     times, turn = _travel(out)
     assert len(times) == 7
@@ -258,7 +250,7 @@ def test_quaternion_steps_over_max_step_get_one_warning(tmp_path):
     # Steps of 150, 150 and 10 degrees: lines 3 and 4 turn more than 90 degrees from their previous key.
     src = write_csv(tmp_path / "q.csv", "time,qx,qy,qz,qw", _z_quat_rows([0, 1, 2, 3], [0, 150, 300, 310]))
     out = tmp_path / "q.glb"
-    result = run(src, "-o", out)
+    result = convert(src, "-o", out)
     assert result.exit_code == 0, result.output
     assert result.stderr.count("[W-AMBIGUOUS-STEP]") == 1
     (line,) = [x for x in result.stderr.splitlines() if "W-AMBIGUOUS-STEP" in x]
@@ -266,9 +258,9 @@ def test_quaternion_steps_over_max_step_get_one_warning(tmp_path):
     assert "first at line 3" in line
     times, _ = rotation_keys(out)
     assert len(times) == 4, "quaternion keys are kept: they carry no turn count"
-    silent = run(src, "-o", out, "--max-step", 0)
+    silent = convert(src, "-o", out, "--max-step", 0)
     assert silent.exit_code == 0 and "W-AMBIGUOUS-STEP" not in silent.stderr
-    wider = run(src, "-o", out, "--max-step", 160)
+    wider = convert(src, "-o", out, "--max-step", 160)
     assert wider.exit_code == 0 and "W-AMBIGUOUS-STEP" not in wider.stderr
 
 
@@ -298,7 +290,7 @@ def _imu_file(tmp_path: Path, unit: str) -> Path:
 def test_epoch_imu_log_starts_at_0_with_exact_spacing(tmp_path, unit):
     src = _imu_file(tmp_path, unit)
     out = tmp_path / "imu.glb"
-    result = run(src, "-o", out, *(["--time-unit", unit] if unit != "s" else []))
+    result = convert(src, "-o", out, *(["--time-unit", unit] if unit != "s" else []))
     assert result.exit_code == 0, result.output
     times, values = rotation_keys(out)
     assert times.size == IMU_ROWS
@@ -316,7 +308,7 @@ def test_epoch_imu_log_starts_at_0_with_exact_spacing(tmp_path, unit):
 def test_epoch_log_with_time_offset_none_fails_located(tmp_path):
     src = _imu_file(tmp_path, "s")
     out = tmp_path / "imu.glb"
-    result = run(src, "-o", out, "--time-offset", "none")
+    result = convert(src, "-o", out, "--time-offset", "none")
     assert result.exit_code == 3, result.output
     error = result.stderr.strip().splitlines()[-1]
     assert re.match(rf"Error: {re.escape(str(src))}:3: ", error), error
@@ -327,7 +319,7 @@ def test_epoch_log_with_time_offset_none_fails_located(tmp_path):
 def test_epoch_log_with_explicit_time_offset(tmp_path):
     src = _imu_file(tmp_path, "s")
     out = tmp_path / "imu.glb"
-    result = run(src, "-o", out, "--time-offset", EPOCH_S)
+    result = convert(src, "-o", out, "--time-offset", EPOCH_S)
     assert result.exit_code == 0, result.output
     times, _ = rotation_keys(out)
     assert times[0] == 0 and np.abs(np.diff(times) - 0.01).max() <= 1e-5
@@ -336,7 +328,7 @@ def test_epoch_log_with_explicit_time_offset(tmp_path):
 def test_explicit_time_offset_note_does_not_claim_a_start_at_0(tmp_path):
     src = write_csv(tmp_path / "late.csv", "time,qx,qy,qz,qw", _z_quat_rows([101, 102, 103], [0, 10, 20]))
     out = tmp_path / "late.glb"
-    result = run(src, "-o", out, "--time-offset", 100)
+    result = convert(src, "-o", out, "--time-offset", 100)
     assert result.exit_code == 0, result.output
     times, _ = rotation_keys(out)
     assert times.tolist() == [1, 2, 3]
@@ -349,13 +341,15 @@ def test_explicit_time_offset_note_does_not_claim_a_start_at_0(tmp_path):
 def test_frame_numbers_with_a_frame_rate(tmp_path):
     src = write_csv(tmp_path / "f.csv", "time,rx,ry,rz", [[k, 0, 0, 2 * k] for k in range(49)])
     out = tmp_path / "f.glb"
-    result = run(src, "-o", out, "--euler", "xyz", "--degrees", "--time-unit", "frame", "--frame-rate", 24)
+    result = convert(
+        src, "-o", out, "--euler", "xyz", "--degrees", "--time-unit", "frame", "--frame-rate", 24
+    )
     assert result.exit_code == 0, result.output
     times, values = rotation_keys(out)
     np.testing.assert_array_equal(times, (np.arange(49) / 24).astype(np.float32))
     expected = Rotation.from_euler("z", 2 * np.arange(49)[:, None], degrees=True)
     assert oracle.max_angle_deg(values, expected) < 1e-4
-    missing = run(src, "-o", tmp_path / "g.glb", "--euler", "xyz", "--degrees", "--time-unit", "frame")
+    missing = convert(src, "-o", tmp_path / "g.glb", "--euler", "xyz", "--degrees", "--time-unit", "frame")
     assert missing.exit_code == 2 and "--frame-rate" in missing.stderr
     assert not (tmp_path / "g.glb").exists()
 
@@ -365,11 +359,11 @@ def test_unsorted_rows_are_an_error_unless_sort(tmp_path):
     order = [0, 2, 1, 3]
     src = write_csv(tmp_path / "uns.csv", "time,qx,qy,qz,qw", _z_quat_rows(order, [20 * t for t in order]))
     out = tmp_path / "uns.glb"
-    refused = run(src, "-o", out)
+    refused = convert(src, "-o", out)
     assert refused.exit_code == 3, refused.output
     assert f"{src}:4:" in refused.stderr and "--sort" in refused.stderr
     assert not out.exists()
-    result = run(src, "-o", out, "--sort")
+    result = convert(src, "-o", out, "--sort")
     assert result.exit_code == 0, result.output
     times, values = rotation_keys(out)
     assert times.tolist() == [0, 1, 2, 3]
@@ -385,7 +379,7 @@ def _dup_file(tmp_path: Path) -> Path:
 def test_duplicate_times_are_an_error_by_default(tmp_path):
     src = _dup_file(tmp_path)
     out = tmp_path / "dup.glb"
-    result = run(src, "-o", out)
+    result = convert(src, "-o", out)
     assert result.exit_code == 3, result.output
     assert f"{src}:4:" in result.stderr and "--duplicates" in result.stderr
     assert not out.exists()
@@ -395,7 +389,7 @@ def test_duplicate_times_are_an_error_by_default(tmp_path):
 def test_duplicate_policies(tmp_path, policy, degrees):
     src = _dup_file(tmp_path)
     out = tmp_path / "dup.glb"
-    result = run(src, "-o", out, "--duplicates", policy)
+    result = convert(src, "-o", out, "--duplicates", policy)
     assert result.exit_code == 0, result.output
     assert "[I-DUPLICATES-MERGED]" in result.stderr
     times, values = rotation_keys(out)
@@ -407,7 +401,7 @@ def test_duplicate_policies(tmp_path, policy, degrees):
 def test_duplicate_mean_of_euler_angles(tmp_path):
     src = write_csv(tmp_path / "e.csv", "time,rx,ry,rz", [[0, 0, 0, 0], [1, 0, 0, 10], [1, 0, 0, 30]])
     out = tmp_path / "e.glb"
-    result = run(src, "-o", out, "--euler", "xyz", "--degrees", "--duplicates", "mean")
+    result = convert(src, "-o", out, "--euler", "xyz", "--degrees", "--duplicates", "mean")
     assert result.exit_code == 0, result.output
     _, values = rotation_keys(out)
     assert oracle.max_angle_deg(values, Rotation.from_euler("z", [[0], [20]], degrees=True)) < 1e-4
@@ -429,7 +423,7 @@ ANGLES = np.array([[10.0, 20.0, 30.0], [-40.0, 50.0, 70.0], [80.0, -30.0, 120.0]
 def test_euler_preset_means_its_documented_sequence(tmp_path, preset, seq):
     src = write_csv(tmp_path / "e.csv", "time,rx,ry,rz", [[t, *a] for t, a in enumerate(ANGLES)])
     out = tmp_path / "e.glb"
-    result = run(src, "-o", out, "--euler", preset, "--degrees", "--max-step", 0)
+    result = convert(src, "-o", out, "--euler", preset, "--degrees", "--max-step", 0)
     assert result.exit_code == 0, result.output
     _, values = rotation_keys(out)
     # scipy takes the angles in the order of the letters; rx ry rz are the angles about x, y, z.
@@ -443,7 +437,7 @@ def test_euler_preset_means_its_documented_sequence(tmp_path, preset, seq):
 @pytest.mark.parametrize("preset", ["blender:XXY", "maya:abc", "houdini:xyz"])
 def test_unknown_preset_is_a_usage_error_listing_the_presets(tmp_path, preset):
     src = write_csv(tmp_path / "e.csv", "time,rx,ry,rz", [[0, 0, 0, 0]])
-    result = run(src, "-o", tmp_path / "e.glb", "--euler", preset, "--degrees")
+    result = convert(src, "-o", tmp_path / "e.glb", "--euler", preset, "--degrees")
     assert result.exit_code == 2, result.output
     assert "presets:" in result.stderr
     for name in PRESETS:
@@ -497,7 +491,7 @@ def test_source_frame_turns_up_into_gltf_y(tmp_path, case):
             rows.append([node, t, *(f"{c:.12g}" for c in q), *(up * move)])
     src = write_csv(tmp_path / "f.csv", "node,time,qx,qy,qz,qw,tx,ty,tz", rows)
     out = tmp_path / "f.glb"
-    result = run(src, "-o", out, *args)
+    result = convert(src, "-o", out, *args)
     assert result.exit_code == 0, result.output
     _, values = rotation_keys(out, "up")
     about_y = Rotation.from_euler("y", [[0], [90], [180]], degrees=True)
@@ -548,11 +542,11 @@ def _x_quat_rows(times: list[float], degrees: list[float]) -> list[list]:
 def test_left_handed_map_needs_allow_mirror(tmp_path):
     src = _x_turn_file(tmp_path)
     out = tmp_path / "m.glb"
-    refused = run(src, "-o", out, "--axes", "x,y,-z")
+    refused = convert(src, "-o", out, "--axes", "x,y,-z")
     assert refused.exit_code == 2, refused.output
     assert "left-handed" in refused.stderr and "--allow-mirror" in refused.stderr
     assert not out.exists()
-    result = run(src, "-o", out, "--axes", "x,y,-z", "--allow-mirror")
+    result = convert(src, "-o", out, "--axes", "x,y,-z", "--allow-mirror")
     assert result.exit_code == 0, result.output
     # Mirrored in the xy plane, a turn about +x becomes the opposite turn about +x.
     _, values = rotation_keys(out)
@@ -561,7 +555,7 @@ def test_left_handed_map_needs_allow_mirror(tmp_path):
 
 def test_source_frame_and_axes_together_is_a_usage_error(tmp_path):
     src = _x_turn_file(tmp_path)
-    result = run(src, "-o", tmp_path / "m.glb", "--source-frame", "z-up", "--axes", "x,z,-y")
+    result = convert(src, "-o", tmp_path / "m.glb", "--source-frame", "z-up", "--axes", "x,z,-y")
     assert result.exit_code == 2, result.output
     assert "--source-frame or --axes, not both" in result.stderr
     assert not (tmp_path / "m.glb").exists()
@@ -585,7 +579,7 @@ def _rest_file(tmp_path: Path) -> Path:
 def test_relative_to_expresses_rotations_relative_to_a_reference(tmp_path, spec):
     src = _rest_file(tmp_path)
     out = tmp_path / "rest.glb"
-    result = run(src, "-o", out, "--relative-to", spec)
+    result = convert(src, "-o", out, "--relative-to", spec)
     assert result.exit_code == 0, result.output
     for node, rots in (("a", REST_A), ("b", REST_B)):
         if spec.startswith("quat:"):
@@ -605,14 +599,14 @@ def test_relative_to_expresses_rotations_relative_to_a_reference(tmp_path, spec)
 
 @pytest.mark.parametrize("spec", ["frame:x", "quat:1,2,3", "nope", "frame:-1"])
 def test_relative_to_bad_spec_is_a_usage_error(tmp_path, spec):
-    result = run(_rest_file(tmp_path), "-o", tmp_path / "rest.glb", "--relative-to", spec)
+    result = convert(_rest_file(tmp_path), "-o", tmp_path / "rest.glb", "--relative-to", spec)
     assert result.exit_code == 2, result.output
     assert "--relative-to" in result.stderr and "first, frame:N or quat:x,y,z,w" in result.stderr
     assert not (tmp_path / "rest.glb").exists()
 
 
 def test_relative_to_a_frame_beyond_the_keys_is_an_input_error(tmp_path):
-    result = run(_rest_file(tmp_path), "-o", tmp_path / "rest.glb", "--relative-to", "frame:4")
+    result = convert(_rest_file(tmp_path), "-o", tmp_path / "rest.glb", "--relative-to", "frame:4")
     assert result.exit_code == 3, result.output
     assert "frame:4" in result.stderr and "only 4 rotation keys" in result.stderr
     assert not (tmp_path / "rest.glb").exists()
@@ -627,7 +621,7 @@ def test_loop_ends_on_the_first_pose_one_median_step_later(tmp_path):
     rows = [[t, *(f"{c:.12g}" for c in q), t, 0, 0] for t, q in zip(times, rots.as_quat(), strict=True)]
     src = write_csv(tmp_path / "loop.csv", "time,qx,qy,qz,qw,tx,ty,tz", rows)
     out = tmp_path / "loop.glb"
-    result = run(src, "-o", out, "--loop")
+    result = convert(src, "-o", out, "--loop")
     assert result.exit_code == 0, result.output
     out_times, values = rotation_keys(out)
     np.testing.assert_allclose(out_times, [0, 0.5, 1, 2, 2.5])  # median step 0.5
@@ -671,7 +665,7 @@ def assert_first_frames(summary: str, first: dict[str, np.ndarray]) -> None:
 def test_dry_run_writes_nothing_and_prints_frame_0_of_each_node(tmp_path):
     src, first = _two_node_file(tmp_path)
     before = sorted(tmp_path.iterdir())
-    result = run(src, "--dry-run", "--euler", "ZXY", "--degrees", "--time-unit", "ms")
+    result = convert(src, "--dry-run", "--euler", "ZXY", "--degrees", "--time-unit", "ms")
     assert result.exit_code == 0, result.output
     assert result.stdout == ""
     assert sorted(tmp_path.iterdir()) == before
@@ -681,20 +675,20 @@ def test_dry_run_writes_nothing_and_prints_frame_0_of_each_node(tmp_path):
     assert summary.startswith(f"quatconv: {src}: dry run, nothing written; frame 0 as (x, y, z, w): ")
     assert_first_frames(summary, first)
     # Given -o, a dry run still writes nothing.
-    with_output = run(src, "--dry-run", "-o", tmp_path / "walk.glb", "--euler", "ZXY", "--degrees")
+    with_output = convert(src, "--dry-run", "-o", tmp_path / "walk.glb", "--euler", "ZXY", "--degrees")
     assert with_output.exit_code == 0 and not (tmp_path / "walk.glb").exists()
 
 
 def test_missing_output_without_dry_run_is_a_usage_error(tmp_path):
     src, _ = _two_node_file(tmp_path)
-    result = run(src, "--euler", "ZXY", "--degrees")
+    result = convert(src, "--euler", "ZXY", "--degrees")
     assert result.exit_code == 2 and "--dry-run" in result.stderr
 
 
 def test_read_line_names_the_conventions_before_the_summary(tmp_path):
     src, _ = _two_node_file(tmp_path)
     out = tmp_path / "walk.glb"
-    result = run(src, "-o", out, "--euler", "ZXY", "--degrees", "--time-unit", "ms")
+    result = convert(src, "-o", out, "--euler", "ZXY", "--degrees", "--time-unit", "ms")
     assert result.exit_code == 0, result.output
     lines = result.stderr.splitlines()
     (read,) = [i for i, x in enumerate(lines) if " read as " in x]
@@ -710,7 +704,7 @@ def test_read_line_names_the_conventions_before_the_summary(tmp_path):
 
 def test_read_line_for_a_preset_in_radians_and_one_node(tmp_path):
     src = write_csv(tmp_path / "rpy.csv", "t,rx,ry,rz", [[0, 0.1, 0.2, 0.3], [0.5, 0.2, 0.3, 0.4]])
-    result = run(src, "-o", tmp_path / "rpy.gltf", "--euler", "ros-rpy", "--radians")
+    result = convert(src, "-o", tmp_path / "rpy.gltf", "--euler", "ros-rpy", "--radians")
     assert result.exit_code == 0, result.output
     (line,) = [x for x in result.stderr.splitlines() if " read as " in x]
     assert "read as euler ros-rpy = xyz (extrinsic, radians; columns rx ry rz)" in line

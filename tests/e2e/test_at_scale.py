@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import os
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
 from tests.paths import FIXTURES
+from tests.processes import run_process
 
 
 def test_empty_environment_and_a_read_only_input_folder(tmp_path):
@@ -22,16 +22,16 @@ def test_empty_environment_and_a_read_only_input_folder(tmp_path):
     work = tmp_path / "cwd"
     for folder in (normal, pure, work):
         folder.mkdir()
-    ok = subprocess.run(
-        [sys.executable, *args, "-o", str(normal / "door.glb")], capture_output=True, check=False
-    )
+    ok = run_process([sys.executable, *args, "-o", normal / "door.glb"], text=False)
     assert ok.returncode == 0, ok.stderr
     os.chmod(src, 0o555)
     try:
-        result = subprocess.run(
-            [sys.executable, *args, "-o", str(pure / "door.glb"), "--depfile", str(pure / "door.d")],
-            env={}, cwd=work, capture_output=True, check=False, timeout=300,
-        )  # fmt: skip
+        result = run_process(
+            [sys.executable, *args, "-o", pure / "door.glb", "--depfile", pure / "door.d"],
+            env={},
+            cwd=work,
+            text=False,
+        )
     finally:
         os.chmod(src, 0o755)
     assert result.returncode == 0, result.stderr
@@ -42,18 +42,20 @@ def test_empty_environment_and_a_read_only_input_folder(tmp_path):
 
 def test_bash_completion_script():
     quatconv = Path(sys.executable).parent / "quatconv"
-    result = subprocess.run(
-        [str(quatconv)], env={**os.environ, "_QUATCONV_COMPLETE": "bash_source"},
-        capture_output=True, text=True, check=False, timeout=60,
-    )  # fmt: skip
+    result = run_process([quatconv], env={**os.environ, "_QUATCONV_COMPLETE": "bash_source"}, timeout=60)
     assert result.returncode == 0
     assert (
         "_quatconv_completion()" in result.stdout
         and "complete -o nosort -F _quatconv_completion quatconv" in result.stdout
     )
-    words = subprocess.run(
-        [str(quatconv)], env={**os.environ, "_QUATCONV_COMPLETE": "bash_complete", "COMP_WORDS": "quatconv conv",
-                              "COMP_CWORD": "1"},
-        capture_output=True, text=True, check=False, timeout=60,
-    )  # fmt: skip
+    words = run_process(
+        [quatconv],
+        env={
+            **os.environ,
+            "_QUATCONV_COMPLETE": "bash_complete",
+            "COMP_WORDS": "quatconv conv",
+            "COMP_CWORD": "1",
+        },
+        timeout=60,
+    )
     assert "plain,convert" in words.stdout

@@ -10,21 +10,14 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from tests.paths import FIXTURES
+from tests.processes import QUATCONV, run
 
-QUATCONV = [sys.executable, "-m", "quatconv"]
 EULER = ["--euler", "XYZ", "--degrees"]
-
-
-def run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [*QUATCONV, *args], cwd=cwd, capture_output=True, text=True, timeout=300, check=False
-    )
 
 
 @pytest.fixture

@@ -12,15 +12,9 @@ from pathlib import Path
 import pytest
 
 from tests.paths import FIXTURES
+from tests.processes import run, run_process
 
-QUATCONV = [sys.executable, "-m", "quatconv"]
 DOOR = ["convert", str(FIXTURES / "door_euler.csv"), "--euler", "XYZ", "--degrees"]
-
-
-def run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [*QUATCONV, *args], cwd=cwd, capture_output=True, text=True, timeout=300, check=False
-    )
 
 
 def snapshot(folder: Path) -> dict[str, tuple[int, bytes]]:
@@ -117,10 +111,7 @@ def test_no_depfile_when_the_conversion_fails(tmp_path):
 
 def _make(folder: Path, *args: str) -> subprocess.CompletedProcess:
     quatconv = f"{sys.executable} -m quatconv"
-    return subprocess.run(
-        ["make", "-C", str(folder), f"QUATCONV={quatconv}", *args],
-        capture_output=True, text=True, timeout=600, check=False,
-    )  # fmt: skip
+    return run_process(["make", "-C", folder, f"QUATCONV={quatconv}", *args], timeout=600)
 
 
 def test_the_example_makefile(tmp_path):

@@ -6,10 +6,10 @@ Each import runs in a fresh interpreter, since this test process has long since 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
+
+from tests.processes import run
 
 CORE_MODULES = [
     "quatconv",
@@ -29,7 +29,7 @@ IO_MODULES = ("quatconv.io.csv.reader", "quatconv.io.gltf.writer", "quatconv.cli
 
 
 def run_python(code: str) -> str:
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    done = run(code=code, timeout=60)
     assert done.returncode == 0, done.stderr
     return done.stdout
 

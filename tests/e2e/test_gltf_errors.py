@@ -15,7 +15,6 @@ import os
 import resource
 import struct
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -23,6 +22,7 @@ import numpy as np
 import pytest
 
 from tests.gltf_builder import FLOAT, UNSIGNED_SHORT, GltfBuilder, door_builder, glb_container
+from tests.processes import run
 
 # Inputs here are broken on purpose; the few tests that convert successfully validate their output themselves.
 pytestmark = pytest.mark.no_validate
@@ -40,10 +40,11 @@ def _limit_memory() -> None:
 
 def run_convert(src: Path, out: Path) -> tuple[subprocess.CompletedProcess, float]:
     start = time.monotonic()
-    proc = subprocess.run(
-        [sys.executable, "-m", "quatconv", "convert", str(src), "-o", str(out)],
-        capture_output=True,
-        text=True,
+    proc = run(
+        "convert",
+        src,
+        "-o",
+        out,
         timeout=60,
         preexec_fn=_limit_memory,
         env={**os.environ, "OPENBLAS_NUM_THREADS": "1"},

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import re
 import subprocess
-import sys
 from pathlib import Path
 
 import jsonschema
@@ -15,8 +15,7 @@ import pytest
 from quatconv.core.health import PROBLEMS
 from tests.gltf_builder import SHORT, GltfBuilder
 from tests.paths import FIXTURES, REAL_GLTF, ROOT
-
-QUATCONV = [sys.executable, "-m", "quatconv"]
+from tests.processes import run
 
 # Quaternion keys (qw first in the file, as arm_quat.csv has it): key 2 is -q of a small turn (a sign
 # flip, and flips back at key 3), key 4 has length 1.2.
@@ -168,10 +167,8 @@ REPORT_SCHEMA = {
 }
 
 
-def run(*args: str, cwd: Path | None = None, stdin: bytes | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [*QUATCONV, "inspect", *args], cwd=cwd, input=stdin, capture_output=True, timeout=120
-    )
+run_inspect = functools.partial(run, "inspect", text=False, timeout=120)
+"""`quatconv inspect ARGS` in a child process (tests/processes.run), its output as bytes."""
 
 
 def report_of(result: subprocess.CompletedProcess) -> dict:
@@ -204,7 +201,7 @@ def _flipped_glb(path: Path) -> Path:
 
 def test_csv_sign_flip_and_non_unit_key_are_found_in_table_and_json(tmp_path):
     (tmp_path / "flip.csv").write_text(FLIPPED_CSV)
-    table = run("flip.csv", cwd=tmp_path)
+    table = run_inspect("flip.csv", cwd=tmp_path)
     assert table.returncode == 0, table.stderr
     text = table.stdout.decode()
     assert "flip.csv: read as quaternion (columns qx qy qz qw as x y z w)" in text
@@ -214,7 +211,7 @@ def test_csv_sign_flip_and_non_unit_key_are_found_in_table_and_json(tmp_path):
     assert "1 (worst 0.2)" in row and "2 (key 2)" in row
     assert table.stderr == b""
 
-    report = report_of(run("--json", "flip.csv", cwd=tmp_path))
+    report = report_of(run_inspect("--json", "flip.csv", cwd=tmp_path))
     (file,) = report["files"]
     assert file["format"] == "csv" and report["problems"] == 2
     (channel,) = file["animations"][0]["channels"]
@@ -234,10 +231,10 @@ def test_csv_sign_flip_and_non_unit_key_are_found_in_table_and_json(tmp_path):
 
 def test_strict_fails_on_findings_and_passes_a_clean_file(tmp_path):
     (tmp_path / "flip.csv").write_text(FLIPPED_CSV)
-    strict = run("--strict", "flip.csv", cwd=tmp_path)
+    strict = run_inspect("--strict", "flip.csv", cwd=tmp_path)
     assert strict.returncode == 1, strict.stderr
     assert b"[sign-flip]" in strict.stdout
-    clean = run("--strict", str(FIXTURES / "arm_quat.csv"))
+    clean = run_inspect("--strict", str(FIXTURES / "arm_quat.csv"))
     assert clean.returncode == 0, clean.stderr
     assert b"problems: none" in clean.stdout
 
@@ -245,7 +242,7 @@ def test_strict_fails_on_findings_and_passes_a_clean_file(tmp_path):
 @pytest.mark.no_validate  # the GLB holds a non-unit quaternion on purpose
 def test_glb_stored_keys_are_inspected_not_the_normalized_ones(tmp_path):
     glb = _flipped_glb(tmp_path / "lid.glb")
-    result = run("--json", str(glb))
+    result = run_inspect("--json", str(glb))
     assert result.returncode == 0, result.stderr
     (file,) = report_of(result)["files"]
     assert file["format"] == "glb"
@@ -270,13 +267,13 @@ def test_glb_stored_keys_are_inspected_not_the_normalized_ones(tmp_path):
         ("lid", "sign-flip"),
         ("lid", "half-turn-step"),
     ]
-    table = run("--strict", str(glb))
+    table = run_inspect("--strict", str(glb))
     assert table.returncode == 1
     assert "[half-turn-step]" in table.stdout.decode()
 
 
 def test_euler_input_reports_steps_but_no_stored_quaternion_findings():
-    result = run("--json", str(FIXTURES / "door_euler.csv"), "--euler", "XYZ", "--degrees")
+    result = run_inspect("--json", str(FIXTURES / "door_euler.csv"), "--euler", "XYZ", "--degrees")
     assert result.returncode == 0, result.stderr
     (file,) = report_of(result)["files"]
     assert file["read_as"].startswith("euler XYZ (intrinsic, degrees; columns rx ry rz)")
@@ -290,38 +287,38 @@ def test_euler_input_reports_steps_but_no_stored_quaternion_findings():
     )
     assert rotation["largest_step_deg"] == pytest.approx(45.0)
     assert channel["keys"] == 5  # the file's keys: inspect adds none (convert's --max-step does)
-    table = run(str(FIXTURES / "door_euler.csv"), "--euler", "XYZ", "--degrees").stdout.decode()
+    table = run_inspect(str(FIXTURES / "door_euler.csv"), "--euler", "XYZ", "--degrees").stdout.decode()
     assert "n/a" in table
 
 
 def test_irregular_spacing_is_said(tmp_path):
     (tmp_path / "gaps.csv").write_text("time,qx,qy,qz,qw\n0,0,0,0,1\n0.1,0,0,0,1\n0.2,0,0,0,1\n1,0,0,0,1\n")
-    text = run("gaps.csv", cwd=tmp_path).stdout.decode()
+    text = run_inspect("gaps.csv", cwd=tmp_path).stdout.decode()
     assert "irregular" in text
-    (file,) = report_of(run("--json", "gaps.csv", cwd=tmp_path))["files"]
+    (file,) = report_of(run_inspect("--json", "gaps.csv", cwd=tmp_path))["files"]
     assert file["animations"][0]["channels"][0]["regular_spacing"] is False
 
 
 @pytest.mark.no_validate  # pointer.gltf requires an unknown extension on purpose
 def test_a_bad_file_keeps_its_exit_code_and_the_others_are_still_reported(tmp_path):
     (tmp_path / "bad.csv").write_text("time,qx,qy,qz,qw\n0,0,0,0,abc\n")
-    result = run("--json", "bad.csv", str(FIXTURES / "arm_quat.csv"), cwd=tmp_path)
+    result = run_inspect("--json", "bad.csv", str(FIXTURES / "arm_quat.csv"), cwd=tmp_path)
     assert result.returncode == 3
     assert result.stderr.decode().startswith("Error: bad.csv:2: column 'qw': 'abc' is not a number")
     bad, good = report_of(result)["files"]
     assert bad["error"]["exit_code"] == 3 and bad["error"]["message"].startswith("bad.csv:2:")
     assert good["format"] == "csv" and len(good["animations"][0]["channels"]) == 6
-    missing = run("nothing.glb", cwd=tmp_path)
+    missing = run_inspect("nothing.glb", cwd=tmp_path)
     assert missing.returncode == 3 and b"nothing.glb: no such file" in missing.stderr
     unsupported = tmp_path / "pointer.gltf"
     unsupported.write_text(
         json.dumps({"asset": {"version": "2.0"}, "extensionsRequired": ["KHR_draco_mesh_compression_x"]})
     )
-    assert run(str(unsupported)).returncode == 4
+    assert run_inspect(str(unsupported)).returncode == 4
 
 
 def test_euler_without_its_sequence_is_a_usage_error():
-    result = run(str(FIXTURES / "door_euler.csv"))
+    result = run_inspect(str(FIXTURES / "door_euler.csv"))
     assert result.returncode == 2
     assert b"need their order: pass --euler SEQ" in result.stderr
 
@@ -330,19 +327,19 @@ def test_reading_options_are_convert_s_and_work(tmp_path):
     (tmp_path / "frames.csv").write_text("frame;roll;pitch;yaw\n0;0;0;0\n12;0;0;90\n24;0;0;180\n")
     args = ["frames.csv", "--columns", "time=frame,rx=roll,ry=pitch,rz=yaw", "--delimiter", "semicolon"]
     args += ["--euler", "xyz", "--degrees", "--time-unit", "frame", "--frame-rate", "24", "--node", "cam"]
-    result = run("--json", *args, cwd=tmp_path)
+    result = run_inspect("--json", *args, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     (channel,) = report_of(result)["files"][0]["animations"][0]["channels"]
     assert (channel["node"], channel["duration"], channel["frame_rate"]) == ("cam", 1.0, 2.0)
     assert channel["rotation"]["peak_speed_deg_per_s"] == pytest.approx(180.0)
-    no_rate = run(*args[:-4], "--time-unit", "frame", cwd=tmp_path)
+    no_rate = run_inspect(*args[:-4], "--time-unit", "frame", cwd=tmp_path)
     assert no_rate.returncode == 2 and b"--time-unit frame needs --frame-rate" in no_rate.stderr
-    bad_euler = run("frames.csv", "--euler", "XYQ", cwd=tmp_path)
+    bad_euler = run_inspect("frames.csv", "--euler", "XYQ", cwd=tmp_path)
     assert bad_euler.returncode == 2 and b"Invalid value for '--euler'" in bad_euler.stderr
 
 
 def test_stdin_is_read_once_and_named(tmp_path):
-    result = run("--json", "-", stdin=FLIPPED_CSV.encode())
+    result = run_inspect("--json", "-", stdin=FLIPPED_CSV.encode())
     assert result.returncode == 0, result.stderr
     (file,) = report_of(result)["files"]
     assert file["file"] == "<stdin>" and file["problems"][0]["code"] == "non-unit"
@@ -351,7 +348,7 @@ def test_stdin_is_read_once_and_named(tmp_path):
 def test_real_gltf_samples_pass_the_schema():
     samples = sorted((REAL_GLTF / "khronos").glob("*.gltf"))
     assert samples
-    report = report_of(run("--json", *map(str, samples)))
+    report = report_of(run_inspect("--json", *map(str, samples)))
     assert all("error" not in f for f in report["files"])
     # AnimatedTriangle.gltf's keys go to -q at the end: a real-world sign flip.
     triangle = next(f for f in report["files"] if f["file"].endswith("AnimatedTriangle.gltf"))
@@ -362,6 +359,6 @@ def test_readme_shows_real_inspect_output():
     root = ROOT
     block = re.search(r"```\n\$ quatconv (inspect [^\n]*)\n(.*?)```", (root / "README.md").read_text(), re.S)
     assert block, "README lacks the inspect example"
-    result = run(*block.group(1).split()[1:], cwd=root)
+    result = run_inspect(*block.group(1).split()[1:], cwd=root)
     assert result.returncode == 0, result.stderr
     assert result.stdout.decode() == block.group(2)

@@ -12,7 +12,6 @@ import resource
 import shlex
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -20,8 +19,7 @@ import numpy as np
 import pytest
 
 from tests.paths import FIXTURES
-
-QUATCONV = [sys.executable, "-m", "quatconv"]
+from tests.processes import QUATCONV, run, run_process
 
 
 def _default_sigint() -> None:
@@ -70,9 +68,7 @@ print(sorted(m for m in ("numpy", "pygltflib", "trimesh", "scipy", "pandas") if 
 
 
 def _loaded_modules(*args: str) -> str:
-    proc = subprocess.run(
-        [sys.executable, "-c", _IMPORTS, *args], capture_output=True, text=True, check=False
-    )
+    proc = run(*args, code=_IMPORTS)
     return proc.stderr.strip().splitlines()[-1]
 
 
@@ -147,28 +143,22 @@ def test_full_disk_is_exit_5_with_the_os_error_and_no_partial_output(tmp_path, l
     """RLIMIT_FSIZE makes a write past 1 MB fail with EFBIG, as a full disk fails with ENOSPC (Python
     ignores SIGXFSZ, so the write returns the error rather than killing the process)."""
     out = tmp_path / "big.glb"
-    subprocess.run(
-        [
-            *QUATCONV,
-            "convert",
-            str(FIXTURES / "door_euler.csv"),
-            "-o",
-            str(out),
-            "--euler",
-            "XYZ",
-            "--degrees",
-        ],
+    run(
+        "convert",
+        FIXTURES / "door_euler.csv",
+        "-o",
+        out,
+        "--euler",
+        "XYZ",
+        "--degrees",
         check=True,
-        capture_output=True,
+        text=False,
     )
     existing = out.read_bytes()  # an earlier good build output
-    proc = subprocess.run(
-        [*QUATCONV, "convert", str(large_csv), "-o", str(out), "--fps", "2000", "--max-step", "0"],
-        capture_output=True,
-        text=True,
-        timeout=120,
+    proc = run(
+        "convert", large_csv, "-o", out, "--fps", "2000", "--max-step", "0", timeout=120,
         preexec_fn=_file_size_limit(1_000_000),
-    )
+    )  # fmt: skip
     assert proc.returncode == 5, proc.stderr
     error = proc.stderr.splitlines()[-1]
     assert error.startswith(f"Error: {out}: cannot write: ") and os.strerror(27) in error, error
@@ -179,20 +169,15 @@ def test_full_disk_is_exit_5_with_the_os_error_and_no_partial_output(tmp_path, l
 
 def test_stdout_on_a_full_device_is_exit_5_with_the_os_error():
     with open("/dev/full", "wb") as full:
-        proc = subprocess.run(
-            [
-                *QUATCONV,
-                "convert",
-                str(FIXTURES / "door_euler.csv"),
-                "-o",
-                "-",
-                "--euler",
-                "XYZ",
-                "--degrees",
-            ],
+        proc = run(
+            "convert",
+            FIXTURES / "door_euler.csv",
+            "-o",
+            "-",
+            "--euler",
+            "XYZ",
+            "--degrees",
             stdout=full,
-            stderr=subprocess.PIPE,
-            text=True,
             timeout=60,
         )
     assert proc.returncode == 5, proc.stderr
@@ -202,9 +187,9 @@ def test_stdout_on_a_full_device_is_exit_5_with_the_os_error():
 def test_closed_pipe_in_a_shell_pipeline_exits_quietly(large_csv):
     """`quatconv ... -o - | head -c 10`: head takes 10 bytes and leaves; quatconv says nothing, exit 141."""
     command = " ".join(shlex.quote(a) for a in [*QUATCONV, "convert", str(large_csv), "-o", "-", "-q"])
-    proc = subprocess.run(
+    proc = run_process(
         ["bash", "-c", f'{command} | head -c 10; echo "status ${{PIPESTATUS[0]}}" >&2'],
-        capture_output=True,
+        text=False,
         timeout=120,
     )
     assert proc.stdout == b"glTF\x02\x00\x00\x00" + proc.stdout[8:10] and len(proc.stdout) == 10
