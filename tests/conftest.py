@@ -1,123 +1,124 @@
-"""Shared test machinery: the Khronos glTF-Validator, run on every glTF/GLB file a test writes.
+"""Shared test machinery: the Khronos glTF-Validator and three.js, run on every glTF/GLB file a test writes.
 
-A single Node process (tools/validator/validate.js) serves the whole session. After each test that used
-tmp_path, every .gltf/.glb below it is validated; the test fails on any error or warning, and on any
-info or hint other than those README explains (ALLOWED_INFOS). Mark a test `no_validate` only for files
+After each test that used tmp_path, every .gltf/.glb below it is validated (tests/validator.py: a single
+Node process serves the whole session); the test fails on any error or warning, and on any info or hint
+other than those README explains. Every one of those files that quatconv wrote is also played in three.js
+and compared with quatconv's own sampler (tests/consumer.py). Mark a test `no_validate` only for files
 that are deliberately invalid input, never for quatconv output.
+
+The tiers (tests/unit, tests/cli, tests/e2e) differ only in what happens without Node:
+- tests/e2e always validates and plays; without the validator or three.js its tests error at set-up, with
+  a message saying to run `make test` (npm ci), never skip.
+- tests/unit and tests/cli validate when the validator is installed (node on PATH and npm ci done in
+  tools/validator) and play when three.js is (tests/consumers), so `make test` checks every file it did
+  before; without them they run unchecked (`make test-fast`). QUATCONV_REQUIRE_NODE=1 (`make test` sets
+  it) makes the checks mandatory there too: a missing validator or three.js is then an error, not a pass.
+
+Nothing here starts a process or imports a module that does unless a test needs the check
+(tests/e2e/test_tiers.py holds the fixture layer to that).
 """
 
 from __future__ import annotations
 
+import functools
 import json
+import os
 import shutil
-import subprocess
-import threading
 import time
 from collections import Counter
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
-VALIDATOR_SCRIPT = ROOT / "tools" / "validator" / "validate.js"
-VALIDATOR_PACKAGE = ROOT / "tools" / "validator" / "node_modules" / "gltf-validator" / "package.json"
+from tests.paths import FIXTURES, REAL_GLTF, TESTS, THREE_PACKAGE, VALIDATOR_PACKAGE
 
-# Infos README explains: NODE_EMPTY appears only with --mesh none (nodes without a mesh).
-ALLOWED_INFOS = {"NODE_EMPTY"}
+REQUIRE_NODE = os.environ.get("QUATCONV_REQUIRE_NODE") == "1"
+"""QUATCONV_REQUIRE_NODE=1: the unit and cli tiers need the validator and three.js as e2e does."""
+
+STATS = {"files": 0, "seconds": 0.0, "unvalidated": 0, "unplayed": 0}
 
 
 def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers", "no_validate: the files this test writes are deliberately invalid")
 
 
-class Validator:
-    def __init__(self) -> None:
-        node = shutil.which("node")
-        if node is None or not VALIDATOR_PACKAGE.exists():
-            raise RuntimeError(
-                "the Khronos glTF-Validator is not installed: run `make test` (it runs npm ci in tools/validator)"
-            )
-        self._proc = subprocess.Popen(
-            [node, str(VALIDATOR_SCRIPT)],
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            text=True,
-            bufsize=1,
-        )
-        self._lock = threading.Lock()
-        self.checked: list[Path] = []
+def tier(node: pytest.Item) -> str:
+    """unit, cli or e2e: the folder of tests/ the test sits in (anything else counts as e2e)."""
+    try:
+        first = Path(node.path).resolve().relative_to(TESTS).parts[0]
+    except ValueError:
+        return "e2e"
+    return first if first in ("unit", "cli") else "e2e"
 
-    def report(self, path: Path) -> dict:
-        with self._lock:
-            assert self._proc.stdin is not None and self._proc.stdout is not None
-            self._proc.stdin.write(f"{path}\n")
-            self._proc.stdin.flush()
-            line = self._proc.stdout.readline()
-        if not line:
-            raise RuntimeError("the validator process ended unexpectedly")
-        result = json.loads(line)
-        if "error" in result:
-            raise RuntimeError(f"validator failed on {path}: {result['error']}")
-        self.checked.append(path)
-        return result["issues"]
 
-    def assert_valid(self, path: Path, inherited: Counter | None = None) -> dict:
-        issues = self.report(path)
-        budget = Counter(inherited or {})
-        bad = []
-        for m in issues["messages"]:
-            key = (m["code"], m["severity"])
-            if budget[key] > 0:
-                budget[key] -= 1
-            elif m["severity"] < 2 or m["code"] not in ALLOWED_INFOS:
-                bad.append(m)
-        assert not bad, f"{path}: validator reported {json.dumps(bad, indent=1)}"
-        return issues
+@functools.cache
+def validator_installed() -> bool:
+    return shutil.which("node") is not None and VALIDATOR_PACKAGE.exists()
 
-    def issue_counts(self, path: Path) -> Counter:
-        return Counter((m["code"], m["severity"]) for m in self.report(path)["messages"])
 
-    def close(self) -> None:
-        assert self._proc.stdin is not None and self._proc.stdout is not None
-        self._proc.stdin.close()
-        self._proc.wait(timeout=10)
-        self._proc.stdout.close()
+@functools.cache
+def three_installed() -> bool:
+    return shutil.which("node") is not None and THREE_PACKAGE.exists()
+
+
+def checks(node: pytest.Item) -> tuple[bool, bool]:
+    """(validate, play): whether this test's glTF outputs go through the validator, and through three.js."""
+    if tier(node) == "e2e" or REQUIRE_NODE:
+        return True, True
+    return validator_installed(), three_installed()
+
+
+def _started(factory):
+    """A Node helper started, or the test failed (set-up error) with what to install: never skipped."""
+    try:
+        return factory()
+    except RuntimeError as exc:
+        message = str(exc)
+    pytest.fail(message, pytrace=False)
 
 
 @pytest.fixture(scope="session")
 def validator():
-    v = Validator()
+    from tests.validator import Validator
+
+    v = _started(Validator)
     yield v
     v.close()
-
-
-def gltf_files(folder: Path) -> list[Path]:
-    return sorted(p for p in folder.rglob("*") if p.suffix.lower() in (".gltf", ".glb") and p.is_file())
-
-
-PLAYBACK = {"files": 0, "seconds": 0.0}
 
 
 @pytest.fixture(scope="session")
 def three_player():
     from tests.consumer import ThreePlayer
 
-    player = ThreePlayer()
+    player = _started(ThreePlayer)
     yield player
     player.close()
 
 
+def gltf_files(folder: Path) -> list[Path]:
+    return sorted(p for p in folder.rglob("*") if p.suffix.lower() in (".gltf", ".glb") and p.is_file())
+
+
 def pytest_terminal_summary(terminalreporter) -> None:
-    if PLAYBACK["files"]:
+    if STATS["files"]:
         terminalreporter.write_line(
-            f"three.js playback of quatconv outputs (conftest hook): {PLAYBACK['files']} files, "
-            f"{PLAYBACK['seconds']:.1f} s"
+            f"three.js playback of quatconv outputs (conftest hook): {STATS['files']} files, "
+            f"{STATS['seconds']:.1f} s"
         )
+    for key, what in (("unvalidated", "the Khronos validator"), ("unplayed", "three.js")):
+        if STATS[key]:
+            terminalreporter.write_line(
+                f"{STATS[key]} unit/cli tests ran without {what} (not installed); `make test` includes it"
+            )
 
 
 @pytest.fixture
-def allow_issues_of(validator: Validator, _inherited_issues: Counter):
+def allow_issues_of(request: pytest.FixtureRequest, _inherited_issues: Counter):
     """allow_issues_of(path): outputs of this test may repeat the validator issues that input has."""
+    validate, _ = checks(request.node)
+    if not validate:
+        return lambda path: Counter()  # nothing validates this test's outputs: nothing to allow
+    validator = request.getfixturevalue("validator")
 
     def allow(path: Path) -> Counter:
         counts = validator.issue_counts(Path(path).resolve())
@@ -134,41 +135,42 @@ def _inherited_issues() -> Counter:
 
 
 @pytest.fixture(autouse=True)
-def _validate_written_gltf(
-    request: pytest.FixtureRequest,
-    tmp_path: Path,
-    validator: Validator,
-    _inherited_issues: Counter,
-    three_player,
-):
+def _validate_written_gltf(request: pytest.FixtureRequest, tmp_path: Path, _inherited_issues: Counter):
     """Every glTF/GLB a test leaves in its tmp_path goes through the real validator, and every one that
-    quatconv wrote is played in three.js and compared with quatconv's sampler (tests/consumer.py).
+    quatconv wrote is played in three.js and compared with quatconv's sampler (tests/consumer.py), as
+    checks() says for the test's tier.
 
     Requesting tmp_path here makes it outlive this fixture's teardown, which is where the check runs.
     """
-    from tests.consumer import compare_with_three, written_by_quatconv
-
+    validate, play = checks(request.node)
+    validator = request.getfixturevalue("validator") if validate else None
+    three_player = request.getfixturevalue("three_player") if play else None
+    STATS["unvalidated"] += not validate
+    STATS["unplayed"] += not play
     yield
-    if request.node.get_closest_marker("no_validate"):
+    if request.node.get_closest_marker("no_validate") or validator is None:
         return
     for path in gltf_files(tmp_path):
         validator.assert_valid(path, _inherited_issues)
-        if written_by_quatconv(path):
-            start = time.monotonic()
-            compare_with_three(three_player, path)
-            PLAYBACK["files"] += 1
-            PLAYBACK["seconds"] += time.monotonic() - start
+        if three_player is not None:
+            from tests.consumer import compare_with_three, written_by_quatconv
+
+            if written_by_quatconv(path):
+                start = time.monotonic()
+                compare_with_three(three_player, path)
+                STATS["files"] += 1
+                STATS["seconds"] += time.monotonic() - start
 
 
 @pytest.fixture
 def fixtures_dir() -> Path:
-    return ROOT / "fixtures"
+    return FIXTURES
 
 
 @pytest.fixture
 def rigged_model(tmp_path, allow_issues_of):
     """RiggedSimple (COLLADA2GLTF) with node names added: meshes, a skin, and a root node with a matrix."""
-    doc = json.loads((ROOT / "tests" / "data" / "real-gltf" / "khronos" / "RiggedSimple.gltf").read_text())
+    doc = json.loads((REAL_GLTF / "khronos" / "RiggedSimple.gltf").read_text())
     for index, name in enumerate(["Root", "Mesh", "Bone1", "Bone2", "Armature"]):
         doc["nodes"][index]["name"] = name
     doc["animations"][0]["name"] = "Wave"

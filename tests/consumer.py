@@ -23,9 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-PLAYER_SCRIPT = ROOT / "tests" / "consumers" / "play.js"
-THREE_PACKAGE = ROOT / "tests" / "consumers" / "node_modules" / "three" / "package.json"
+from tests.paths import NODE_HELP, PLAYER_SCRIPT, THREE_PACKAGE
 
 ROTATION_DEG = {"LINEAR": 1e-4, "STEP": 1e-4, "CUBICSPLINE": 1e-3}
 """Largest angle between three.js's and quatconv's rotation at any sampled time, by interpolation, for
@@ -49,8 +47,9 @@ class ThreePlayer:
     def __init__(self) -> None:
         node = shutil.which("node")
         if node is None or not THREE_PACKAGE.exists():
+            missing = "no node on PATH" if node is None else f"no {THREE_PACKAGE}"
             raise RuntimeError(
-                "three.js is not installed: run `make test` (it runs npm ci in tests/consumers)"
+                f"three.js is not installed ({missing}): {NODE_HELP.format(folder='tests/consumers')}"
             )
         self._proc = subprocess.Popen(
             [node, str(PLAYER_SCRIPT)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, bufsize=1

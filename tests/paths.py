@@ -9,3 +9,13 @@ FIXTURES = ROOT / "fixtures"
 TESTS = ROOT / "tests"
 REAL_GLTF = TESTS / "data" / "real-gltf"
 CORPUS = TESTS / "corpus"
+
+# The Node packages the e2e tier runs (npm ci in each folder; `make test` does it).
+VALIDATOR_SCRIPT = ROOT / "tools" / "validator" / "validate.js"
+VALIDATOR_PACKAGE = ROOT / "tools" / "validator" / "node_modules" / "gltf-validator" / "package.json"
+PLAYER_SCRIPT = TESTS / "consumers" / "play.js"
+THREE_PACKAGE = TESTS / "consumers" / "node_modules" / "three" / "package.json"
+NODE_HELP = (
+    "run `make test` (it runs npm ci in {folder}), or run npm ci there yourself; without Node, "
+    "`make test-fast` runs the unit and cli tiers"
+)
