@@ -252,25 +252,6 @@ def test_options_that_do_nothing_for_the_input_warn(tmp_path):
     assert "--euler and --degrees/--radians have no effect on quat input [W-OPTION-IGNORED]" in result.stderr
 
 
-def test_many_interleaved_nodes_group_correctly(tmp_path):
-    nodes = 3000
-    lines = ["time,node,qx,qy,qz,qw"]
-    for k in range(2):
-        lines += [
-            f"{k},n{i},0,0,{np.sin(k * 0.1 + i * 1e-3):.9f},{np.cos(k * 0.1 + i * 1e-3):.9f}"
-            for i in range(nodes)
-        ]
-    src = tmp_path / "crowd.csv"
-    src.write_text("\n".join(lines) + "\n")
-    out = tmp_path / "crowd.glb"
-    result = convert(str(src), "-o", str(out), "--mesh", "none")
-    assert result.exit_code == 0, result.output
-    anim = gltf_readback.animations(out)["crowd"]
-    assert len(anim) == nodes
-    _, values, _ = anim[("n2999", "rotation")]
-    np.testing.assert_allclose(values[1], [0, 0, np.sin(0.1 + 2.999), np.cos(0.1 + 2.999)], atol=1e-6)
-
-
 def test_radians_column_with_degree_values_warns(tmp_path):
     csv_path = tmp_path / "deg.csv"
     csv_path.write_text("time,rx,ry,rz\n0,0,0,0\n1,0,45,90\n")

@@ -1,5 +1,6 @@
 """`quatconv convert` in real processes: a real pipe on stdin and stdout, the console script, the same
-bytes from two interpreters, exit 5 for an unwritable output, and exit 141 when the reader of stdout leaves.
+bytes from two interpreters, exit 5 for an unwritable output, and exit 141 when the reader of stdout leaves;
+and at scale, 3000 interleaved nodes (in process, but about 8 s: pygltflib reads the 3000 channels back).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 
 from tests import gltf_readback
+from tests.cli.runner import convert
 from tests.paths import FIXTURES
 from tests.processes import QUATCONV, run, run_process
 
@@ -80,3 +82,22 @@ def test_closed_stdout_pipe_exits_quietly_with_141(tmp_path):
     assert proc.wait(timeout=60) == 141, stderr
     assert "Error" not in stderr and "Traceback" not in stderr
     assert [line for line in stderr.splitlines() if "wrote" in line] == [], "no summary of a cut output"
+
+
+def test_many_interleaved_nodes_group_correctly(tmp_path):
+    nodes = 3000
+    lines = ["time,node,qx,qy,qz,qw"]
+    for k in range(2):
+        lines += [
+            f"{k},n{i},0,0,{np.sin(k * 0.1 + i * 1e-3):.9f},{np.cos(k * 0.1 + i * 1e-3):.9f}"
+            for i in range(nodes)
+        ]
+    src = tmp_path / "crowd.csv"
+    src.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "crowd.glb"
+    result = convert(str(src), "-o", str(out), "--mesh", "none")
+    assert result.exit_code == 0, result.output
+    anim = gltf_readback.animations(out)["crowd"]
+    assert len(anim) == nodes
+    _, values, _ = anim[("n2999", "rotation")]
+    np.testing.assert_allclose(values[1], [0, 0, np.sin(0.1 + 2.999), np.cos(0.1 + 2.999)], atol=1e-6)
