@@ -1,5 +1,7 @@
 # quatconv: `make demo` runs the main job on a bundled fixture, `make test` runs the whole suite.
 # Both create .venv themselves; `make test` also installs the Khronos glTF-Validator and three.js from npm.
+# `make test-fast` runs the unit and cli tiers only (tests/unit, tests/cli), which need no Node and start
+# no child process.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -8,7 +10,7 @@ GLTFPACK := bench/node_modules/gltfpack/package.json
 THREE := tests/consumers/node_modules/three/package.json
 FUZZ_EXAMPLES ?= 20000
 
-.PHONY: demo test fuzz lint format bench clean
+.PHONY: demo test test-fast fuzz lint format bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -47,8 +49,15 @@ demo: $(VENV)/.installed
 	$(BIN)/quatconv convert fixtures/door_euler.csv -o build/demo.glb --euler XYZ --degrees --fps 30
 	@echo "wrote build/demo.glb (open it in any glTF viewer)"
 
+# Every tier; QUATCONV_REQUIRE_NODE=1 makes a missing validator or three.js an error in the unit and cli
+# tiers too, so nothing is left unchecked because npm did not run (tests/conftest.py).
 test: $(VENV)/.installed-test $(VALIDATOR) $(THREE)
-	$(BIN)/python -m pytest
+	QUATCONV_REQUIRE_NODE=1 $(BIN)/python -m pytest
+
+# The unit and cli tiers, without npm: they validate their glTF outputs only if the validator and
+# three.js happen to be installed (tests/cli/test_tiers.py holds them to starting no process).
+test-fast: $(VENV)/.installed-test
+	$(BIN)/python -m pytest tests/unit tests/cli -q
 
 # README's picture: the arm fixture against its conversion resampled at 3 fps (`make docs/plot.png`).
 docs/plot.png: fixtures/arm_quat.csv quatconv/convert/plotting.py quatconv/core/curves.py | $(VENV)/.installed-test
@@ -57,7 +66,7 @@ docs/plot.png: fixtures/arm_quat.csv quatconv/convert/plotting.py quatconv/core/
 	$(BIN)/quatconv plot fixtures/arm_quat.csv --compare build/arm3.glb --only elbow -o $@
 # The fuzz tests with a longer budget (FUZZ_EXAMPLES per harness; the suite runs a fixed smaller one).
 fuzz: $(VENV)/.installed-test $(VALIDATOR) $(THREE)
-	QUATCONV_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest tests/test_fuzz.py -q
+	QUATCONV_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest tests/e2e/test_fuzz.py -q
 
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check quatconv tests bench fixtures
