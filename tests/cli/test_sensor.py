@@ -2,7 +2,8 @@
 unsorted times, duplicate rows, Euler presets, source frames, rest poses, loops, dry runs and the read line.
 
 Each output is read back from disk (tests/gltf_readback.py) and checked against scipy; the autouse fixture
-in conftest.py runs the Khronos validator on every file a test leaves behind.
+in conftest.py runs the Khronos validator on every file a test leaves behind (when Node is installed; always
+under `make test`).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Make the bad-input corpus: tests/corpus/bad/* and bad/EXPECTED.json (file -> args, exit code, message).
 
-Run `python tests/corpus/make_corpus.py` after changing a case; tests/test_corpus.py checks that the
+Run `python tests/corpus/make_corpus.py` after changing a case; tests/e2e/test_corpus.py checks that the
 committed files are exactly what this script makes, and runs the real CLI on every case. Each case is
 one thing wrong with an otherwise valid input, so the expected message can only come from that one thing.
 

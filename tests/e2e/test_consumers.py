@@ -3,7 +3,8 @@ quatconv's own sampler, on every fixture and every real-world glTF file, in each
 interpolation (see tests/consumer.py for the comparison and its bounds).
 
 conftest.py also plays every file any test leaves in its tmp_path that quatconv wrote (asset.generator
-names quatconv), so the CSV and glTF tests' outputs are all compared; the tests here make sure each kind
+names quatconv; in the unit and cli tiers when three.js is installed, which `make test` requires), so the
+CSV and glTF tests' outputs are all compared; the tests here make sure each kind
 of output is among them, and that the comparison can fail.
 """
 
