@@ -1,5 +1,7 @@
 """read_csv's two-process parse (quatconv.io.csv.fast forks a child for the second half of a large body):
-it must read what the one-process parse reads. Real processes, so e2e; they need Linux with two cores."""
+it must read what the one-process parse reads; and a 250,000-row file (5 MB, so parsed in two processes)
+whose rows convert on two threads. Real processes, so e2e; the two-process tests need Linux with two
+cores."""
 
 from __future__ import annotations
 
@@ -83,3 +85,19 @@ def test_two_process_parse_leaves_bad_rows_to_the_careful_reader(tmp_path, monke
         InputDataError, match=rf"^{re.escape(str(path))}:{bad_row + 2}: column 'ry': 'zz' is not a number"
     ):
         read_csv(path, euler="xyz", degrees=True)
+
+
+# 250,000 rows of about 20 bytes: over PARALLEL_MIN_BYTES, so the parse forks as well.
+def test_threaded_conversion_reports_the_first_bad_row(tmp_path):
+    from quatconv.io.csv import reader as csv_io
+
+    n = csv_io.THREADED_ROWS + 50_000
+    q = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
+    q[n - 10] = 0.0  # a zero quaternion late in the file, converted by the other thread
+    q[300] = 0.0  # and the first one, which the message must name
+    path = tmp_path / "big.csv"
+    with path.open("w") as f:
+        f.write("time,qx,qy,qz,qw\n")
+        np.savetxt(f, np.column_stack([np.arange(n) / 100.0, q]), fmt="%.2f", delimiter=",")
+    with pytest.raises(InputDataError, match=r"^.*big\.csv:302: quaternion has zero length"):
+        read_csv(path)

@@ -336,18 +336,3 @@ def test_large_file_takes_the_fast_path_and_keeps_precision(tmp_path):
     assert info.parser == "fast"
     np.testing.assert_allclose(clip.tracks[0].times, np.round(t, 9), rtol=0, atol=1e-12)
     assert clip.tracks[0].key_count == n
-
-
-def test_threaded_conversion_reports_the_first_bad_row(tmp_path):
-    from quatconv.io.csv import reader as csv_io
-
-    n = csv_io.THREADED_ROWS + 50_000
-    q = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
-    q[n - 10] = 0.0  # a zero quaternion late in the file, converted by the other thread
-    q[300] = 0.0  # and the first one, which the message must name
-    path = tmp_path / "big.csv"
-    with path.open("w") as f:
-        f.write("time,qx,qy,qz,qw\n")
-        np.savetxt(f, np.column_stack([np.arange(n) / 100.0, q]), fmt="%.2f", delimiter=",")
-    with pytest.raises(InputDataError, match=r"^.*big\.csv:302: quaternion has zero length"):
-        read_csv(path)
