@@ -23,9 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-PLAYER_SCRIPT = ROOT / "tests" / "consumers" / "play.js"
-THREE_PACKAGE = ROOT / "tests" / "consumers" / "node_modules" / "three" / "package.json"
+from tests.paths import NODE_HELP, PLAYER_SCRIPT, THREE_PACKAGE
 
 ROTATION_DEG = {"LINEAR": 1e-4, "STEP": 1e-4, "CUBICSPLINE": 1e-3}
 """Largest angle between three.js's and quatconv's rotation at any sampled time, by interpolation, for
@@ -36,7 +34,7 @@ INTEGER_ROTATION_DEG = {5122: 2e-3, 5123: 2e-3, 5120: 0.2, 5121: 0.2}
 not renormalized; a SHORT key is 1 +- 3e-5 long, a BYTE key up to 1 +- 0.0077, and slerp of keys that
 are not unit turns the result away from the slerp of the unit keys, more the larger the step: measured up
 to 1.2e-4 degrees for SHORT and 0.03 for BYTE on smooth tracks, 0.16 for BYTE between random rotations
-(steps near 180 degrees; tests/test_cli_reduce.py). quatconv samples the normalized keys, as the glTF
+(steps near 180 degrees; tests/cli/test_reduce.py). quatconv samples the normalized keys, as the glTF
 spec intends. The bounds leave room above those."""
 VECTOR_RTOL = 1e-5
 """Translations, scales and weights: relative to max(1, |value|) (three's results are float32)."""
@@ -49,8 +47,9 @@ class ThreePlayer:
     def __init__(self) -> None:
         node = shutil.which("node")
         if node is None or not THREE_PACKAGE.exists():
+            missing = "no node on PATH" if node is None else f"no {THREE_PACKAGE}"
             raise RuntimeError(
-                "three.js is not installed: run `make test` (it runs npm ci in tests/consumers)"
+                f"three.js is not installed ({missing}): {NODE_HELP.format(folder='tests/consumers')}"
             )
         self._proc = subprocess.Popen(
             [node, str(PLAYER_SCRIPT)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, bufsize=1
