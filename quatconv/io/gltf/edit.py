@@ -11,8 +11,6 @@ forbids animating a node with a matrix).
 
 from __future__ import annotations
 
-import base64
-import binascii
 import copy
 import mimetypes
 import os
@@ -25,7 +23,9 @@ import numpy as np
 from quatconv.core.model import Clip, Track
 from quatconv.core.rotations import from_matrix
 from quatconv.errors import InputDataError, UnsupportedError
-from quatconv.io.gltf.reader import GltfAnimation, GltfDocument
+from quatconv.io.gltf.document import GltfDocument
+from quatconv.io.gltf.reader import GltfAnimation
+from quatconv.io.gltf.uris import decode_base64, split_data_uri
 from quatconv.io.gltf.writer import DocumentBuilder, output_format, unique_name
 
 IMAGE_TYPES = {
@@ -130,12 +130,9 @@ def _image_bytes(source: GltfDocument, image: dict[str, Any], index: int) -> tup
     uri = image["uri"]
     pointer = f"/images/{index}"
     if uri.startswith("data:"):
-        header, _, payload = uri.partition(",")
-        try:
-            data = base64.b64decode(payload, validate=True)
-        except (binascii.Error, ValueError):
-            raise InputDataError(f"{source.at(pointer)}: data: URI holds invalid base64") from None
-        return data, image.get("mimeType") or header[5:].split(";", 1)[0]
+        # An image's data: URI may have any media type (a buffer's may not), so only its base64 is checked.
+        media_type, _, payload = split_data_uri(uri)
+        return decode_base64(payload, source.at(pointer)), image.get("mimeType") or media_type
     path = source.resolve_uri(uri, pointer)
     try:
         data = path.read_bytes()

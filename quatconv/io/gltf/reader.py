@@ -9,16 +9,12 @@ Buffer and image URIs must stay inside the input's folder.
 
 from __future__ import annotations
 
-import base64
-import binascii
 import json
 import os
 import struct
 from collections.abc import Iterator
-from dataclasses import dataclass, field
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any, BinaryIO
-from urllib.parse import unquote
 
 import numpy as np
 
@@ -26,6 +22,8 @@ from quatconv.core.model import CUBIC_UNIT_TOLERANCE, PATHS, Clip, Track
 from quatconv.core.rotations import normalize
 from quatconv.defaults import MAX_INPUT_SIZE, MAX_KEYS
 from quatconv.errors import InputDataError, RotationValueError, UnsupportedError
+from quatconv.io.gltf.document import GltfDocument, is_key_of
+from quatconv.io.gltf.uris import decode_buffer_uri
 from quatconv.io.source import read_input, too_large
 
 GLB_MAGIC = 0x46546C67
@@ -33,7 +31,6 @@ CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
 COMPONENT_DTYPES = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
 TYPE_WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
-DATA_URI_TYPES = ("application/octet-stream", "application/gltf-buffer")
 OUTPUT_TYPES = {"translation": "VEC3", "rotation": "VEC4", "scale": "VEC3", "weights": "SCALAR"}
 # Extensions whose presence does not change how animation data is stored: quatconv passes them through.
 PASS_THROUGH_EXTENSIONS = frozenset(
@@ -66,31 +63,6 @@ PASS_THROUGH_EXTENSIONS = frozenset(
 MAX_JSON_DEPTH = 64
 MAX_VIRTUAL_ELEMENTS = 80_000_000
 """Largest accessor (in components) without a bufferView: 20 million VEC4 keys, about 640 MB of float64."""
-
-
-@dataclass
-class GltfDocument:
-    """A parsed glTF file: its JSON, its buffers' bytes, and where it came from."""
-
-    name: str
-    json: dict[str, Any]
-    buffers: list[bytes]
-    folder: Path | None
-    binary: bool
-    resources: list[Path] = field(default_factory=list)  # external files read (buffers; images on demand)
-
-    def at(self, pointer: str) -> str:
-        return f"{self.name}: {pointer}"
-
-    def items(self, key: str) -> list[Any]:
-        value = self.json.get(key, [])
-        if not isinstance(value, list):
-            raise InputDataError(self.at(f"/{key}") + f": expected an array, got {type(value).__name__}")
-        return value
-
-    def resolve_uri(self, uri: str, pointer: str) -> Path:
-        """The file a relative URI names, refused unless it stays inside the input's folder."""
-        return resolve_relative_uri(self, uri, pointer)
 
 
 def _fail(doc_name: str, pointer: str, message: str) -> InputDataError:
@@ -181,76 +153,6 @@ def _parse_json(name: str, text: bytes) -> dict[str, Any]:
     return doc
 
 
-def resolve_relative_uri(doc: GltfDocument, uri: str, pointer: str) -> Path:
-    """A URI as a path inside the input's folder; anything that could reach outside it is refused."""
-    where = doc.at(pointer)
-    if doc.folder is None:
-        raise InputDataError(
-            f"{where}: refers to the file {uri!r}, but the input came from a stream with no folder"
-        )
-    if ":" in uri.split("/", 1)[0] or uri.startswith(("/", "\\")) or "\\" in uri:
-        raise InputDataError(
-            f"{where}: URI {uri!r} is not a relative path (schemes and absolute paths are refused)"
-        )
-    if "?" in uri or "#" in uri:
-        raise InputDataError(f"{where}: URI {uri!r} has a query or fragment; expected a relative file path")
-    decoded = unquote(uri)
-    parts = decoded.split("/")
-    if any(part in ("..", "") for part in parts) or "\x00" in decoded or ":" in parts[0]:
-        raise InputDataError(
-            f"{where}: URI {uri!r} leaves the input's folder or is malformed ('..' is refused)"
-        )
-    path = doc.folder.joinpath(*parts)
-    real = path.resolve()
-    if not real.is_relative_to(doc.folder.resolve()):
-        raise InputDataError(f"{where}: URI {uri!r} leads outside the input's folder (through a symlink)")
-    return path
-
-
-def _data_uri(doc: GltfDocument, uri: str, pointer: str) -> bytes:
-    header, sep, payload = uri.partition(",")
-    mime = header[5:].split(";", 1)[0]
-    if not sep or not header.endswith(";base64"):
-        raise InputDataError(f"{doc.at(pointer)}: data: URI is not base64-encoded")
-    if mime not in DATA_URI_TYPES:
-        raise InputDataError(
-            f"{doc.at(pointer)}: data: URI has type {mime!r}, expected {' or '.join(DATA_URI_TYPES)}"
-        )
-    try:
-        return base64.b64decode(payload, validate=True)
-    except (binascii.Error, ValueError):
-        raise InputDataError(f"{doc.at(pointer)}: data: URI holds invalid base64") from None
-
-
-def _integer(
-    doc: GltfDocument,
-    obj: dict[str, Any],
-    key: str,
-    pointer: str,
-    *,
-    minimum: int = 0,
-    default: int | None = None,
-) -> int:
-    value = obj.get(key, default)
-    if value is None:
-        raise InputDataError(f"{doc.at(pointer)}: missing '{key}'")
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise InputDataError(f"{doc.at(pointer)}: '{key}' must be an integer >= {minimum}, got {value!r}")
-    return value
-
-
-def _object(doc: GltfDocument, key: str, index: Any, pointer_from: str) -> dict[str, Any]:
-    items = doc.items(key)
-    if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(items):
-        raise InputDataError(
-            f"{doc.at(pointer_from)}: refers to {key} {index!r}, but the file has {len(items)}"
-        )
-    item = items[index]
-    if not isinstance(item, dict):
-        raise InputDataError(f"{doc.at(f'/{key}/{index}')}: expected an object")
-    return item
-
-
 def load_gltf(
     source: str | os.PathLike[str] | BinaryIO, max_input_size: int | None = MAX_INPUT_SIZE
 ) -> GltfDocument:
@@ -271,7 +173,7 @@ def load_gltf(
         pointer = f"/buffers/{index}"
         if not isinstance(buffer, dict):
             raise InputDataError(f"{doc.at(pointer)}: expected an object")
-        length = _integer(doc, buffer, "byteLength", pointer, minimum=1)
+        length = doc.integer(buffer, "byteLength", pointer, minimum=1)
         uri = buffer.get("uri")
         if uri is None:
             if not (binary and index == 0):
@@ -284,7 +186,7 @@ def load_gltf(
         elif not isinstance(uri, str):
             raise InputDataError(f"{doc.at(pointer)}: 'uri' must be a string")
         elif uri.startswith("data:"):
-            content = _data_uri(doc, uri, pointer)
+            content = decode_buffer_uri(uri, doc.at(pointer))
         else:
             path = doc.resolve_uri(uri, pointer)
             try:
@@ -321,15 +223,15 @@ class _View:
 
 
 def _buffer_view(doc: GltfDocument, index: Any, pointer_from: str) -> _View:
-    view = _object(doc, "bufferViews", index, pointer_from)
+    view = doc.item("bufferViews", index, pointer_from)
     pointer = f"/bufferViews/{index}"
-    buffer_index = _integer(doc, view, "buffer", pointer)
+    buffer_index = doc.integer(view, "buffer", pointer)
     if buffer_index >= len(doc.buffers):
         raise InputDataError(
             f"{doc.at(pointer)}: refers to buffer {buffer_index}, but the file has {len(doc.buffers)}"
         )
-    offset = _integer(doc, view, "byteOffset", pointer, default=0)
-    length = _integer(doc, view, "byteLength", pointer, minimum=1)
+    offset = doc.integer(view, "byteOffset", pointer, default=0)
+    length = doc.integer(view, "byteLength", pointer, minimum=1)
     declared = doc.json["buffers"][buffer_index]["byteLength"]
     if offset + length > declared:
         raise InputDataError(
@@ -337,7 +239,7 @@ def _buffer_view(doc: GltfDocument, index: Any, pointer_from: str) -> _View:
         )
     stride = view.get("byteStride")
     if stride is not None:
-        stride = _integer(doc, view, "byteStride", pointer, minimum=4)
+        stride = doc.integer(view, "byteStride", pointer, minimum=4)
         if stride > 252 or stride % 4:
             raise InputDataError(
                 f"{doc.at(pointer)}: byteStride {stride} must be a multiple of 4 from 4 to 252"
@@ -383,30 +285,25 @@ def _decode(values: np.ndarray, normalized: bool) -> np.ndarray:
     return out
 
 
-def _listed(value: Any, table: dict[Any, Any]) -> bool:
-    """value is a key of table; JSON arrays and objects (unhashable) never are, rather than a TypeError."""
-    return isinstance(value, (str, int, float)) and not isinstance(value, bool) and value in table
-
-
 def read_accessor(doc: GltfDocument, index: Any, pointer_from: str) -> np.ndarray:
     """Accessor data as float64 (count, width), normalized integers decoded, sparse values applied."""
-    accessor = _object(doc, "accessors", index, pointer_from)
+    accessor = doc.item("accessors", index, pointer_from)
     pointer = f"/accessors/{index}"
     component = accessor.get("componentType")
-    if not _listed(component, COMPONENT_DTYPES):
+    if not is_key_of(component, COMPONENT_DTYPES):
         raise InputDataError(f"{doc.at(pointer)}: unknown componentType {component!r}")
     kind = accessor.get("type")
-    if not _listed(kind, TYPE_WIDTHS) or kind.startswith("MAT"):
+    if not is_key_of(kind, TYPE_WIDTHS) or kind.startswith("MAT"):
         raise InputDataError(f"{doc.at(pointer)}: type {kind!r} is not an animation accessor type")
     width = TYPE_WIDTHS[kind]
-    count = _integer(doc, accessor, "count", pointer, minimum=1)
+    count = doc.integer(accessor, "count", pointer, minimum=1)
     normalized = accessor.get("normalized", False) is True
     if normalized and component in (5125, 5126):
         raise InputDataError(f"{doc.at(pointer)}: 'normalized' is not allowed for componentType {component}")
     dtype = np.dtype(COMPONENT_DTYPES[component])
     if "bufferView" in accessor:
         view = _buffer_view(doc, accessor["bufferView"], pointer)
-        offset = _integer(doc, accessor, "byteOffset", pointer, default=0)
+        offset = doc.integer(accessor, "byteOffset", pointer, default=0)
         raw = _elements(doc, view, offset, count, dtype, width, pointer)
         values = _decode(raw, normalized)
     else:
@@ -439,7 +336,7 @@ def _apply_sparse(
     pointer = f"{pointer}/sparse"
     if not isinstance(sparse, dict):
         raise InputDataError(f"{doc.at(pointer)}: expected an object")
-    count = _integer(doc, sparse, "count", pointer, minimum=1)
+    count = doc.integer(sparse, "count", pointer, minimum=1)
     if count > values.shape[0]:
         raise InputDataError(
             f"{doc.at(pointer)}: count {count} exceeds the accessor's {values.shape[0]} elements"
@@ -454,7 +351,7 @@ def _apply_sparse(
         )
     index_view = _buffer_view(doc, indices.get("bufferView"), pointer + "/indices")
     index_data = _elements(
-        doc, index_view, _integer(doc, indices, "byteOffset", pointer + "/indices", default=0),
+        doc, index_view, doc.integer(indices, "byteOffset", pointer + "/indices", default=0),
         count, np.dtype(COMPONENT_DTYPES[index_type]), 1, pointer + "/indices",
     )[:, 0].astype(np.int64)  # fmt: skip
     if (np.diff(index_data) <= 0).any():
@@ -465,7 +362,7 @@ def _apply_sparse(
         )
     value_view = _buffer_view(doc, substitutes.get("bufferView"), pointer + "/values")
     raw = _elements(
-        doc, value_view, _integer(doc, substitutes, "byteOffset", pointer + "/values", default=0),
+        doc, value_view, doc.integer(substitutes, "byteOffset", pointer + "/values", default=0),
         count, dtype, width, pointer + "/values",
     )  # fmt: skip
     values[index_data] = _decode(raw, normalized)
@@ -509,7 +406,7 @@ def _read_channel(
         raise InputDataError(
             f"{doc.at(pointer)}/target/node: refers to node {node!r}, but the file has {len(doc.items('nodes'))}"
         )
-    _object(doc, "nodes", node, f"{pointer}/target/node")  # an object, not a string or a number
+    doc.item("nodes", node, f"{pointer}/target/node")  # an object, not a string or a number
     path = target.get("path")
     if path not in PATHS:
         raise UnsupportedError(f"{doc.at(pointer)}/target/path: unknown animation path {path!r}")
@@ -531,7 +428,7 @@ def _read_channel(
         raise InputDataError(
             f"{doc.at(spointer)}/interpolation: {interpolation!r}, expected LINEAR, STEP or CUBICSPLINE"
         )
-    input_accessor = _object(doc, "accessors", sampler.get("input"), spointer + "/input")
+    input_accessor = doc.item("accessors", sampler.get("input"), spointer + "/input")
     if input_accessor.get("componentType") != 5126 or input_accessor.get("type") != "SCALAR":
         raise InputDataError(f"{doc.at(spointer)}/input: times must be a SCALAR FLOAT accessor")
     keys = input_accessor.get("count")
@@ -551,13 +448,13 @@ def _read_channel(
             f"{doc.at(ipointer)}: times must strictly increase, element {k + 1} ({times[k + 1]:.9g}) "
             f"follows {times[k]:.9g}"
         )
-    output_accessor = _object(doc, "accessors", sampler.get("output"), spointer + "/output")
+    output_accessor = doc.item("accessors", sampler.get("output"), spointer + "/output")
     opointer = f"/accessors/{sampler['output']}"
     if output_accessor.get("type") != OUTPUT_TYPES[path]:
         raise InputDataError(
             f"{doc.at(opointer)}: {path} output must be {OUTPUT_TYPES[path]}, got {output_accessor.get('type')!r}"
         )
-    if not _listed(output_accessor.get("componentType"), COMPONENT_DTYPES):
+    if not is_key_of(output_accessor.get("componentType"), COMPONENT_DTYPES):
         raise InputDataError(
             f"{doc.at(opointer)}: unknown componentType {output_accessor.get('componentType')!r}"
         )

@@ -1,0 +1,97 @@
+"""GltfDocument: a glTF file's JSON exactly as parsed, its buffers' bytes, and where it came from.
+
+The JSON stays verbatim, since an edit writes back everything it does not change: the document is a
+facade that reads fields where they are needed rather than a model of the file. Every check here names
+the input and the JSON pointer of the object at fault ("walk.glb: /accessors/3: ..."), so an error leads
+straight to its place in the file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeGuard, TypeVar
+
+from quatconv.errors import InputDataError
+from quatconv.io.gltf.uris import sandboxed_path
+
+_Key = TypeVar("_Key")
+
+
+def is_integer(value: object) -> TypeGuard[int]:
+    """value is a JSON integer: an int that is not a bool (JSON true and false parse as bool, an int).
+
+    >>> is_integer(3), is_integer(True), is_integer(3.0)
+    (True, False, False)
+    """
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def is_index(value: object, count: int) -> bool:
+    """value is an index into a JSON array of count elements."""
+    return is_integer(value) and 0 <= value < count
+
+
+def is_key_of(value: object, table: Mapping[_Key, Any]) -> TypeGuard[_Key]:
+    """value is a key of table; JSON arrays and objects (unhashable) never are, rather than a TypeError."""
+    return isinstance(value, (str, int, float)) and not isinstance(value, bool) and value in table
+
+
+@dataclass
+class GltfDocument:
+    """A parsed glTF file: its JSON, its buffers' bytes, and where it came from."""
+
+    name: str
+    json: dict[str, Any]
+    buffers: list[bytes | memoryview]  # a GLB's BIN chunk is a view of the file's bytes, not a copy
+    folder: Path | None
+    binary: bool
+    resources: list[Path] = field(default_factory=list)  # external files read (buffers; images on demand)
+
+    def at(self, pointer: str) -> str:
+        """The prefix of a message about the object at pointer: "walk.glb: /nodes/2"."""
+        return f"{self.name}: {pointer}"
+
+    def items(self, key: str) -> list[Any]:
+        """The top-level array key (empty if absent); anything but an array is a data error."""
+        value = self.json.get(key, [])
+        if not isinstance(value, list):
+            raise InputDataError(self.at(f"/{key}") + f": expected an array, got {type(value).__name__}")
+        return value
+
+    def item(self, key: str, index: Any, pointer_from: str) -> dict[str, Any]:
+        """The object /key/index that the field at pointer_from refers to: a bad index or a non-object
+        there is a data error."""
+        items = self.items(key)
+        if not is_index(index, len(items)):
+            raise InputDataError(
+                f"{self.at(pointer_from)}: refers to {key} {index!r}, but the file has {len(items)}"
+            )
+        item = items[index]
+        if not isinstance(item, dict):
+            raise InputDataError(f"{self.at(f'/{key}/{index}')}: expected an object")
+        return item
+
+    def integer(
+        self,
+        obj: dict[str, Any],
+        key: str,
+        pointer: str,
+        *,
+        minimum: int = 0,
+        default: int | None = None,
+    ) -> int:
+        """The integer field key of the object at pointer, at least minimum (default when absent)."""
+        value = obj.get(key, default)
+        if value is None:
+            raise InputDataError(f"{self.at(pointer)}: missing '{key}'")
+        if not is_integer(value) or value < minimum:
+            raise InputDataError(
+                f"{self.at(pointer)}: '{key}' must be an integer >= {minimum}, got {value!r}"
+            )
+        return value
+
+    def resolve_uri(self, uri: str, pointer: str) -> Path:
+        """The file a relative URI names, refused unless it stays inside the input's folder."""
+        return sandboxed_path(self.folder, uri, self.at(pointer))
