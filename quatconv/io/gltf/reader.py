@@ -9,9 +9,7 @@ Buffer and image URIs must stay inside the input's folder.
 
 from __future__ import annotations
 
-import json
 import os
-import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any, BinaryIO
@@ -22,196 +20,14 @@ from quatconv.core.model import CUBIC_UNIT_TOLERANCE, PATHS, Clip, Track
 from quatconv.core.rotations import normalize
 from quatconv.defaults import MAX_INPUT_SIZE, MAX_KEYS
 from quatconv.errors import InputDataError, RotationValueError, UnsupportedError
+from quatconv.io.gltf.container import load_gltf  # public here too: quatconv.load_gltf comes from here
 from quatconv.io.gltf.document import GltfDocument, is_key_of
-from quatconv.io.gltf.uris import decode_buffer_uri
-from quatconv.io.source import read_input, too_large
 
-GLB_MAGIC = 0x46546C67
-CHUNK_JSON = 0x4E4F534A
-CHUNK_BIN = 0x004E4942
 COMPONENT_DTYPES = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
 TYPE_WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 OUTPUT_TYPES = {"translation": "VEC3", "rotation": "VEC4", "scale": "VEC3", "weights": "SCALAR"}
-# Extensions whose presence does not change how animation data is stored: quatconv passes them through.
-PASS_THROUGH_EXTENSIONS = frozenset(
-    {
-        "KHR_animation_pointer",
-        "KHR_draco_mesh_compression",
-        "KHR_lights_punctual",
-        "KHR_materials_anisotropy",
-        "KHR_materials_clearcoat",
-        "KHR_materials_dispersion",
-        "KHR_materials_emissive_strength",
-        "KHR_materials_ior",
-        "KHR_materials_iridescence",
-        "KHR_materials_pbrSpecularGlossiness",
-        "KHR_materials_sheen",
-        "KHR_materials_specular",
-        "KHR_materials_transmission",
-        "KHR_materials_unlit",
-        "KHR_materials_variants",
-        "KHR_materials_volume",
-        "KHR_mesh_quantization",
-        "KHR_texture_basisu",
-        "KHR_texture_transform",
-        "KHR_xmp_json_ld",
-        "EXT_mesh_gpu_instancing",
-        "EXT_texture_webp",
-        "EXT_texture_avif",
-    }
-)
-MAX_JSON_DEPTH = 64
 MAX_VIRTUAL_ELEMENTS = 80_000_000
 """Largest accessor (in components) without a bufferView: 20 million VEC4 keys, about 640 MB of float64."""
-
-
-def _fail(doc_name: str, pointer: str, message: str) -> InputDataError:
-    return InputDataError(f"{doc_name}: {pointer}: {message}" if pointer else f"{doc_name}: {message}")
-
-
-def _parse_glb(name: str, data: bytes) -> tuple[bytes, bytes | None]:
-    if len(data) < 12:
-        raise _fail(name, "", f"truncated GLB: {len(data)} bytes, shorter than the 12-byte header")
-    magic, version, length = struct.unpack_from("<III", data, 0)
-    if magic != GLB_MAGIC:
-        raise _fail(name, "", "not a GLB file (wrong magic number)")
-    if version != 2:
-        raise UnsupportedError(f"{name}: GLB version {version}; quatconv reads glTF 2.0 (GLB version 2)")
-    if length != len(data):
-        what = "truncated GLB" if length > len(data) else "GLB length mismatch"
-        raise _fail(name, "", f"{what}: the header says {length} bytes, the file has {len(data)}")
-    offset = 12
-    view = memoryview(data)  # chunks as views: a 40 MB BIN chunk is not copied
-    chunks: list[tuple[int, bytes]] = []
-    while offset < length:
-        if offset + 8 > length:
-            raise _fail(name, "", f"truncated GLB: chunk header at byte {offset} runs past the end")
-        chunk_length, chunk_type = struct.unpack_from("<II", data, offset)
-        start = offset + 8
-        if start + chunk_length > length:
-            raise _fail(
-                name,
-                "",
-                f"truncated GLB: chunk at byte {offset} claims {chunk_length} bytes, {length - start} remain",
-            )
-        if chunk_length % 4:
-            raise _fail(
-                name, "", f"GLB chunk at byte {offset} has length {chunk_length}, not a multiple of 4"
-            )
-        chunks.append((chunk_type, view[start : start + chunk_length]))
-        offset = start + chunk_length
-    if not chunks or chunks[0][0] != CHUNK_JSON:
-        raise _fail(name, "", "GLB's first chunk must be the JSON chunk")
-    binary = None
-    if len(chunks) > 1 and chunks[1][0] == CHUNK_BIN:
-        binary = chunks[1][1]
-    if any(t == CHUNK_JSON for t, _ in chunks[1:]) or any(t == CHUNK_BIN for t, _ in chunks[2:]):
-        raise _fail(name, "", "GLB has more than one JSON or BIN chunk, or a BIN chunk out of order")
-    return bytes(chunks[0][1]), binary
-
-
-def _depth(value: Any) -> int:
-    """Nesting depth of parsed JSON, iteratively (no recursion limit to hit)."""
-    deepest, stack = 0, [(value, 1)]
-    while stack:
-        item, d = stack.pop()
-        deepest = max(deepest, d)
-        if isinstance(item, dict):
-            stack.extend((v, d + 1) for v in item.values())
-        elif isinstance(item, list):
-            stack.extend((v, d + 1) for v in item)
-    return deepest
-
-
-def _parse_json(name: str, text: bytes) -> dict[str, Any]:
-    if text.startswith(b"\xef\xbb\xbf"):
-        raise _fail(name, "", "the glTF JSON starts with a BOM, which glTF forbids")
-    try:
-        doc = json.loads(text.decode("utf-8"))
-    except UnicodeDecodeError as exc:
-        raise _fail(name, "", f"the glTF JSON is not valid UTF-8 (byte {exc.start})") from None
-    except RecursionError:
-        raise _fail(name, "", "the glTF JSON is nested too deeply") from None
-    except json.JSONDecodeError as exc:
-        raise _fail(name, "", f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}") from None
-    if not isinstance(doc, dict) or not isinstance(doc.get("asset"), dict):
-        raise _fail(name, "", "valid JSON but not glTF: no 'asset' object")
-    version = doc["asset"].get("version")
-    if not isinstance(version, str) or not version.startswith("2."):
-        raise UnsupportedError(f"{name}: /asset/version: glTF {version!r}; quatconv reads glTF 2.0")
-    if _depth(doc) > MAX_JSON_DEPTH:
-        raise _fail(name, "", f"the glTF JSON is nested deeper than {MAX_JSON_DEPTH} levels")
-    required = doc.get("extensionsRequired", [])
-    if not isinstance(required, list) or not all(isinstance(e, str) for e in required):
-        raise _fail(name, "/extensionsRequired", "expected an array of extension names")
-    unknown = [e for e in required if e not in PASS_THROUGH_EXTENSIONS]
-    if unknown:
-        raise UnsupportedError(
-            f"{name}: /extensionsRequired: quatconv does not support the required extension "
-            f"{', '.join(map(str, unknown))}"
-        )
-    return doc
-
-
-def load_gltf(
-    source: str | os.PathLike[str] | BinaryIO, max_input_size: int | None = MAX_INPUT_SIZE
-) -> GltfDocument:
-    """Parse a .gltf or .glb file ("-" for stdin) and load its buffers, checking every size.
-
-    max_input_size: most bytes of the file and of each buffer file it names (None: no limit).
-    """
-    name, data, folder = read_input(source, "a .gltf or .glb file", max_input_size)
-    binary = data[:4] == b"glTF"
-    if binary:
-        json_chunk, bin_chunk = _parse_glb(name, data)
-    else:
-        if data[:1] not in (b"{", b" ", b"\n", b"\r", b"\t", b"\xef"):
-            raise InputDataError(f"{name}: neither GLB (no 'glTF' magic) nor glTF JSON")
-        json_chunk, bin_chunk = data, None
-    doc = GltfDocument(name, _parse_json(name, json_chunk), [], folder, binary)
-    for index, buffer in enumerate(doc.items("buffers")):
-        pointer = f"/buffers/{index}"
-        if not isinstance(buffer, dict):
-            raise InputDataError(f"{doc.at(pointer)}: expected an object")
-        length = doc.integer(buffer, "byteLength", pointer, minimum=1)
-        uri = buffer.get("uri")
-        if uri is None:
-            if not (binary and index == 0):
-                raise InputDataError(
-                    f"{doc.at(pointer)}: no 'uri', and only buffer 0 of a GLB may use the BIN chunk"
-                )
-            if bin_chunk is None:
-                raise InputDataError(f"{doc.at(pointer)}: refers to the GLB BIN chunk, which the file lacks")
-            content = bin_chunk
-        elif not isinstance(uri, str):
-            raise InputDataError(f"{doc.at(pointer)}: 'uri' must be a string")
-        elif uri.startswith("data:"):
-            content = decode_buffer_uri(uri, doc.at(pointer))
-        else:
-            path = doc.resolve_uri(uri, pointer)
-            try:
-                size = path.stat().st_size
-                if max_input_size is not None and size > max_input_size:
-                    raise too_large(f"{doc.at(pointer)}: buffer file {uri!r}", size, max_input_size)
-                content = path.read_bytes()
-            except FileNotFoundError:
-                raise InputDataError(f"{doc.at(pointer)}: buffer file {uri!r} not found") from None
-            except OSError as exc:
-                raise InputDataError(
-                    f"{doc.at(pointer)}: cannot read {uri!r}: {exc.strerror or exc}"
-                ) from None
-            doc.resources.append(path)
-        if len(content) < length:
-            raise InputDataError(
-                f"{doc.at(pointer)}: byteLength {length}, but only {len(content)} bytes are present"
-            )
-        doc.buffers.append(content)
-    # Image URIs are read only when an output needs them, but a bad one is refused now, before any work.
-    for index, image in enumerate(doc.items("images")):
-        uri = image.get("uri") if isinstance(image, dict) else None
-        if isinstance(uri, str) and not uri.startswith("data:"):
-            doc.resolve_uri(uri, f"/images/{index}")
-    return doc
 
 
 @dataclass(frozen=True)
