@@ -24,7 +24,8 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from quatconv.core.interpolate import sample
 from quatconv.errors import InputDataError
-from quatconv.io.gltf.reader import load_gltf, read_accessor, read_gltf, read_gltf_document
+from quatconv.io.gltf.accessors import read_accessor
+from quatconv.io.gltf.reader import load_gltf, read_gltf, read_gltf_document
 from tests.gltf_builder import (
     ARRAY_BUFFER,
     BYTE,

@@ -88,7 +88,8 @@ def _read_csv(name: str, source: Any, options: dict[str, Any], max_step: float) 
 
 
 def _read_gltf(name: str, source: Any) -> KeyframeFile:
-    from quatconv.io.gltf.reader import read_accessor, read_gltf_document
+    from quatconv.io.gltf.accessors import read_accessor
+    from quatconv.io.gltf.reader import read_gltf_document
 
     doc, animations = read_gltf_document(source)
     stored_all = []
