@@ -14,14 +14,15 @@ from dataclasses import dataclass
 from typing import Any, BinaryIO
 
 import numpy as np
+from numpy.typing import NDArray
 
-from quatconv.core.model import CUBIC_UNIT_TOLERANCE, PATHS, Clip, Track
+from quatconv.core.model import CUBIC_UNIT_TOLERANCE, INTERPOLATIONS, PATHS, Clip, Track
 from quatconv.core.rotations import normalize
 from quatconv.defaults import MAX_INPUT_SIZE, MAX_KEYS
 from quatconv.errors import InputDataError, RotationValueError, UnsupportedError
 from quatconv.io.gltf.accessors import COMPONENT_DTYPES, read_accessor
 from quatconv.io.gltf.container import load_gltf  # public here too: quatconv.load_gltf comes from here
-from quatconv.io.gltf.document import GltfDocument, is_key_of
+from quatconv.io.gltf.document import GltfDocument, is_index, is_integer, is_key_of
 
 OUTPUT_TYPES = {"translation": "VEC3", "rotation": "VEC4", "scale": "VEC3", "weights": "SCALAR"}
 
@@ -35,6 +36,19 @@ class GltfAnimation:
     passthrough_channels: list[int]  # channel indices without a node (KHR_animation_pointer)
 
 
+@dataclass(frozen=True)
+class _Sampler:
+    """A channel's sampler, once its index, its object and its interpolation are checked."""
+
+    pointer: str  # /animations/a/samplers/s
+    json: dict[str, Any]
+    interpolation: str
+
+    @property
+    def cubic(self) -> bool:
+        return self.interpolation == "CUBICSPLINE"
+
+
 def _node_name(doc: GltfDocument, index: int) -> str:
     name = doc.json["nodes"][index].get("name")
     return name if isinstance(name, str) and name else f"node{index}"
@@ -44,7 +58,7 @@ def _morph_target_count(doc: GltfDocument, node_index: int) -> int | None:
     # Anything malformed on the way (meshes and primitives are not checked here) means "unknown".
     mesh_index = doc.json["nodes"][node_index].get("mesh")
     meshes = doc.items("meshes")
-    if isinstance(mesh_index, bool) or not isinstance(mesh_index, int) or not 0 <= mesh_index < len(meshes):
+    if not is_index(mesh_index, len(meshes)):
         return None
     mesh = meshes[mesh_index]
     primitives = mesh.get("primitives") if isinstance(mesh, dict) else None
@@ -57,46 +71,72 @@ def _morph_target_count(doc: GltfDocument, node_index: int) -> int | None:
 def _read_channel(
     doc: GltfDocument, a: int, c: int, channel: dict[str, Any], samplers: list[Any], max_keys: int
 ) -> Track:
+    """Channel c of animation a, which targets a node, as a Track.
+
+    The checks run in a fixed order (target, sampler, times, the output's declaration, its values):
+    of several faults in one channel, the first in that order is the one reported.
+    """
     pointer = f"/animations/{a}/channels/{c}"
     target = channel["target"]
-    node = target["node"]
-    if isinstance(node, bool) or not isinstance(node, int) or not 0 <= node < len(doc.items("nodes")):
+    node = _target_node(doc, pointer, target["node"])
+    path = target.get("path")
+    if path not in PATHS:
+        raise UnsupportedError(f"{doc.at(pointer)}/target/path: unknown animation path {path!r}")
+    sampler = _channel_sampler(doc, a, pointer, channel.get("sampler"), samplers)
+    times = _read_times(doc, sampler, max_keys)
+    _check_output(doc, sampler, path, times.size)
+    values = read_accessor(doc, sampler.json["output"], sampler.pointer + "/output")
+    if sampler.cubic and times.size < 2:
+        raise InputDataError(
+            f"{doc.at(sampler.pointer)}: CUBICSPLINE needs at least 2 keys, got {times.size}"
+        )
+    values = _key_values(doc, sampler, path, node, values, times.size)
+    # Everything Track would check key by key was checked above (finite, increasing, normalized).
+    return Track.trusted(_node_name(doc, node), path, times, values, sampler.interpolation, target=node)
+
+
+def _target_node(doc: GltfDocument, pointer: str, node: Any) -> int:
+    """The channel's target node index, checked to name an object in /nodes."""
+    if not is_index(node, len(doc.items("nodes"))):
         raise InputDataError(
             f"{doc.at(pointer)}/target/node: refers to node {node!r}, but the file has {len(doc.items('nodes'))}"
         )
     doc.item("nodes", node, f"{pointer}/target/node")  # an object, not a string or a number
-    path = target.get("path")
-    if path not in PATHS:
-        raise UnsupportedError(f"{doc.at(pointer)}/target/path: unknown animation path {path!r}")
-    sampler_index = channel.get("sampler")
-    if (
-        isinstance(sampler_index, bool)
-        or not isinstance(sampler_index, int)
-        or not 0 <= sampler_index < len(samplers)
-    ):
+    return node
+
+
+def _channel_sampler(doc: GltfDocument, a: int, pointer: str, index: Any, samplers: list[Any]) -> _Sampler:
+    """The sampler the channel at pointer names, with a known interpolation."""
+    if not is_index(index, len(samplers)):
         raise InputDataError(
-            f"{doc.at(pointer)}/sampler: refers to sampler {sampler_index!r}, the animation has {len(samplers)}"
+            f"{doc.at(pointer)}/sampler: refers to sampler {index!r}, the animation has {len(samplers)}"
         )
-    sampler = samplers[sampler_index]
-    spointer = f"/animations/{a}/samplers/{sampler_index}"
+    sampler = samplers[index]
+    spointer = f"/animations/{a}/samplers/{index}"
     if not isinstance(sampler, dict):
         raise InputDataError(f"{doc.at(spointer)}: expected an object")
     interpolation = sampler.get("interpolation", "LINEAR")
-    if interpolation not in ("LINEAR", "STEP", "CUBICSPLINE"):
+    if interpolation not in INTERPOLATIONS:
         raise InputDataError(
             f"{doc.at(spointer)}/interpolation: {interpolation!r}, expected LINEAR, STEP or CUBICSPLINE"
         )
-    input_accessor = doc.item("accessors", sampler.get("input"), spointer + "/input")
+    return _Sampler(spointer, sampler, interpolation)
+
+
+def _read_times(doc: GltfDocument, sampler: _Sampler, max_keys: int) -> NDArray[np.float64]:
+    """The sampler's input: SCALAR FLOAT times, at most max_keys of them (checked before they are read),
+    from 0 on and strictly increasing."""
+    input_accessor = doc.item("accessors", sampler.json.get("input"), sampler.pointer + "/input")
     if input_accessor.get("componentType") != 5126 or input_accessor.get("type") != "SCALAR":
-        raise InputDataError(f"{doc.at(spointer)}/input: times must be a SCALAR FLOAT accessor")
+        raise InputDataError(f"{doc.at(sampler.pointer)}/input: times must be a SCALAR FLOAT accessor")
+    ipointer = f"/accessors/{sampler.json['input']}"
     keys = input_accessor.get("count")
-    if isinstance(keys, int) and not isinstance(keys, bool) and keys > max_keys:
+    if is_integer(keys) and keys > max_keys:
         raise InputDataError(
-            f"{doc.at('/accessors/' + str(sampler['input']))}: count {keys} is more than the limit of "
+            f"{doc.at(ipointer)}: count {keys} is more than the limit of "
             f"{max_keys:,} keys (raise it with --max-keys N)"
         )
-    times = read_accessor(doc, sampler["input"], spointer + "/input")[:, 0]
-    ipointer = f"/accessors/{sampler['input']}"
+    times = read_accessor(doc, sampler.json["input"], sampler.pointer + "/input")[:, 0]
     if times[0] < 0:
         raise InputDataError(f"{doc.at(ipointer)}: time {times[0]:g} is negative")
     steps = np.diff(times)
@@ -106,8 +146,14 @@ def _read_channel(
             f"{doc.at(ipointer)}: times must strictly increase, element {k + 1} ({times[k + 1]:.9g}) "
             f"follows {times[k]:.9g}"
         )
-    output_accessor = doc.item("accessors", sampler.get("output"), spointer + "/output")
-    opointer = f"/accessors/{sampler['output']}"
+    return times
+
+
+def _check_output(doc: GltfDocument, sampler: _Sampler, path: str, n: int) -> None:
+    """The sampler's output accessor fits the path (type, component type) and the n times, before its
+    data is read."""
+    output_accessor = doc.item("accessors", sampler.json.get("output"), sampler.pointer + "/output")
+    opointer = f"/accessors/{sampler.json['output']}"
     if output_accessor.get("type") != OUTPUT_TYPES[path]:
         raise InputDataError(
             f"{doc.at(opointer)}: {path} output must be {OUTPUT_TYPES[path]}, got {output_accessor.get('type')!r}"
@@ -120,42 +166,28 @@ def _read_channel(
         raise InputDataError(f"{doc.at(opointer)}: {path} output must be FLOAT")
     if output_accessor.get("componentType") != 5126 and output_accessor.get("normalized") is not True:
         raise InputDataError(f"{doc.at(opointer)}: integer {path} output must be normalized")
-    n = times.size
-    cubic = interpolation == "CUBICSPLINE"
-    # Check the count the output claims against the times before reading (and allocating) it.
+    # The count the output claims, checked against the times before reading (and allocating) it.
     claimed = output_accessor.get("count")
-    per = 3 * n if cubic else n
-    if (
-        isinstance(claimed, int)
-        and not isinstance(claimed, bool)
-        and claimed > 0
-        and (claimed % per if path == "weights" else claimed != per)
-    ):
+    per = 3 * n if sampler.cubic else n
+    if is_integer(claimed) and claimed > 0 and (claimed % per if path == "weights" else claimed != per):
         raise InputDataError(
             f"{doc.at(opointer)}: {claimed} output elements for {n} input times"
-            + (" (CUBICSPLINE needs 3 per key)" if cubic else "")
+            + (" (CUBICSPLINE needs 3 per key)" if sampler.cubic else "")
             + (" (weights: a multiple of the keys)" if path == "weights" else "")
         )
-    values = read_accessor(doc, sampler["output"], spointer + "/output")
-    if cubic and n < 2:
-        raise InputDataError(f"{doc.at(spointer)}: CUBICSPLINE needs at least 2 keys, got {n}")
-    per_key = 3 if cubic else 1
+
+
+def _key_values(
+    doc: GltfDocument, sampler: _Sampler, path: str, node: int, values: NDArray[np.float64], n: int
+) -> NDArray[np.float64]:
+    """The output's elements shaped per key, (n, width) or (n, 3, width) for CUBICSPLINE, with
+    rotations normalized."""
+    opointer = f"/accessors/{sampler.json['output']}"
+    cubic = sampler.cubic
     if path == "weights":
-        weights = values.shape[0] // (n * per_key) if n else 0
-        morphs = _morph_target_count(doc, node)
-        if (
-            weights * n * per_key != values.shape[0]
-            or weights == 0
-            or (morphs is not None and morphs != weights)
-        ):
-            raise InputDataError(
-                f"{doc.at(opointer)}: {values.shape[0]} weights do not fit {n} keys"
-                + (f" x {morphs} morph targets" if morphs is not None else "")
-                + (" x 3 (CUBICSPLINE)" if cubic else "")
-            )
-        values = values.reshape(n, per_key, weights) if cubic else values.reshape(n, weights)
+        values = _shape_weights(doc, opointer, values, n, node, cubic)
     else:
-        if values.shape[0] != n * per_key:
+        if values.shape[0] != n * (3 if cubic else 1):
             raise InputDataError(
                 f"{doc.at(opointer)}: {values.shape[0]} output elements for {n} input times"
                 + (" (CUBICSPLINE needs 3 per key)" if cubic else "")
@@ -163,50 +195,81 @@ def _read_channel(
         if cubic:
             values = values.reshape(n, 3, values.shape[1])
     if path == "rotation":
-        try:
-            if cubic:
-                # Kept as stored: the spline is evaluated with them and normalized afterwards.
-                normalized = normalize(values[:, 1])
-                off = np.abs(np.linalg.norm(values[:, 1], axis=1) - 1) > CUBIC_UNIT_TOLERANCE
-                if off.any():
-                    values[:, 1] = normalized
-            else:
-                values = normalize(values)
-        except RotationValueError as exc:
-            raise InputDataError(f"{doc.at(opointer)}: key {exc.indices[0]}: {exc.reason}") from None
-    # Everything Track would check key by key was checked above (finite, increasing, normalized).
-    return Track.trusted(_node_name(doc, node), path, times, values, interpolation, target=node)
+        values = _unit_rotations(doc, opointer, values, cubic)
+    return values
+
+
+def _shape_weights(
+    doc: GltfDocument, opointer: str, values: NDArray[np.float64], n: int, node: int, cubic: bool
+) -> NDArray[np.float64]:
+    """Morph target weights (SCALAR, key by key) as (n, W) or (n, 3, W), W the node's morph targets
+    when its mesh tells."""
+    per_key = 3 if cubic else 1
+    weights = values.shape[0] // (n * per_key) if n else 0
+    morphs = _morph_target_count(doc, node)
+    if weights * n * per_key != values.shape[0] or weights == 0 or (morphs is not None and morphs != weights):
+        raise InputDataError(
+            f"{doc.at(opointer)}: {values.shape[0]} weights do not fit {n} keys"
+            + (f" x {morphs} morph targets" if morphs is not None else "")
+            + (" x 3 (CUBICSPLINE)" if cubic else "")
+        )
+    return values.reshape(n, per_key, weights) if cubic else values.reshape(n, weights)
+
+
+def _unit_rotations(
+    doc: GltfDocument, opointer: str, values: NDArray[np.float64], cubic: bool
+) -> NDArray[np.float64]:
+    """Rotation keys normalized; a zero or non-finite quaternion is a data error naming its key."""
+    try:
+        if cubic:
+            # Kept as stored: the spline is evaluated with them and normalized afterwards.
+            normalized = normalize(values[:, 1])
+            off = np.abs(np.linalg.norm(values[:, 1], axis=1) - 1) > CUBIC_UNIT_TOLERANCE
+            if off.any():
+                values[:, 1] = normalized
+        else:
+            values = normalize(values)
+    except RotationValueError as exc:
+        raise InputDataError(f"{doc.at(opointer)}: key {exc.indices[0]}: {exc.reason}") from None
+    return values
 
 
 def _animations(doc: GltfDocument, max_keys: int) -> Iterator[GltfAnimation]:
     for a, animation in enumerate(doc.items("animations")):
-        pointer = f"/animations/{a}"
-        if not isinstance(animation, dict):
-            raise InputDataError(f"{doc.at(pointer)}: expected an object")
-        channels = animation.get("channels")
-        samplers = animation.get("samplers")
-        if not isinstance(channels, list) or not channels or not isinstance(samplers, list) or not samplers:
-            raise InputDataError(f"{doc.at(pointer)}: an animation needs non-empty 'channels' and 'samplers'")
-        tracks, passthrough, seen = [], [], set()
-        for c, channel in enumerate(channels):
-            cpointer = f"{pointer}/channels/{c}"
-            if not isinstance(channel, dict) or not isinstance(channel.get("target"), dict):
-                raise InputDataError(f"{doc.at(cpointer)}: a channel needs a 'target' object")
-            if "node" not in channel["target"]:
-                passthrough.append(c)  # KHR_animation_pointer and the like: kept untouched
-                continue
-            track = _read_channel(doc, a, c, channel, samplers, max_keys)
-            key = (track.target, track.path)
-            if key in seen:
-                raise InputDataError(
-                    f"{doc.at(cpointer)}: node {track.target} {track.path} is animated twice in one animation"
-                )
-            seen.add(key)
-            tracks.append(track)
-        name = animation.get("name")
-        yield GltfAnimation(
-            a, Clip(name if isinstance(name, str) and name else f"animation{a}", tracks), passthrough
-        )
+        yield _read_animation(doc, a, animation, max_keys)
+
+
+def _read_animation(doc: GltfDocument, a: int, animation: Any, max_keys: int) -> GltfAnimation:
+    """Animation a: a Track per channel with a node, each (node, path) once; the others pass through."""
+    pointer = f"/animations/{a}"
+    if not isinstance(animation, dict):
+        raise InputDataError(f"{doc.at(pointer)}: expected an object")
+    channels = animation.get("channels")
+    samplers = animation.get("samplers")
+    if not isinstance(channels, list) or not channels or not isinstance(samplers, list) or not samplers:
+        raise InputDataError(f"{doc.at(pointer)}: an animation needs non-empty 'channels' and 'samplers'")
+    tracks: list[Track] = []
+    passthrough: list[int] = []
+    seen: set[tuple[int | None, str]] = set()
+    for c, channel in enumerate(channels):
+        cpointer = f"{pointer}/channels/{c}"
+        if not isinstance(channel, dict) or not isinstance(channel.get("target"), dict):
+            raise InputDataError(f"{doc.at(cpointer)}: a channel needs a 'target' object")
+        if "node" not in channel["target"]:
+            passthrough.append(c)  # KHR_animation_pointer and the like: kept untouched
+            continue
+        track = _read_channel(doc, a, c, channel, samplers, max_keys)
+        key = (track.target, track.path)
+        if key in seen:
+            raise InputDataError(
+                f"{doc.at(cpointer)}: node {track.target} {track.path} is animated twice in one animation"
+            )
+        seen.add(key)
+        tracks.append(track)
+    name = animation.get("name")
+    return GltfAnimation(
+        a, Clip(name if isinstance(name, str) and name else f"animation{a}", tracks), passthrough
+    )
 
 
 def read_gltf(
