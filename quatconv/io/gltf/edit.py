@@ -23,7 +23,7 @@ import numpy as np
 from quatconv.core.model import Clip, Track
 from quatconv.core.rotations import from_matrix
 from quatconv.errors import InputDataError, UnsupportedError
-from quatconv.io.gltf.document import GltfDocument
+from quatconv.io.gltf.document import GltfDocument, is_index, is_integer
 from quatconv.io.gltf.reader import GltfAnimation
 from quatconv.io.gltf.uris import decode_base64, split_data_uri
 from quatconv.io.gltf.writer import DocumentBuilder, output_format, unique_name
@@ -151,92 +151,136 @@ def check_references(source: GltfDocument, animations: list[GltfAnimation]) -> N
     """Every reference the pass-through follows points at something, or a data error with its pointer.
 
     The reader checks what animations use; meshes, skins, images and views are passed through, so
-    their references are checked here, before any of them is renumbered.
+    their references are checked here, before any of them is renumbered. The checks run in a fixed
+    order (meshes, skins, nodes, images, accessors, buffer views, pass-through samplers): of several
+    bad references, the first in that order is the one reported.
     """
-    doc = source.json
-    counts = {key: len(doc.get(key, [])) if isinstance(doc.get(key, []), list) else -1 for key in
-              ("accessors", "bufferViews", "buffers", "meshes", "nodes", "skins", "images")}  # fmt: skip
+    refs = _References(source)
+    _check_mesh_references(refs)
+    _check_skin_and_node_references(refs)
+    _check_view_references(refs)
+    _check_buffer_views(refs)
+    _check_passthrough_samplers(refs, animations)
 
-    def ref(value: Any, collection: str, pointer: str) -> None:
-        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < counts[collection]:
+
+class _References:
+    """What check_references' steps share: the size of each collection, and the two checks."""
+
+    COLLECTIONS = ("accessors", "bufferViews", "buffers", "meshes", "nodes", "skins", "images")
+
+    def __init__(self, source: GltfDocument) -> None:
+        self.source = source
+        doc = source.json
+        # -1 for a collection that is not an array: every reference into it fails, and the error says 0.
+        self.counts = {key: len(doc.get(key, [])) if isinstance(doc.get(key, []), list) else -1 for key in
+                       self.COLLECTIONS}  # fmt: skip
+
+    def ref(self, value: Any, collection: str, pointer: str) -> None:
+        """The reference at pointer names an element of collection."""
+        count = self.counts[collection]
+        if not is_index(value, count):
             raise InputDataError(
-                f"{source.at(pointer)}: refers to {collection[:-1]} {value!r}, but the file has {max(counts[collection], 0)}"
+                f"{self.source.at(pointer)}: refers to {collection[:-1]} {value!r}, but the file has {max(count, 0)}"
             )
 
-    def items(key: str) -> list[Any]:
-        value = doc.get(key, [])
+    def items(self, key: str) -> list[dict[str, Any]]:
+        """The top-level array key, which must hold objects only."""
+        value = self.source.json.get(key, [])
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-            raise InputDataError(f"{source.at('/' + key)}: expected an array of objects")
+            raise InputDataError(f"{self.source.at('/' + key)}: expected an array of objects")
         return value
 
-    for m, mesh in enumerate(items("meshes")):
+
+def _check_mesh_references(refs: _References) -> None:
+    for m, mesh in enumerate(refs.items("meshes")):
         primitives = mesh.get("primitives")
         if not isinstance(primitives, list) or not all(isinstance(p, dict) for p in primitives):
-            raise InputDataError(f"{source.at(f'/meshes/{m}/primitives')}: expected an array of objects")
+            raise InputDataError(f"{refs.source.at(f'/meshes/{m}/primitives')}: expected an array of objects")
         for p, primitive in enumerate(primitives):
-            base = f"/meshes/{m}/primitives/{p}"
-            attributes = primitive.get("attributes", {})
-            if not isinstance(attributes, dict):
-                raise InputDataError(f"{source.at(base + '/attributes')}: expected an object")
-            for name, index in attributes.items():
-                ref(index, "accessors", f"{base}/attributes/{name}")
-            if "indices" in primitive:
-                ref(primitive["indices"], "accessors", f"{base}/indices")
-            for t, target in enumerate(primitive.get("targets", [])):
-                for name, index in target.items() if isinstance(target, dict) else []:
-                    ref(index, "accessors", f"{base}/targets/{t}/{name}")
-    for k, skin in enumerate(items("skins")):
+            _check_primitive_references(refs, primitive, f"/meshes/{m}/primitives/{p}")
+
+
+def _check_primitive_references(refs: _References, primitive: dict[str, Any], base: str) -> None:
+    attributes = primitive.get("attributes", {})
+    if not isinstance(attributes, dict):
+        raise InputDataError(f"{refs.source.at(base + '/attributes')}: expected an object")
+    for name, index in attributes.items():
+        refs.ref(index, "accessors", f"{base}/attributes/{name}")
+    if "indices" in primitive:
+        refs.ref(primitive["indices"], "accessors", f"{base}/indices")
+    for t, target in enumerate(primitive.get("targets", [])):
+        for name, index in target.items() if isinstance(target, dict) else []:
+            refs.ref(index, "accessors", f"{base}/targets/{t}/{name}")
+
+
+def _check_skin_and_node_references(refs: _References) -> None:
+    for k, skin in enumerate(refs.items("skins")):
         if "inverseBindMatrices" in skin:
-            ref(skin["inverseBindMatrices"], "accessors", f"/skins/{k}/inverseBindMatrices")
-    for n, node in enumerate(items("nodes")):
+            refs.ref(skin["inverseBindMatrices"], "accessors", f"/skins/{k}/inverseBindMatrices")
+    for n, node in enumerate(refs.items("nodes")):
         extension = node.get("extensions", {})
         instancing = extension.get("EXT_mesh_gpu_instancing", {}) if isinstance(extension, dict) else {}
         for name, index in (instancing.get("attributes", {}) if isinstance(instancing, dict) else {}).items():
-            ref(index, "accessors", f"/nodes/{n}/extensions/EXT_mesh_gpu_instancing/attributes/{name}")
-    for i, image in enumerate(items("images")):
+            refs.ref(index, "accessors", f"/nodes/{n}/extensions/EXT_mesh_gpu_instancing/attributes/{name}")
+
+
+def _check_view_references(refs: _References) -> None:
+    """The bufferView references of images and accessors (sparse parts included)."""
+    for i, image in enumerate(refs.items("images")):
         if "bufferView" in image:
-            ref(image["bufferView"], "bufferViews", f"/images/{i}/bufferView")
-    for a, accessor in enumerate(items("accessors")):
+            refs.ref(image["bufferView"], "bufferViews", f"/images/{i}/bufferView")
+    for a, accessor in enumerate(refs.items("accessors")):
         if "bufferView" in accessor:
-            ref(accessor["bufferView"], "bufferViews", f"/accessors/{a}/bufferView")
+            refs.ref(accessor["bufferView"], "bufferViews", f"/accessors/{a}/bufferView")
         sparse = accessor.get("sparse")
         if isinstance(sparse, dict):
             for part in ("indices", "values"):
                 if isinstance(sparse.get(part), dict):
-                    ref(
+                    refs.ref(
                         sparse[part].get("bufferView"),
                         "bufferViews",
                         f"/accessors/{a}/sparse/{part}/bufferView",
                     )
-    for v, view in enumerate(items("bufferViews")):
-        ref(view.get("buffer"), "buffers", f"/bufferViews/{v}/buffer")
+
+
+def _check_buffer_views(refs: _References) -> None:
+    """Each view names a buffer and lies inside its declared length (the reader checked that the bytes
+    hold the declared length)."""
+    doc = refs.source.json
+    for v, view in enumerate(refs.items("bufferViews")):
+        refs.ref(view.get("buffer"), "buffers", f"/bufferViews/{v}/buffer")
         offset, length = view.get("byteOffset", 0), view.get("byteLength")
-        if not all(isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in (offset, length)):
+        if not all(is_integer(x) and x >= 0 for x in (offset, length)):
             raise InputDataError(
-                f"{source.at(f'/bufferViews/{v}')}: byteOffset and byteLength must be integers >= 0"
+                f"{refs.source.at(f'/bufferViews/{v}')}: byteOffset and byteLength must be integers >= 0"
             )
-        declared = doc["buffers"][view["buffer"]]["byteLength"]  # the reader checked the bytes hold it
+        declared = doc["buffers"][view["buffer"]]["byteLength"]
         if offset + length > declared:
             raise InputDataError(
-                f"{source.at(f'/bufferViews/{v}')}: bytes {offset}..{offset + length} overflow buffer "
+                f"{refs.source.at(f'/bufferViews/{v}')}: bytes {offset}..{offset + length} overflow buffer "
                 f"{view['buffer']} ({declared} bytes)"
             )
+
+
+def _check_passthrough_samplers(refs: _References, animations: list[GltfAnimation]) -> None:
+    """The samplers of the channels kept as they are (no node) exist, and name accessors that do."""
+    doc = refs.source.json
     for animation in animations:
         samplers = doc["animations"][animation.index].get("samplers", [])
         for c in animation.passthrough_channels:
             pointer = f"/animations/{animation.index}/channels/{c}/sampler"
             sampler = doc["animations"][animation.index]["channels"][c].get("sampler")
-            if isinstance(sampler, bool) or not isinstance(sampler, int) or not 0 <= sampler < len(samplers):
+            if not is_index(sampler, len(samplers)):
                 raise InputDataError(
-                    f"{source.at(pointer)}: refers to sampler {sampler!r}, the animation has {len(samplers)}"
+                    f"{refs.source.at(pointer)}: refers to sampler {sampler!r}, the animation has {len(samplers)}"
                 )
             if not isinstance(samplers[sampler], dict):
                 raise InputDataError(
-                    f"{source.at(f'/animations/{animation.index}/samplers/{sampler}')}: expected a sampler "
+                    f"{refs.source.at(f'/animations/{animation.index}/samplers/{sampler}')}: expected a sampler "
                     f"object, got {type(samplers[sampler]).__name__}"
                 )
             for key in ("input", "output"):
-                ref(
+                refs.ref(
                     samplers[sampler].get(key),
                     "accessors",
                     f"/animations/{animation.index}/samplers/{sampler}/{key}",
