@@ -15,6 +15,7 @@ import copy
 import mimetypes
 import os
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -287,6 +288,14 @@ def _check_passthrough_samplers(refs: _References, animations: list[GltfAnimatio
                 )
 
 
+def _source_node(track: Track) -> int:
+    """The node a track animates: Track.target, which the reader sets on every track of a document and
+    retargeting onto a model keeps."""
+    if track.target is None:  # a caller's bug, not bad input: edit_document does not make it a data error
+        raise ValueError(f"track {track.node!r} {track.path}: no node index in the document to write it to")
+    return track.target
+
+
 def edit_document(
     source: GltfDocument,
     animations: list[GltfAnimation],
@@ -294,7 +303,7 @@ def edit_document(
     additions: list[Clip],
     output_path: str,
     *,
-    node_of: Callable[[Track], int] = lambda track: track.target,  # type: ignore[return-value]
+    node_of: Callable[[Track], int] = _source_node,
     rotation_storage: str = "float",
     node_values: dict[int, dict[str, list[float]]] | None = None,
 ) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
@@ -335,17 +344,50 @@ def _edit_document(
     additions: list[Clip],
     output_path: str,
     *,
-    node_of: Callable[[Track], int] = lambda track: track.target,  # type: ignore[return-value]
-    rotation_storage: str = "float",
+    node_of: Callable[[Track], int],
+    rotation_storage: str,
     node_values: dict[int, dict[str, list[float]]],
 ) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
-    """edit_document's work, on a source whose references were checked."""
+    """edit_document's work, on a source whose references were checked.
+
+    The steps run in this order because each renumbers what the next reads, and the order in which
+    views are added to the buffer is the layout of the output file.
+    """
     fmt = output_format(output_path)
     src = source.json
     doc = copy.deepcopy(src)
     by_index = {a.index: a for a in animations}
+    used_accessors = _used_accessors(src, replacements, by_index)
+    accessor_map = {old: new for new, old in enumerate(sorted(used_accessors))}
+    kept_accessors = [copy.deepcopy(src["accessors"][i]) for i in sorted(used_accessors)]
+    used_views = _used_views(doc, kept_accessors)
+    view_map = {old: new for new, old in enumerate(sorted(used_views))}
+
+    builder = DocumentBuilder(doc)
+    _repack(source, builder, sorted(used_views), kept_accessors)
+    _renumber(doc, accessor_map, view_map)
+    extra_files = _carry_images(source, doc, builder, fmt, output_path)
+
+    writer = _AnimationWriter(builder, node_of, rotation_storage, accessor_map)
+    new_animations = _output_animations(source, by_index, replacements, additions, writer)
+    if new_animations:
+        doc["animations"] = new_animations
+    else:
+        doc.pop("animations", None)
+    _set_node_properties(source, doc, writer.animated_nodes, node_values)
+    doc.pop("buffers", None)
+    for key in ("accessors", "bufferViews"):
+        if not doc.get(key):
+            doc.pop(key, None)
+    doc, blob = builder.finish()
+    return doc, blob, extra_files, builder.rotation_error_deg
+
+
+def _used_accessors(
+    src: dict[str, Any], replacements: dict[int, Clip], by_index: dict[int, GltfAnimation]
+) -> set[int]:
+    """The accessors that survive: everything but the samplers of replaced animations' node channels."""
     src_animations = src.get("animations", [])
-    # Which accessors survive: everything but the samplers of replaced animations' node channels.
     kept_samplers: list[tuple[int, int]] = []  # (animation, sampler) kept as they are
     for a, animation in enumerate(src_animations):
         if a in replacements:
@@ -357,78 +399,129 @@ def _edit_document(
     for a, s in kept_samplers:
         sampler = src_animations[a]["samplers"][s]
         used_accessors.update((sampler["input"], sampler["output"]))
-    accessor_map = {old: new for new, old in enumerate(sorted(used_accessors))}
+    return used_accessors
 
-    # Buffer views that survive: those of kept accessors and every other bufferView reference.
-    kept_accessors = [copy.deepcopy(src["accessors"][i]) for i in sorted(used_accessors)]
+
+def _used_views(doc: dict[str, Any], kept_accessors: list[dict[str, Any]]) -> set[int]:
+    """The buffer views that survive: those of kept accessors and every other bufferView reference."""
     used_views: set[int] = set()
     for accessor in kept_accessors:
         used_views.update(obj[key] for obj, key in _view_refs(accessor))
     for key, value in doc.items():
         if key not in ("accessors", "animations", "bufferViews"):
             used_views.update(obj[k] for obj, k in _view_refs(value, key))
-    view_map = {old: new for new, old in enumerate(sorted(used_views))}
+    return used_views
 
-    builder = DocumentBuilder(doc)
+
+def _repack(
+    source: GltfDocument, builder: DocumentBuilder, views: list[int], kept_accessors: list[dict[str, Any]]
+) -> None:
+    """The kept views' bytes into the builder's one buffer, in index order, and the kept accessors."""
+    doc = builder.doc
     doc["bufferViews"] = []
     doc["accessors"] = []
-    for old in sorted(used_views):
-        view = copy.deepcopy(src["bufferViews"][old])
+    for old in views:
+        view = copy.deepcopy(source.json["bufferViews"][old])
         data = source.buffers[view["buffer"]]
         offset = view.get("byteOffset", 0)
+        # Same offset modulo 4 as in the source: an accessor's byteOffset inside the view stays aligned.
         new = builder.view(memoryview(data)[offset : offset + view["byteLength"]], align_like=offset % 4)
         view.update(buffer=0, byteOffset=doc["bufferViews"][new]["byteOffset"])
         doc["bufferViews"][new] = view
     for accessor in kept_accessors:
         doc["accessors"].append(accessor)
-    # Renumber every reference to a kept accessor or view.
+
+
+def _renumber(doc: dict[str, Any], accessor_map: dict[int, int], view_map: dict[int, int]) -> None:
+    """Every reference to a kept accessor or view, outside the animations, by its new index."""
     for obj, key in _accessor_refs(doc):
         obj[key] = accessor_map[obj[key]]
     for key, value in doc.items():
         if key not in ("animations", "bufferViews"):
             for obj, k in _view_refs(value, key):
                 obj[k] = view_map[obj[k]]
-    extra_files = _carry_images(source, doc, builder, fmt, output_path)
 
+
+@dataclass
+class _AnimationWriter:
+    """Writes animations into the builder, noting the nodes the new ones animate (their matrices must
+    become TRS)."""
+
+    builder: DocumentBuilder
+    node_of: Callable[[Track], int]
+    rotation_storage: str
+    accessor_map: dict[int, int]
+    animated_nodes: set[int] = field(default_factory=set)
+
+    def new(self, clip: Clip) -> dict[str, Any]:
+        out = self.builder.animation(clip, self.node_of, rotation_storage=self.rotation_storage)
+        self.animated_nodes.update(self.node_of(t) for t in clip.tracks)
+        return out
+
+    def renumber_sampler(self, sampler: dict[str, Any]) -> None:
+        sampler["input"] = self.accessor_map[sampler["input"]]
+        sampler["output"] = self.accessor_map[sampler["output"]]
+
+
+def _output_animations(
+    source: GltfDocument,
+    by_index: dict[int, GltfAnimation],
+    replacements: dict[int, Clip],
+    additions: list[Clip],
+    writer: _AnimationWriter,
+) -> list[dict[str, Any]]:
+    """The source's animations, kept or replaced in place, then the additions with names not yet used."""
+    src_animations = source.json.get("animations", [])
     new_animations: list[dict[str, Any]] = []
     used_names = {a.get("name") for a in src_animations}
-    animated_nodes: set[int] = set()
     for a, animation in enumerate(src_animations):
         if a not in replacements:
             out = copy.deepcopy(animation)
             for sampler in out.get("samplers", []):
-                sampler["input"] = accessor_map[sampler["input"]]
-                sampler["output"] = accessor_map[sampler["output"]]
+                writer.renumber_sampler(sampler)
             new_animations.append(out)
             continue
-        clip = replacements[a]
-        out = builder.animation(clip, node_of, rotation_storage=rotation_storage)
-        animated_nodes.update(node_of(t) for t in clip.tracks)
-        for c in by_index[a].passthrough_channels:
-            channel = copy.deepcopy(animation["channels"][c])
-            sampler = copy.deepcopy(animation["samplers"][channel["sampler"]])
-            sampler["input"] = accessor_map[sampler["input"]]
-            sampler["output"] = accessor_map[sampler["output"]]
-            out["samplers"].append(sampler)
-            channel["sampler"] = len(out["samplers"]) - 1
-            out["channels"].append(channel)
-        for key in ("extensions", "extras"):
-            if key in animation:
-                out[key] = copy.deepcopy(animation[key])
-        if "name" in animation:
-            out["name"] = animation["name"]
-        else:
-            out.pop("name", None)
-        new_animations.append(out)
+        new_animations.append(
+            _replaced_animation(animation, replacements[a], by_index[a].passthrough_channels, writer)
+        )
     for clip in additions:
-        out = builder.animation(clip, node_of, rotation_storage=rotation_storage)
+        out = writer.new(clip)
         out["name"] = unique_name(clip.name, used_names)
-        animated_nodes.update(node_of(t) for t in clip.tracks)
         new_animations.append(out)
-    if new_animations:
-        doc["animations"] = new_animations
+    return new_animations
+
+
+def _replaced_animation(
+    animation: dict[str, Any], clip: Clip, passthrough_channels: list[int], writer: _AnimationWriter
+) -> dict[str, Any]:
+    """The clip written in place of animation, with the channels it passes through (no node) appended
+    and its name, extensions and extras kept."""
+    out = writer.new(clip)
+    for c in passthrough_channels:
+        channel = copy.deepcopy(animation["channels"][c])
+        sampler = copy.deepcopy(animation["samplers"][channel["sampler"]])
+        writer.renumber_sampler(sampler)
+        out["samplers"].append(sampler)
+        channel["sampler"] = len(out["samplers"]) - 1
+        out["channels"].append(channel)
+    for key in ("extensions", "extras"):
+        if key in animation:
+            out[key] = copy.deepcopy(animation[key])
+    if "name" in animation:
+        out["name"] = animation["name"]
     else:
-        doc.pop("animations", None)
+        out.pop("name", None)
+    return out
+
+
+def _set_node_properties(
+    source: GltfDocument,
+    doc: dict[str, Any],
+    animated_nodes: set[int],
+    node_values: dict[int, dict[str, list[float]]],
+) -> None:
+    """Static values onto their nodes; a node that is animated or gets one has its matrix decomposed
+    first (the spec forbids animating a node with a matrix)."""
     for index in sorted(animated_nodes | set(node_values)):
         node = doc["nodes"][index]
         if "matrix" in node:
@@ -436,12 +529,6 @@ def _edit_document(
             for key, value in trs.items():
                 node.setdefault(key, value)
         node.update(node_values.get(index, {}))
-    doc.pop("buffers", None)
-    for key in ("accessors", "bufferViews"):
-        if not doc.get(key):
-            doc.pop(key, None)
-    doc, blob = builder.finish()
-    return doc, blob, extra_files, builder.rotation_error_deg
 
 
 def _carry_images(
