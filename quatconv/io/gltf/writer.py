@@ -162,12 +162,19 @@ class DocumentBuilder:
     def __init__(self, doc: dict[str, Any] | None = None) -> None:
         self.doc: dict[str, Any] = doc if doc is not None else {"asset": {"version": "2.0"}}
         self.doc["asset"]["generator"] = GENERATOR
-        self.blob = bytearray()
+        # The buffer's pieces, joined into bytes once by finish(): that is the one copy of the data
+        # (appending to a bytearray made one too, and more as it grew).
+        self._pieces: list[bytes | memoryview] = []
+        self._length = 0
         self._times: dict[bytes, int] = {}
         self.rotation_error_deg = 0.0
 
     def _list(self, key: str) -> list[Any]:
         return self.doc.setdefault(key, [])
+
+    def _append(self, data: bytes | memoryview) -> None:
+        self._pieces.append(data)
+        self._length += len(data)
 
     def view(
         self,
@@ -178,14 +185,13 @@ class DocumentBuilder:
         stride: int | None = None,
     ) -> int:
         """A buffer view over new bytes, 4-byte aligned (or congruent to align_like modulo 4)."""
-        pad = (align_like - len(self.blob)) % 4
-        self.blob += b"\x00" * pad
-        view: dict[str, Any] = {"buffer": 0, "byteOffset": len(self.blob), "byteLength": len(data)}
+        self._append(b"\x00" * ((align_like - self._length) % 4))
+        view: dict[str, Any] = {"buffer": 0, "byteOffset": self._length, "byteLength": len(data)}
         if stride is not None:
             view["byteStride"] = stride
         if target is not None:
             view["target"] = target
-        self.blob += data
+        self._append(data)
         views = self._list("bufferViews")
         views.append(view)
         return len(views) - 1
@@ -299,12 +305,12 @@ class DocumentBuilder:
 
     def finish(self) -> tuple[dict[str, Any], bytes]:
         """The document with its buffer declared, and the buffer's bytes (padded to 4)."""
-        self.blob += b"\x00" * (-len(self.blob) % 4)
-        if self.blob:
-            self.doc["buffers"] = [{"byteLength": len(self.blob)}]
+        self._append(b"\x00" * (-self._length % 4))
+        if self._length:
+            self.doc["buffers"] = [{"byteLength": self._length}]
         else:
             self.doc.pop("buffers", None)
-        return self.doc, self.blob  # a bytearray: no 16 MB copy for a large file
+        return self.doc, b"".join(self._pieces)
 
 
 def unique_name(name: str, used: set[str]) -> str:
