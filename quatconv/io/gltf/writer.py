@@ -29,6 +29,7 @@ from quatconv.core.model import Clip, Track
 from quatconv.core.rotations import angle_between, make_continuous, normalize
 from quatconv.errors import InputDataError, UnsupportedError, UsageError
 from quatconv.io.atomic import write_files_atomically, write_stdout
+from quatconv.io.gltf.container import CHUNK_BIN, CHUNK_JSON, GLB_MAGIC, GLB_VERSION
 from quatconv.io.gltf.meshes import MeshData, axis_triad
 
 GENERATOR = f"quatconv {__version__}"
@@ -383,12 +384,12 @@ def glb_chunks(doc: dict[str, Any], blob: bytes) -> list[bytes]:
     with spaces, BIN chunk (if any) padded with zeros."""
     text = json.dumps(doc, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
     text += b" " * (-len(text) % 4)
-    pieces = [struct.pack("<II", len(text), 0x4E4F534A), text]
+    pieces = [struct.pack("<II", len(text), CHUNK_JSON), text]
     if blob:
         pad = -len(blob) % 4
-        pieces += [struct.pack("<II", len(blob) + pad, 0x004E4942), blob, b"\x00" * pad]
+        pieces += [struct.pack("<II", len(blob) + pad, CHUNK_BIN), blob, b"\x00" * pad]
     total = 12 + sum(len(p) for p in pieces)
-    return [struct.pack("<III", 0x46546C67, 2, total), *pieces]
+    return [struct.pack("<III", GLB_MAGIC, GLB_VERSION, total), *pieces]
 
 
 def glb_bytes(doc: dict[str, Any], blob: bytes) -> bytes:
