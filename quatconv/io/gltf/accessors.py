@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from quatconv.errors import InputDataError
 from quatconv.io.gltf.document import GltfDocument, is_key_of
@@ -24,7 +25,7 @@ MAX_VIRTUAL_ELEMENTS = 80_000_000
 
 @dataclass(frozen=True)
 class _View:
-    data: bytes
+    data: bytes | memoryview  # a GLB's BIN chunk is a view of the file's bytes
     offset: int
     length: int
     stride: int | None
@@ -56,8 +57,14 @@ def _buffer_view(doc: GltfDocument, index: Any, pointer_from: str) -> _View:
 
 
 def _elements(
-    doc: GltfDocument, view: _View, offset: int, count: int, dtype: np.dtype, width: int, pointer: str
-) -> np.ndarray:
+    doc: GltfDocument,
+    view: _View,
+    offset: int,
+    count: int,
+    dtype: np.dtype[Any],
+    width: int,
+    pointer: str,
+) -> NDArray[Any]:
     """count elements of width components from a view, as an (count, width) array (a view, no copy)."""
     size = dtype.itemsize
     element = size * width
@@ -80,7 +87,7 @@ def _elements(
     )
 
 
-def _decode(values: np.ndarray, normalized: bool) -> np.ndarray:
+def _decode(values: NDArray[Any], normalized: bool) -> NDArray[np.float64]:
     # A signaling NaN in float32 data raises numpy's "invalid value" on the cast; NaN is reported later,
     # with its place, by the checks of times and values.
     with np.errstate(invalid="ignore"):
@@ -93,7 +100,7 @@ def _decode(values: np.ndarray, normalized: bool) -> np.ndarray:
     return out
 
 
-def read_accessor(doc: GltfDocument, index: Any, pointer_from: str) -> np.ndarray:
+def read_accessor(doc: GltfDocument, index: Any, pointer_from: str) -> NDArray[np.float64]:
     """Accessor data as float64 (count, width), normalized integers decoded, sparse values applied."""
     accessor = doc.item("accessors", index, pointer_from)
     pointer = f"/accessors/{index}"
@@ -135,8 +142,8 @@ def read_accessor(doc: GltfDocument, index: Any, pointer_from: str) -> np.ndarra
 def _apply_sparse(
     doc: GltfDocument,
     sparse: Any,
-    values: np.ndarray,
-    dtype: np.dtype,
+    values: NDArray[np.float64],
+    dtype: np.dtype[Any],
     width: int,
     normalized: bool,
     pointer: str,

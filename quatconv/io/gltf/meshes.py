@@ -10,6 +10,7 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from quatconv.errors import InputDataError, UnsupportedError
 
@@ -31,7 +32,9 @@ class MeshData:
 
 def _box(lo: np.ndarray, hi: np.ndarray, color: tuple[float, float, float]) -> tuple[np.ndarray, ...]:
     """An axis-aligned box with flat-shaded faces: 24 vertices (4 per face) and 12 triangles."""
-    positions, normals, indices = [], [], []
+    positions: list[NDArray[np.float64]] = []
+    normals: list[NDArray[np.float64]] = []
+    indices: list[int] = []
     for axis in range(3):
         for side in (0, 1):
             normal = np.zeros(3)
