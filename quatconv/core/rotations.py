@@ -550,24 +550,25 @@ def from_axis_angle(axis: ArrayLike, angle: ArrayLike, *, degrees: bool = False)
     >>> from_axis_angle([0, 0, 2], 90, degrees=True).round(4)
     array([0.    , 0.    , 0.7071, 0.7071])
     """
-    axis = np.asarray(axis, dtype=np.float64)
-    angle = np.asarray(angle, dtype=np.float64)
-    if axis.shape[-1:] != (3,):
-        raise ValueError(f"axes must have shape (..., 3), got {axis.shape}")
-    bad = ~(np.all(np.isfinite(axis), axis=-1) & np.isfinite(angle))
+    # Own names for the arrays, so that their type is the array's, not the parameters' ArrayLike union.
+    axes = np.asarray(axis, dtype=np.float64)
+    angles = np.asarray(angle, dtype=np.float64)
+    if axes.shape[-1:] != (3,):
+        raise ValueError(f"axes must have shape (..., 3), got {axes.shape}")
+    bad = ~(np.all(np.isfinite(axes), axis=-1) & np.isfinite(angles))
     if bad.any():
         raise RotationValueError("axis or angle is NaN or infinite", _first_indices(bad))
     if degrees:
-        angle = np.radians(angle)
-    length = _norm(axis)
+        angles = np.radians(angles)
+    length = _norm(axes)
     zero_axis = length < 1e-12
-    bad = zero_axis & (angle != 0)
+    bad = zero_axis & (angles != 0)
     if bad.any():
         raise RotationValueError(
             "axis is zero but the angle is not: no direction to turn about", _first_indices(bad)
         )
-    unit = axis / np.where(zero_axis, 1.0, length)[..., None]
-    half = 0.5 * angle
+    unit = axes / np.where(zero_axis, 1.0, length)[..., None]
+    half = 0.5 * angles
     q = np.empty(np.broadcast_shapes(unit.shape[:-1], half.shape) + (4,))
     q[..., :3] = unit * np.sin(half)[..., None]
     q[..., 3] = np.cos(half)
