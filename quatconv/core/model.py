@@ -147,7 +147,7 @@ class Clip:
 
     def __post_init__(self) -> None:
         tracks = list(self.tracks)
-        seen: set[tuple[str, str]] = set()
+        seen: set[tuple[str | int, str]] = set()  # (node name, or its index when known; path)
         for track in tracks:
             if not isinstance(track, Track):
                 raise TypeError(f"clip {self.name!r}: expected Track objects, got {type(track).__name__}")
