@@ -108,7 +108,7 @@ def _view_refs(value: Any, top: str = "accessors") -> Iterator[tuple[dict[str, A
         item, in_extension, role = stack.pop()
         if isinstance(item, dict):
             for key, child in item.items():
-                if key == "bufferView" and isinstance(child, int) and not isinstance(child, bool):
+                if key == "bufferView" and is_integer(child):
                     if in_extension or role in ("image", "accessor", "sparse part"):
                         yield item, key
                 elif key == "extras":
