@@ -11,12 +11,11 @@ forbids animating a node with a matrix).
 
 from __future__ import annotations
 
-import base64
-import binascii
 import copy
 import mimetypes
 import os
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +24,9 @@ import numpy as np
 from quatconv.core.model import Clip, Track
 from quatconv.core.rotations import from_matrix
 from quatconv.errors import InputDataError, UnsupportedError
-from quatconv.io.gltf.reader import GltfAnimation, GltfDocument
+from quatconv.io.gltf.document import GltfDocument, is_index, is_integer
+from quatconv.io.gltf.reader import GltfAnimation
+from quatconv.io.gltf.uris import decode_base64, split_data_uri
 from quatconv.io.gltf.writer import DocumentBuilder, output_format, unique_name
 
 IMAGE_TYPES = {
@@ -107,7 +108,7 @@ def _view_refs(value: Any, top: str = "accessors") -> Iterator[tuple[dict[str, A
         item, in_extension, role = stack.pop()
         if isinstance(item, dict):
             for key, child in item.items():
-                if key == "bufferView" and isinstance(child, int) and not isinstance(child, bool):
+                if key == "bufferView" and is_integer(child):
                     if in_extension or role in ("image", "accessor", "sparse part"):
                         yield item, key
                 elif key == "extras":
@@ -130,12 +131,9 @@ def _image_bytes(source: GltfDocument, image: dict[str, Any], index: int) -> tup
     uri = image["uri"]
     pointer = f"/images/{index}"
     if uri.startswith("data:"):
-        header, _, payload = uri.partition(",")
-        try:
-            data = base64.b64decode(payload, validate=True)
-        except (binascii.Error, ValueError):
-            raise InputDataError(f"{source.at(pointer)}: data: URI holds invalid base64") from None
-        return data, image.get("mimeType") or header[5:].split(";", 1)[0]
+        # An image's data: URI may have any media type (a buffer's may not), so only its base64 is checked.
+        media_type, _, payload = split_data_uri(uri)
+        return decode_base64(payload, source.at(pointer)), image.get("mimeType") or media_type
     path = source.resolve_uri(uri, pointer)
     try:
         data = path.read_bytes()
@@ -154,96 +152,148 @@ def check_references(source: GltfDocument, animations: list[GltfAnimation]) -> N
     """Every reference the pass-through follows points at something, or a data error with its pointer.
 
     The reader checks what animations use; meshes, skins, images and views are passed through, so
-    their references are checked here, before any of them is renumbered.
+    their references are checked here, before any of them is renumbered. The checks run in a fixed
+    order (meshes, skins, nodes, images, accessors, buffer views, pass-through samplers): of several
+    bad references, the first in that order is the one reported.
     """
-    doc = source.json
-    counts = {key: len(doc.get(key, [])) if isinstance(doc.get(key, []), list) else -1 for key in
-              ("accessors", "bufferViews", "buffers", "meshes", "nodes", "skins", "images")}  # fmt: skip
+    refs = _References(source)
+    _check_mesh_references(refs)
+    _check_skin_and_node_references(refs)
+    _check_view_references(refs)
+    _check_buffer_views(refs)
+    _check_passthrough_samplers(refs, animations)
 
-    def ref(value: Any, collection: str, pointer: str) -> None:
-        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < counts[collection]:
+
+class _References:
+    """What check_references' steps share: the size of each collection, and the two checks."""
+
+    COLLECTIONS = ("accessors", "bufferViews", "buffers", "meshes", "nodes", "skins", "images")
+
+    def __init__(self, source: GltfDocument) -> None:
+        self.source = source
+        doc = source.json
+        # -1 for a collection that is not an array: every reference into it fails, and the error says 0.
+        self.counts = {key: len(doc.get(key, [])) if isinstance(doc.get(key, []), list) else -1 for key in
+                       self.COLLECTIONS}  # fmt: skip
+
+    def ref(self, value: Any, collection: str, pointer: str) -> None:
+        """The reference at pointer names an element of collection."""
+        count = self.counts[collection]
+        if not is_index(value, count):
             raise InputDataError(
-                f"{source.at(pointer)}: refers to {collection[:-1]} {value!r}, but the file has {max(counts[collection], 0)}"
+                f"{self.source.at(pointer)}: refers to {collection[:-1]} {value!r}, but the file has {max(count, 0)}"
             )
 
-    def items(key: str) -> list[Any]:
-        value = doc.get(key, [])
+    def items(self, key: str) -> list[dict[str, Any]]:
+        """The top-level array key, which must hold objects only."""
+        value = self.source.json.get(key, [])
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-            raise InputDataError(f"{source.at('/' + key)}: expected an array of objects")
+            raise InputDataError(f"{self.source.at('/' + key)}: expected an array of objects")
         return value
 
-    for m, mesh in enumerate(items("meshes")):
+
+def _check_mesh_references(refs: _References) -> None:
+    for m, mesh in enumerate(refs.items("meshes")):
         primitives = mesh.get("primitives")
         if not isinstance(primitives, list) or not all(isinstance(p, dict) for p in primitives):
-            raise InputDataError(f"{source.at(f'/meshes/{m}/primitives')}: expected an array of objects")
+            raise InputDataError(f"{refs.source.at(f'/meshes/{m}/primitives')}: expected an array of objects")
         for p, primitive in enumerate(primitives):
-            base = f"/meshes/{m}/primitives/{p}"
-            attributes = primitive.get("attributes", {})
-            if not isinstance(attributes, dict):
-                raise InputDataError(f"{source.at(base + '/attributes')}: expected an object")
-            for name, index in attributes.items():
-                ref(index, "accessors", f"{base}/attributes/{name}")
-            if "indices" in primitive:
-                ref(primitive["indices"], "accessors", f"{base}/indices")
-            for t, target in enumerate(primitive.get("targets", [])):
-                for name, index in target.items() if isinstance(target, dict) else []:
-                    ref(index, "accessors", f"{base}/targets/{t}/{name}")
-    for k, skin in enumerate(items("skins")):
+            _check_primitive_references(refs, primitive, f"/meshes/{m}/primitives/{p}")
+
+
+def _check_primitive_references(refs: _References, primitive: dict[str, Any], base: str) -> None:
+    attributes = primitive.get("attributes", {})
+    if not isinstance(attributes, dict):
+        raise InputDataError(f"{refs.source.at(base + '/attributes')}: expected an object")
+    for name, index in attributes.items():
+        refs.ref(index, "accessors", f"{base}/attributes/{name}")
+    if "indices" in primitive:
+        refs.ref(primitive["indices"], "accessors", f"{base}/indices")
+    for t, target in enumerate(primitive.get("targets", [])):
+        for name, index in target.items() if isinstance(target, dict) else []:
+            refs.ref(index, "accessors", f"{base}/targets/{t}/{name}")
+
+
+def _check_skin_and_node_references(refs: _References) -> None:
+    for k, skin in enumerate(refs.items("skins")):
         if "inverseBindMatrices" in skin:
-            ref(skin["inverseBindMatrices"], "accessors", f"/skins/{k}/inverseBindMatrices")
-    for n, node in enumerate(items("nodes")):
+            refs.ref(skin["inverseBindMatrices"], "accessors", f"/skins/{k}/inverseBindMatrices")
+    for n, node in enumerate(refs.items("nodes")):
         extension = node.get("extensions", {})
         instancing = extension.get("EXT_mesh_gpu_instancing", {}) if isinstance(extension, dict) else {}
         for name, index in (instancing.get("attributes", {}) if isinstance(instancing, dict) else {}).items():
-            ref(index, "accessors", f"/nodes/{n}/extensions/EXT_mesh_gpu_instancing/attributes/{name}")
-    for i, image in enumerate(items("images")):
+            refs.ref(index, "accessors", f"/nodes/{n}/extensions/EXT_mesh_gpu_instancing/attributes/{name}")
+
+
+def _check_view_references(refs: _References) -> None:
+    """The bufferView references of images and accessors (sparse parts included)."""
+    for i, image in enumerate(refs.items("images")):
         if "bufferView" in image:
-            ref(image["bufferView"], "bufferViews", f"/images/{i}/bufferView")
-    for a, accessor in enumerate(items("accessors")):
+            refs.ref(image["bufferView"], "bufferViews", f"/images/{i}/bufferView")
+    for a, accessor in enumerate(refs.items("accessors")):
         if "bufferView" in accessor:
-            ref(accessor["bufferView"], "bufferViews", f"/accessors/{a}/bufferView")
+            refs.ref(accessor["bufferView"], "bufferViews", f"/accessors/{a}/bufferView")
         sparse = accessor.get("sparse")
         if isinstance(sparse, dict):
             for part in ("indices", "values"):
                 if isinstance(sparse.get(part), dict):
-                    ref(
+                    refs.ref(
                         sparse[part].get("bufferView"),
                         "bufferViews",
                         f"/accessors/{a}/sparse/{part}/bufferView",
                     )
-    for v, view in enumerate(items("bufferViews")):
-        ref(view.get("buffer"), "buffers", f"/bufferViews/{v}/buffer")
+
+
+def _check_buffer_views(refs: _References) -> None:
+    """Each view names a buffer and lies inside its declared length (the reader checked that the bytes
+    hold the declared length)."""
+    doc = refs.source.json
+    for v, view in enumerate(refs.items("bufferViews")):
+        refs.ref(view.get("buffer"), "buffers", f"/bufferViews/{v}/buffer")
         offset, length = view.get("byteOffset", 0), view.get("byteLength")
-        if not all(isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in (offset, length)):
+        if not all(is_integer(x) and x >= 0 for x in (offset, length)):
             raise InputDataError(
-                f"{source.at(f'/bufferViews/{v}')}: byteOffset and byteLength must be integers >= 0"
+                f"{refs.source.at(f'/bufferViews/{v}')}: byteOffset and byteLength must be integers >= 0"
             )
-        declared = doc["buffers"][view["buffer"]]["byteLength"]  # the reader checked the bytes hold it
+        declared = doc["buffers"][view["buffer"]]["byteLength"]
         if offset + length > declared:
             raise InputDataError(
-                f"{source.at(f'/bufferViews/{v}')}: bytes {offset}..{offset + length} overflow buffer "
+                f"{refs.source.at(f'/bufferViews/{v}')}: bytes {offset}..{offset + length} overflow buffer "
                 f"{view['buffer']} ({declared} bytes)"
             )
+
+
+def _check_passthrough_samplers(refs: _References, animations: list[GltfAnimation]) -> None:
+    """The samplers of the channels kept as they are (no node) exist, and name accessors that do."""
+    doc = refs.source.json
     for animation in animations:
         samplers = doc["animations"][animation.index].get("samplers", [])
         for c in animation.passthrough_channels:
             pointer = f"/animations/{animation.index}/channels/{c}/sampler"
             sampler = doc["animations"][animation.index]["channels"][c].get("sampler")
-            if isinstance(sampler, bool) or not isinstance(sampler, int) or not 0 <= sampler < len(samplers):
+            if not is_index(sampler, len(samplers)):
                 raise InputDataError(
-                    f"{source.at(pointer)}: refers to sampler {sampler!r}, the animation has {len(samplers)}"
+                    f"{refs.source.at(pointer)}: refers to sampler {sampler!r}, the animation has {len(samplers)}"
                 )
             if not isinstance(samplers[sampler], dict):
                 raise InputDataError(
-                    f"{source.at(f'/animations/{animation.index}/samplers/{sampler}')}: expected a sampler "
+                    f"{refs.source.at(f'/animations/{animation.index}/samplers/{sampler}')}: expected a sampler "
                     f"object, got {type(samplers[sampler]).__name__}"
                 )
             for key in ("input", "output"):
-                ref(
+                refs.ref(
                     samplers[sampler].get(key),
                     "accessors",
                     f"/animations/{animation.index}/samplers/{sampler}/{key}",
                 )
+
+
+def _source_node(track: Track) -> int:
+    """The node a track animates: Track.target, which the reader sets on every track of a document and
+    retargeting onto a model keeps."""
+    if track.target is None:  # a caller's bug, not bad input: edit_document does not make it a data error
+        raise ValueError(f"track {track.node!r} {track.path}: no node index in the document to write it to")
+    return track.target
 
 
 def edit_document(
@@ -253,7 +303,7 @@ def edit_document(
     additions: list[Clip],
     output_path: str,
     *,
-    node_of: Callable[[Track], int] = lambda track: track.target,  # type: ignore[return-value]
+    node_of: Callable[[Track], int] = _source_node,
     rotation_storage: str = "float",
     node_values: dict[int, dict[str, list[float]]] | None = None,
 ) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
@@ -294,17 +344,50 @@ def _edit_document(
     additions: list[Clip],
     output_path: str,
     *,
-    node_of: Callable[[Track], int] = lambda track: track.target,  # type: ignore[return-value]
-    rotation_storage: str = "float",
+    node_of: Callable[[Track], int],
+    rotation_storage: str,
     node_values: dict[int, dict[str, list[float]]],
 ) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
-    """edit_document's work, on a source whose references were checked."""
+    """edit_document's work, on a source whose references were checked.
+
+    The steps run in this order because each renumbers what the next reads, and the order in which
+    views are added to the buffer is the layout of the output file.
+    """
     fmt = output_format(output_path)
     src = source.json
     doc = copy.deepcopy(src)
     by_index = {a.index: a for a in animations}
+    used_accessors = _used_accessors(src, replacements, by_index)
+    accessor_map = {old: new for new, old in enumerate(sorted(used_accessors))}
+    kept_accessors = [copy.deepcopy(src["accessors"][i]) for i in sorted(used_accessors)]
+    used_views = _used_views(doc, kept_accessors)
+    view_map = {old: new for new, old in enumerate(sorted(used_views))}
+
+    builder = DocumentBuilder(doc)
+    _repack(source, builder, sorted(used_views), kept_accessors)
+    _renumber(doc, accessor_map, view_map)
+    extra_files = _carry_images(source, doc, builder, fmt, output_path)
+
+    writer = _AnimationWriter(builder, node_of, rotation_storage, accessor_map)
+    new_animations = _output_animations(source, by_index, replacements, additions, writer)
+    if new_animations:
+        doc["animations"] = new_animations
+    else:
+        doc.pop("animations", None)
+    _set_node_properties(source, doc, writer.animated_nodes, node_values)
+    doc.pop("buffers", None)
+    for key in ("accessors", "bufferViews"):
+        if not doc.get(key):
+            doc.pop(key, None)
+    doc, blob = builder.finish()
+    return doc, blob, extra_files, builder.rotation_error_deg
+
+
+def _used_accessors(
+    src: dict[str, Any], replacements: dict[int, Clip], by_index: dict[int, GltfAnimation]
+) -> set[int]:
+    """The accessors that survive: everything but the samplers of replaced animations' node channels."""
     src_animations = src.get("animations", [])
-    # Which accessors survive: everything but the samplers of replaced animations' node channels.
     kept_samplers: list[tuple[int, int]] = []  # (animation, sampler) kept as they are
     for a, animation in enumerate(src_animations):
         if a in replacements:
@@ -316,78 +399,129 @@ def _edit_document(
     for a, s in kept_samplers:
         sampler = src_animations[a]["samplers"][s]
         used_accessors.update((sampler["input"], sampler["output"]))
-    accessor_map = {old: new for new, old in enumerate(sorted(used_accessors))}
+    return used_accessors
 
-    # Buffer views that survive: those of kept accessors and every other bufferView reference.
-    kept_accessors = [copy.deepcopy(src["accessors"][i]) for i in sorted(used_accessors)]
+
+def _used_views(doc: dict[str, Any], kept_accessors: list[dict[str, Any]]) -> set[int]:
+    """The buffer views that survive: those of kept accessors and every other bufferView reference."""
     used_views: set[int] = set()
     for accessor in kept_accessors:
         used_views.update(obj[key] for obj, key in _view_refs(accessor))
     for key, value in doc.items():
         if key not in ("accessors", "animations", "bufferViews"):
             used_views.update(obj[k] for obj, k in _view_refs(value, key))
-    view_map = {old: new for new, old in enumerate(sorted(used_views))}
+    return used_views
 
-    builder = DocumentBuilder(doc)
+
+def _repack(
+    source: GltfDocument, builder: DocumentBuilder, views: list[int], kept_accessors: list[dict[str, Any]]
+) -> None:
+    """The kept views' bytes into the builder's one buffer, in index order, and the kept accessors."""
+    doc = builder.doc
     doc["bufferViews"] = []
     doc["accessors"] = []
-    for old in sorted(used_views):
-        view = copy.deepcopy(src["bufferViews"][old])
+    for old in views:
+        view = copy.deepcopy(source.json["bufferViews"][old])
         data = source.buffers[view["buffer"]]
         offset = view.get("byteOffset", 0)
+        # Same offset modulo 4 as in the source: an accessor's byteOffset inside the view stays aligned.
         new = builder.view(memoryview(data)[offset : offset + view["byteLength"]], align_like=offset % 4)
         view.update(buffer=0, byteOffset=doc["bufferViews"][new]["byteOffset"])
         doc["bufferViews"][new] = view
     for accessor in kept_accessors:
         doc["accessors"].append(accessor)
-    # Renumber every reference to a kept accessor or view.
+
+
+def _renumber(doc: dict[str, Any], accessor_map: dict[int, int], view_map: dict[int, int]) -> None:
+    """Every reference to a kept accessor or view, outside the animations, by its new index."""
     for obj, key in _accessor_refs(doc):
         obj[key] = accessor_map[obj[key]]
     for key, value in doc.items():
         if key not in ("animations", "bufferViews"):
             for obj, k in _view_refs(value, key):
                 obj[k] = view_map[obj[k]]
-    extra_files = _carry_images(source, doc, builder, fmt, output_path)
 
+
+@dataclass
+class _AnimationWriter:
+    """Writes animations into the builder, noting the nodes the new ones animate (their matrices must
+    become TRS)."""
+
+    builder: DocumentBuilder
+    node_of: Callable[[Track], int]
+    rotation_storage: str
+    accessor_map: dict[int, int]
+    animated_nodes: set[int] = field(default_factory=set)
+
+    def new(self, clip: Clip) -> dict[str, Any]:
+        out = self.builder.animation(clip, self.node_of, rotation_storage=self.rotation_storage)
+        self.animated_nodes.update(self.node_of(t) for t in clip.tracks)
+        return out
+
+    def renumber_sampler(self, sampler: dict[str, Any]) -> None:
+        sampler["input"] = self.accessor_map[sampler["input"]]
+        sampler["output"] = self.accessor_map[sampler["output"]]
+
+
+def _output_animations(
+    source: GltfDocument,
+    by_index: dict[int, GltfAnimation],
+    replacements: dict[int, Clip],
+    additions: list[Clip],
+    writer: _AnimationWriter,
+) -> list[dict[str, Any]]:
+    """The source's animations, kept or replaced in place, then the additions with names not yet used."""
+    src_animations = source.json.get("animations", [])
     new_animations: list[dict[str, Any]] = []
     used_names = {a.get("name") for a in src_animations}
-    animated_nodes: set[int] = set()
     for a, animation in enumerate(src_animations):
         if a not in replacements:
             out = copy.deepcopy(animation)
             for sampler in out.get("samplers", []):
-                sampler["input"] = accessor_map[sampler["input"]]
-                sampler["output"] = accessor_map[sampler["output"]]
+                writer.renumber_sampler(sampler)
             new_animations.append(out)
             continue
-        clip = replacements[a]
-        out = builder.animation(clip, node_of, rotation_storage=rotation_storage)
-        animated_nodes.update(node_of(t) for t in clip.tracks)
-        for c in by_index[a].passthrough_channels:
-            channel = copy.deepcopy(animation["channels"][c])
-            sampler = copy.deepcopy(animation["samplers"][channel["sampler"]])
-            sampler["input"] = accessor_map[sampler["input"]]
-            sampler["output"] = accessor_map[sampler["output"]]
-            out["samplers"].append(sampler)
-            channel["sampler"] = len(out["samplers"]) - 1
-            out["channels"].append(channel)
-        for key in ("extensions", "extras"):
-            if key in animation:
-                out[key] = copy.deepcopy(animation[key])
-        if "name" in animation:
-            out["name"] = animation["name"]
-        else:
-            out.pop("name", None)
-        new_animations.append(out)
+        new_animations.append(
+            _replaced_animation(animation, replacements[a], by_index[a].passthrough_channels, writer)
+        )
     for clip in additions:
-        out = builder.animation(clip, node_of, rotation_storage=rotation_storage)
+        out = writer.new(clip)
         out["name"] = unique_name(clip.name, used_names)
-        animated_nodes.update(node_of(t) for t in clip.tracks)
         new_animations.append(out)
-    if new_animations:
-        doc["animations"] = new_animations
+    return new_animations
+
+
+def _replaced_animation(
+    animation: dict[str, Any], clip: Clip, passthrough_channels: list[int], writer: _AnimationWriter
+) -> dict[str, Any]:
+    """The clip written in place of animation, with the channels it passes through (no node) appended
+    and its name, extensions and extras kept."""
+    out = writer.new(clip)
+    for c in passthrough_channels:
+        channel = copy.deepcopy(animation["channels"][c])
+        sampler = copy.deepcopy(animation["samplers"][channel["sampler"]])
+        writer.renumber_sampler(sampler)
+        out["samplers"].append(sampler)
+        channel["sampler"] = len(out["samplers"]) - 1
+        out["channels"].append(channel)
+    for key in ("extensions", "extras"):
+        if key in animation:
+            out[key] = copy.deepcopy(animation[key])
+    if "name" in animation:
+        out["name"] = animation["name"]
     else:
-        doc.pop("animations", None)
+        out.pop("name", None)
+    return out
+
+
+def _set_node_properties(
+    source: GltfDocument,
+    doc: dict[str, Any],
+    animated_nodes: set[int],
+    node_values: dict[int, dict[str, list[float]]],
+) -> None:
+    """Static values onto their nodes; a node that is animated or gets one has its matrix decomposed
+    first (the spec forbids animating a node with a matrix)."""
     for index in sorted(animated_nodes | set(node_values)):
         node = doc["nodes"][index]
         if "matrix" in node:
@@ -395,12 +529,6 @@ def _edit_document(
             for key, value in trs.items():
                 node.setdefault(key, value)
         node.update(node_values.get(index, {}))
-    doc.pop("buffers", None)
-    for key in ("accessors", "bufferViews"):
-        if not doc.get(key):
-            doc.pop(key, None)
-    doc, blob = builder.finish()
-    return doc, blob, extra_files, builder.rotation_error_deg
 
 
 def _carry_images(
