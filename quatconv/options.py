@@ -283,6 +283,23 @@ class ConvertOptions:
             raise UsageError(f"{where}--animation applies to glTF input; this input is CSV")
 
     def _validate_values(self) -> None:
+        for name, value, low, open_low in (
+            ("fps", self.fps, 0.0, True),
+            ("frame_rate", self.time.frame_rate, 0.0, True),
+            ("matrix_tolerance", self.read.matrix_tolerance, 0.0, True),
+            ("max_step", self.motion.max_step, 0.0, False),
+        ):
+            if value is not None and not (
+                math.isfinite(value) and (value > low if open_low else value >= low)
+            ):
+                relation = ">" if open_low else ">="
+                raise UsageError(
+                    f"{_flag(name)}: expected a finite number {relation} {low:g}, got {value!r}", param=name
+                )
+        for name in ("max_keys", "max_input_size"):
+            count = getattr(self.limits, name)
+            if count is not None and (isinstance(count, bool) or not isinstance(count, int) or count < 1):
+                raise UsageError(f"{_flag(name)}: expected a whole number >= 1, got {count!r}", param=name)
         for path, value in self.reduction.bounds().items():
             if not (math.isfinite(value) and value >= 0):
                 option = _flag(ReductionOptions.BOUND_OF_PATH[path])

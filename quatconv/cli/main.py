@@ -7,6 +7,7 @@ numpy, pygltflib and the readers are imported inside the commands so `quatconv -
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import sys
@@ -139,13 +140,26 @@ def _parse_delimiter(ctx: click.Context, param: click.Parameter, value: str | No
 SIZE_SUFFIXES = {"": 1, "k": 10**3, "m": 10**6, "g": 10**9, "t": 10**12}
 
 
+class FiniteFloat(click.FloatRange):
+    """A float in a range that is a real number: click's FloatRange lets nan through (every comparison
+    with nan is false), and inf where there is no upper bound. Used by every float option."""
+
+    name = "finite float"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        number = super().convert(value, param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r}: expected a finite number", param, ctx)
+        return number
+
+
 def _parse_size(ctx: click.Context, param: click.Parameter, value: str | int) -> int:
     """A byte count: 1000000, or with a decimal suffix 500k, 200M, 2G (a trailing B is allowed)."""
     text = str(value).strip().lower().removesuffix("b")
     number, suffix = (text[:-1], text[-1]) if text[-1:] in SIZE_SUFFIXES else (text, "")
     try:
         size = int(float(number) * SIZE_SUFFIXES[suffix]) if number.strip() else -1
-    except ValueError:
+    except (ValueError, OverflowError):  # not a number, or inf / 1e400
         size = -1
     if size < 1:
         raise click.BadParameter(f"{value!r}: expected a positive byte count such as 500000000, 500M or 2G")
@@ -277,7 +291,7 @@ def cli() -> None:
 @click.option(
     "--matrix-tolerance",
     metavar="TOL",
-    type=click.FloatRange(min=0, min_open=True),
+    type=FiniteFloat(min=0, min_open=True),
     default=MATRIX_TOLERANCE,
     show_default=True,
     help="Largest |M^T M - I| element accepted for a matrix before it is refused as not a rotation.",
@@ -304,7 +318,7 @@ def cli() -> None:
 @click.option(
     "--fps",
     metavar="RATE",
-    type=click.FloatRange(min=0, max=100000, min_open=True),
+    type=FiniteFloat(min=0, max=100000, min_open=True),
     help="Resample every track at this rate (slerp for rotations); without it the keys are kept.",
 )
 @click.option(
@@ -359,7 +373,7 @@ def cli() -> None:
 @click.option(
     "--max-step",
     metavar="DEG",
-    type=click.FloatRange(min=0),
+    type=FiniteFloat(min=0),
     default=90.0,
     show_default=True,
     help="Euler, axis-angle and rotvec input: add keys (interpolating the source angles) so no step turns "
@@ -383,7 +397,7 @@ def cli() -> None:
 @click.option(
     "--frame-rate",
     metavar="FPS",
-    type=click.FloatRange(min=0, min_open=True),
+    type=FiniteFloat(min=0, min_open=True),
     help="Frames per second of a frame-number time column (--time-unit frame).",
 )
 @click.option(
@@ -432,20 +446,20 @@ def cli() -> None:
 @click.option(
     "--max-error",
     metavar="DEG",
-    type=click.FloatRange(min=0),
+    type=FiniteFloat(min=0),
     help="Keyframe reduction: drop keys while every rotation stays within DEG degrees of the source "
     "(checked at every source key and segment midpoint, as stored). 0 drops only exactly reproduced keys.",
 )
 @click.option(
     "--max-error-translation",
     metavar="UNITS",
-    type=click.FloatRange(min=0),
+    type=FiniteFloat(min=0),
     help="The same for translations: largest component difference, in the file's units (meters in glTF).",
 )
 @click.option(
     "--max-error-scale",
     metavar="FACTOR",
-    type=click.FloatRange(min=0),
+    type=FiniteFloat(min=0),
     help="The same for scales: largest component difference.",
 )
 @click.option(
