@@ -47,6 +47,7 @@ def run_convert(
     """Run convert for the CLI; raises QuatconvError (one input) or exits with the worst code (a batch)."""
     planned = plan_jobs(inputs, output, directory, options.to)
     _check_modes(planned, options, check, depfile)
+    _check_side_files(planned, depfile, report_to)
     settings = RunSettings(options, quiet, verbose, check, error_on)
     if len(planned) == 1 and directory is None:
         _run_one(planned[0], settings, report_to, depfile)
@@ -76,14 +77,41 @@ def _check_modes(jobs: Sequence[Job], options: Any, check: bool, depfile: str | 
             raise UsageError("--depfile names files; stdin and stdout are not files make can check")
 
 
+def _run_files(jobs: Sequence[Job], files_read: Sequence[str] = ()) -> list[tuple[str, str]]:
+    """What --depfile and --report must not be written over: the inputs, the files they reference, the
+    outputs (a .gltf's .bin too)."""
+    named = [(job.input, "an input") for job in jobs if job.input != "-"]
+    named += [(path, "a file the conversion read") for path in files_read]
+    for job in jobs:
+        if job.output != "-":
+            named.append((job.output, "an output of this run"))
+            if job.output.lower().endswith(".gltf"):
+                named.append((os.path.splitext(job.output)[0] + ".bin", "an output of this run"))
+    return named
+
+
+def _check_side_files(jobs: Sequence[Job], depfile: str | None, report_to: str | None) -> None:
+    """--depfile and --report name files of their own: refused before any conversion when one is an
+    input, an output, the other, a device or a system file."""
+    from quatconv.io.atomic import check_target
+
+    named = _run_files(jobs)
+    if depfile is not None:
+        check_target(depfile, named)
+        named.append((depfile, "the --depfile"))
+    if report_to is not None and report_to.lower() != "json":
+        check_target(report_to, named)
+
+
 def _dump(record: dict[str, Any]) -> str:
     return json.dumps(record, sort_keys=False, allow_nan=False) + "\n"
 
 
-def _write_file(path: str, text: str) -> None:
-    from quatconv.io.atomic import write_files_atomically
+def _write_file(path: str, text: str, protected: Sequence[tuple[str, str]] = ()) -> None:
+    from quatconv.io.atomic import refuse_overwriting, write_files_atomically
 
-    write_files_atomically([(path, [text.encode()])])
+    with refuse_overwriting(lambda: protected):
+        write_files_atomically([(path, [text.encode()])])
 
 
 def _depfile_text(results: Sequence[tuple[str, Sequence[str]]]) -> str:
@@ -103,20 +131,21 @@ def _run_one(job: Job, settings: RunSettings, report_to: str | None, depfile: st
         report = run_job(job, settings, emit)
     except QuatconvError as exc:
         if report_to is not None:
-            _report(report_to, [_dump(failure_record(job, exc))])
+            _report(report_to, [_dump(failure_record(job, exc))], _run_files([job]))
         raise
+    protected = _run_files([job], report.files_read)
     if depfile is not None and not settings.check:
-        _write_file(depfile, _depfile_text([(job.output, report.files_read)]))
+        _write_file(depfile, _depfile_text([(job.output, report.files_read)]), protected)
     if report_to is not None:
-        _report(report_to, [_dump(success_record(report, settings))])
+        _report(report_to, [_dump(success_record(report, settings))], protected)
 
 
-def _report(where: str, lines: Sequence[str]) -> None:
+def _report(where: str, lines: Sequence[str], protected: Sequence[tuple[str, str]] = ()) -> None:
     """JSON Lines: to stdout for "json", else atomically to the file."""
     if where.lower() == "json":
         click.echo("".join(lines), nl=False)
     else:
-        _write_file(where, "".join(lines))
+        _write_file(where, "".join(lines), protected)
 
 
 def _run_many(
@@ -144,11 +173,12 @@ def _run_many(
         for result in stream:
             _print_result(result, to_stdout, records)
             results.append(result)
+    protected = _run_files(jobs, [path for r in results for path in r.files_read])
     if report_to is not None and not to_stdout:
-        _report(report_to, records)
+        _report(report_to, records, protected)
     done = [r for r in results if not r.skipped and r.exit_code == 0]
     if depfile is not None and not settings.check:
-        _write_file(depfile, _depfile_text([(r.job.output, r.files_read) for r in done]))
+        _write_file(depfile, _depfile_text([(r.job.output, r.files_read) for r in done]), protected)
     worst = max((r.exit_code for r in results), default=0)
     failed = [r for r in results if r.exit_code]
     skipped = sum(r.skipped for r in results)

@@ -18,6 +18,7 @@ from quatconv.convert import stages
 from quatconv.convert.report import (
     ConvertReport,
     Events,
+    FilesRead,
     Settings,
     Timed,
     Verified,
@@ -26,6 +27,7 @@ from quatconv.convert.report import (
 )
 from quatconv.convert.sinks import choose_sink
 from quatconv.convert.sources import first_frames, open_input, read_source
+from quatconv.io.atomic import refuse_overwriting
 from quatconv.options import ConvertOptions, output_kind_of
 
 
@@ -52,6 +54,25 @@ def convert_file(
     options.validate(output=output)
     csv_output = _csv_output(output, options)
     events = Events(on_warning, on_read)
+    with refuse_overwriting(lambda: _read_so_far(input, events)):
+        return _convert(input, output, options, csv_output, events)
+
+
+def _read_so_far(input: str, events: Events) -> list[tuple[str, str]]:
+    """The files this conversion has read, which it must not write over."""
+    read = [(input, "the input")] if input != "-" else []
+    read += [
+        (path, "a file this conversion reads")
+        for e in events.log
+        if isinstance(e, FilesRead)
+        for path in e.paths
+    ]
+    return read
+
+
+def _convert(
+    input: str, output: str, options: ConvertOptions, csv_output: bool, events: Events
+) -> ConvertReport:
     name, source, kind = open_input(input, options.limits.get("max_input_size"))
     options.validate(kind, output, name)
     read = read_source(name, source, kind, options, events)

@@ -11,15 +11,56 @@ import signal
 import sys
 import tempfile
 import threading
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from contextvars import ContextVar
 
-from quatconv.errors import ClosedPipeError, OutputError
+from quatconv.errors import ClosedPipeError, OutputError, UsageError
 
 _HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 _captured: ContextVar[list[tuple[str, bytes]] | None] = ContextVar("captured", default=None)
+Protected = Callable[[], Iterable[tuple[str, str]]]
+_protected: ContextVar[Protected | None] = ContextVar("protected", default=None)
+SYSTEM_FOLDERS = ("/dev", "/proc", "/sys")
+
+
+@contextmanager
+def refuse_overwriting(protected: Protected) -> Iterator[None]:
+    """Within the block, write_files_atomically refuses to write over any file protected() names.
+
+    protected() gives (path, what it is) pairs, such as ("walk.bin", "a file the input references"); it
+    is asked when a write happens, because a conversion learns what it read as it reads.
+    """
+    token = _protected.set(protected)
+    try:
+        yield
+    finally:
+        _protected.reset(token)
+
+
+def check_target(path: str, protected: Iterable[tuple[str, str]] = ()) -> None:
+    """Refuse (UsageError, exit 2) a write target that is a device or other non-regular file, lies in a
+    system folder, or is, after resolving links and `..`, one of the protected files."""
+    real = os.path.realpath(path)
+    # Both spellings: /proc/self/fd/1 resolves to wherever stdout goes, /dev/stdout to a /proc link.
+    if any(
+        p == folder or p.startswith(folder + os.sep)
+        for p in (os.path.abspath(path), real)
+        for folder in SYSTEM_FOLDERS
+    ):
+        raise UsageError(f"{path}: resolves to {real}, a system file; quatconv writes regular files only")
+    if os.path.lexists(real) and not os.path.isdir(real) and not os.path.isfile(real):
+        raise UsageError(
+            f"{path}: is not a regular file (a device, FIFO or socket); quatconv writes regular files only"
+        )
+    for other, what in protected:
+        if os.path.realpath(other) == real:
+            same = other == path
+            shown = "" if same else f" {other} (the same file)"
+            raise UsageError(
+                f"{path}: is {what}{shown}; quatconv does not write over what it reads or writes"
+            )
 
 
 @contextmanager
@@ -71,6 +112,10 @@ def write_files_atomically(files: Sequence[tuple[str, Iterable[bytes]]]) -> list
     another (a .gltf naming its .bin) last. Inside capture_writes() nothing is written. An interrupt
     (SIGINT, SIGTERM) leaves either every file in place or none, and no temporary file.
     """
+    protected = _protected.get()
+    listed = list(protected()) if protected is not None else []
+    for path, _ in files:
+        check_target(path, listed)
     captured = _captured.get()
     if captured is not None:
         collected = [(path, b"".join(chunks)) for path, chunks in files]
