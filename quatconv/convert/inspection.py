@@ -7,8 +7,6 @@ holds, so the stored keys come from the reader's raw columns (CSV) or the access
 
 from __future__ import annotations
 
-import io
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -41,18 +39,10 @@ class KeyframeFile:
 
 
 def _source(path: str) -> tuple[str, Any, bytes]:
-    """(name for messages, what the reader takes, the first bytes to tell CSV from glTF)."""
-    if path == "-":
-        data = sys.stdin.buffer.read()
-        stream = io.BytesIO(data)
-        stream.name = "<stdin>"  # type: ignore[attr-defined]
-        return "<stdin>", stream, data[:64]
-    try:
-        with open(path, "rb") as handle:
-            head = handle.read(64)
-    except OSError:
-        head = b""  # the reader reports the problem with its own message
-    return path, path, head
+    """(name for messages, what the reader takes, the first bytes to tell CSV from glTF), read once."""
+    from quatconv.io.source import open_once
+
+    return open_once(path, None)
 
 
 def read_keyframes(

@@ -7,10 +7,9 @@ picked by `open_source`.
 
 from __future__ import annotations
 
-import io
 import os
 from dataclasses import dataclass, field
-from typing import Any, BinaryIO
+from typing import Any
 
 from quatconv.convert.report import Events, FilesRead, FirstFrames, Read
 from quatconv.core.model import Clip
@@ -52,23 +51,11 @@ def input_kind(name: str, head: bytes) -> InputKind:
 
 
 def open_input(path: str, max_size: int | None) -> tuple[str, Any, InputKind]:
-    """(display name, what the reader takes, kind). stdin is read once here, to sniff its kind."""
-    if path == "-":
-        from quatconv.io.source import read_input
+    """(display name, what the reader takes, kind): the input read once (io.source.open_once)."""
+    from quatconv.io.source import open_once
 
-        data = read_input("-", "input", max_size)[1]
-        stream: BinaryIO = io.BytesIO(data)
-        stream.name = "<stdin>"  # type: ignore[misc]
-        return "<stdin>", stream, input_kind("<stdin>", data[:64])
-    return path, path, input_kind(path, _head(path))
-
-
-def _head(path: str) -> bytes:
-    try:
-        with open(path, "rb") as handle:
-            return handle.read(64)
-    except OSError:
-        return b""  # the reader reports the problem with its own message
+    name, source, head = open_once(path, max_size)
+    return name, source, input_kind(name, head)
 
 
 def _plural(n: int, word: str) -> str:

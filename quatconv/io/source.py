@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import io
 import os
+import stat
 import sys
 from pathlib import Path
 from typing import BinaryIO
@@ -57,3 +59,40 @@ def read_input(
     name = getattr(source, "name", "<stream>")
     folder = Path(name).resolve().parent if isinstance(name, str) and not name.startswith("<") else None
     return str(name), _read_limited(str(name), source, max_size), folder
+
+
+HEAD_BYTES = 64
+"""How much of an input tells CSV from glTF (the GLB magic, a JSON brace after a BOM and blanks)."""
+
+
+def open_once(path: str, max_size: int | None) -> tuple[str, str | BinaryIO, bytes]:
+    """(name for messages, what a reader takes, the first bytes) for an input path, reading it once.
+
+    A regular file is named by its path and read by its reader (only its head is read here, which costs
+    nothing to read again). stdin ("-"), a FIFO, a process substitution (/dev/fd/63) or a device can be
+    read only once: it is read here, up to max_size, and handed on as an in-memory stream that keeps its
+    name, so a sniff never eats the bytes the reader needs and a FIFO is never opened twice.
+    """
+    if path == "-":
+        data = _read_limited("<stdin>", sys.stdin.buffer, max_size)
+        return "<stdin>", _named_stream(data, "<stdin>"), data[:HEAD_BYTES]
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return path, path, b""  # the reader reports the problem with its own message
+    if stat.S_ISREG(mode):
+        try:
+            with open(path, "rb") as handle:
+                return path, path, handle.read(HEAD_BYTES)
+        except OSError:
+            return path, path, b""
+    if stat.S_ISDIR(mode):
+        return path, path, b""
+    _, data, _ = read_input(path, "an input", max_size)
+    return path, _named_stream(data, path), data[:HEAD_BYTES]
+
+
+def _named_stream(data: bytes, name: str) -> BinaryIO:
+    stream = io.BytesIO(data)
+    stream.name = name  # type: ignore[attr-defined]  # readers name the input and resolve references by it
+    return stream
