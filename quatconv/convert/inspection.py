@@ -45,7 +45,7 @@ def _source(path: str) -> tuple[str, Any, bytes]:
     if path == "-":
         data = sys.stdin.buffer.read()
         stream = io.BytesIO(data)
-        stream.name = "<stdin>"  # type: ignore[attr-defined]
+        stream.name = "<stdin>"
         return "<stdin>", stream, data[:64]
     try:
         with open(path, "rb") as handle:

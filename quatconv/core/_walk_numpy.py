@@ -42,6 +42,7 @@ import math
 import operator
 import sys
 from dataclasses import dataclass
+from typing import SupportsFloat, SupportsIndex, TypeGuard, cast
 
 import numpy as np
 
@@ -128,21 +129,31 @@ def _error_output(obj: object) -> np.ndarray:
     return raw
 
 
+def _has_float(obj: object) -> TypeGuard[SupportsFloat]:
+    """obj's type has __float__ (looked up on the type, as C's nb_float slot is)."""
+    return hasattr(type(obj), "__float__")
+
+
+def _has_index(obj: object) -> TypeGuard[SupportsIndex]:
+    """obj's type has __index__ (looked up on the type, as C's nb_index slot is)."""
+    return hasattr(type(obj), "__index__")
+
+
 def _real(obj: object) -> float:
     """'d': PyFloat_AsDouble, a float, or anything with __float__ or __index__ (not a str, unlike float())."""
     if isinstance(obj, float):
         return float.__float__(obj)  # a float subclass's own __float__ is not asked
-    kind = type(obj)
-    if hasattr(kind, "__float__"):
-        return float(obj)  # type: ignore[arg-type]
-    if hasattr(kind, "__index__"):
-        return float(operator.index(obj))  # type: ignore[call-overload]
+    if _has_float(obj):
+        return float(obj)
+    if _has_index(obj):
+        return float(operator.index(obj))
     raise TypeError(f"must be real number, not {_type_name(obj)}")
 
 
 def _ssize(obj: object) -> int:
     """'n': __index__, within Py_ssize_t."""
-    value = operator.index(obj)  # type: ignore[call-overload]
+    # operator.index raises CPython's own TypeError for an object without __index__, as the C's 'n' does.
+    value = operator.index(cast("SupportsIndex", obj))
     if not -sys.maxsize - 1 <= value <= sys.maxsize:
         raise OverflowError("Python int too large to convert to C ssize_t")
     return value
@@ -626,12 +637,12 @@ def walk(
 
     Greedy reduction of one track: sets keep[k] = 1 for the kept keys (first and last always); with err
     (float64, 2n - 1), also the error at every check point of the result, as errors() gives it."""
-    raw = [_read_bytes(x) for x in (times, values, points, ref)]
+    times_raw, values_raw, points_raw, ref_raw = (_read_bytes(x) for x in (times, values, points, ref))
     keep_raw = _write_bytes(keep, 5)
     rotation, step = bool(rotation), bool(step)
     limit_f, min_dot_f, nlerp_f = _real(limit), _real(min_dot), _real(nlerp_phi)
     err_raw = None if err is None else _error_output(err)
-    tr = _parse_track(*raw, rotation, step)
+    tr = _parse_track(times_raw, values_raw, points_raw, ref_raw, rotation, step)
     if keep_raw.size != tr.n:
         raise ValueError("_walk.walk: keep must have one byte per key")
     if err_raw is not None and err_raw.size != (2 * tr.n - 1) * 8:
@@ -661,12 +672,12 @@ def errors(
     """errors(times, values, points, ref, kept, out, rotation, step, nlerp_phi) -> None
 
     Error at every check point of the kept keys (int64 indices) interpolated: chord or abs difference."""
-    raw = [_read_bytes(x) for x in (times, values, points, ref)]
+    times_raw, values_raw, points_raw, ref_raw = (_read_bytes(x) for x in (times, values, points, ref))
     kept_raw = _read_bytes(kept)
     out_raw = _write_bytes(out, 6)
     rotation, step = bool(rotation), bool(step)
     nlerp_f = _real(nlerp_phi)
-    tr = _parse_track(*raw, rotation, step)
+    tr = _parse_track(times_raw, values_raw, points_raw, ref_raw, rotation, step)
     if out_raw.size != (2 * tr.n - 1) * 8 or kept_raw.size < 8:
         raise ValueError("_walk.errors: expected 2n - 1 outputs and at least one kept key")
     indices = _kept_indices(kept_raw, tr.n)

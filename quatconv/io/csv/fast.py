@@ -23,7 +23,7 @@ import signal
 import struct
 import sys
 import warnings
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -38,7 +38,12 @@ sends the file to the careful reader."""
 
 
 def _numpy_loadtxt(
-    data: bytes, delimiter: str, skip_lines: int, usecols: list[int] | None, dtype: Any, ndmin: int
+    data: bytes,
+    delimiter: str,
+    skip_lines: int,
+    usecols: list[int] | None,
+    dtype: Any,
+    ndmin: Literal[0, 1, 2],
 ) -> np.ndarray | None:
     """numpy's parser on the bytes, or None where it refuses them."""
     try:

@@ -66,12 +66,12 @@ def locate_header(src: CsvSource) -> HeaderLine:
             index, data[: body_start - 1].split(b"\n")[-1].decode("ascii").rstrip("\r"), body_start
         )
     lines = src.lines
-    index = next(
+    first = next(
         (i for i, line in enumerate(lines) if line.strip() and not line.strip().startswith("#")), None
     )
-    if index is None:
+    if first is None:
         raise InputDataError(f"{src.at(None)}: empty file: expected a header row and keyframe rows")
-    return HeaderLine(index, lines[index], -1)
+    return HeaderLine(first, lines[first], -1)
 
 
 def _detect_delimiter(src: CsvSource, header: str, line: int) -> str:
@@ -125,7 +125,7 @@ def _map_columns(
     explicit = dict(columns or {})
     found = _explicit_columns(src, headers, line, positions, explicit)
     claimed = set(found.values())
-    aliases = {name: (name,) for name in COLUMN_NAMES}
+    aliases: dict[str, tuple[str, ...]] = {name: (name,) for name in COLUMN_NAMES}
     aliases["time"] = TIME_NAMES
     aliases["node"] = NODE_NAMES
     for name, names in aliases.items():

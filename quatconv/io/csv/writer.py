@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike
 
 from quatconv.core import rotations
 from quatconv.core.interpolate import sample
-from quatconv.core.model import Clip
+from quatconv.core.model import Clip, Track
 from quatconv.defaults import CSV_ROTATIONS, REPRESENTATIONS, VECTOR_COLUMNS, resolve_euler
 from quatconv.errors import InputDataError, UnsupportedError
 from quatconv.io.atomic import write_files_atomically, write_stdout
@@ -66,7 +66,7 @@ def tabulate(
     ([0.0, 1.0, 2.0], [0.0, 0.0, 0.7071, 0.7071], [5.0, 0.0, 0.0])
     """
     paths = {t.path for t in clip.tracks} & set(VECTOR_COLUMNS)
-    by_node: dict[NodeKey, dict[str, object]] = {}
+    by_node: dict[NodeKey, dict[str, Track]] = {}
     names: dict[NodeKey, str] = {}
     for track in clip.tracks:
         if track.path == "weights":
@@ -88,12 +88,12 @@ def tabulate(
         raise UnsupportedError(f"clip {clip.name!r}: node names repeat even as NAME#INDEX; rename the nodes")
     tables = []
     for key, tracks in by_node.items():
-        times = np.unique(np.concatenate([t.times for t in tracks.values()]))  # type: ignore[attr-defined]
-        values: dict[str, np.ndarray | None] = {}
+        times = np.unique(np.concatenate([t.times for t in tracks.values()]))
+        values: dict[str, np.ndarray] = {}
         for path in ("rotation", *sorted(paths)):
-            track = tracks.get(path)
-            if track is not None:
-                values[path] = sample(track, times)  # type: ignore[arg-type]
+            channel = tracks.get(path)
+            if channel is not None:
+                values[path] = sample(channel, times)
             else:
                 given = (rest or {}).get(key, {}).get(path, REST_VALUES[path])
                 values[path] = np.tile(np.asarray(given, dtype=np.float64), (times.size, 1))
