@@ -8,13 +8,18 @@ CUBICSPLINE tracks hold (N, 3, C): in-tangent, value, out-tangent per key, as gl
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 
 from quatconv.errors import InputDataError
 
-PATHS = ("translation", "rotation", "scale", "weights")
-INTERPOLATIONS = ("LINEAR", "STEP", "CUBICSPLINE")
+TrackPath = Literal["translation", "rotation", "scale", "weights"]
+"""The property a Track animates: glTF's animation channel target paths."""
+Interpolation = Literal["LINEAR", "STEP", "CUBICSPLINE"]
+"""How a Track is interpolated between keys: glTF's sampler interpolations."""
+PATHS: tuple[TrackPath, ...] = ("translation", "rotation", "scale", "weights")
+INTERPOLATIONS: tuple[Interpolation, ...] = ("LINEAR", "STEP", "CUBICSPLINE")
 _WIDTH = {"translation": 3, "rotation": 4, "scale": 3}
 UNIT_TOLERANCE = 1e-6  # |1 - |q|| accepted for a rotation key; readers normalize before building a Track
 CUBIC_UNIT_TOLERANCE = 0.00769  # the Khronos validator's limit for CUBICSPLINE value elements
@@ -24,16 +29,62 @@ CUBIC_UNIT_TOLERANCE = 0.00769  # the Khronos validator's limit for CUBICSPLINE 
 class Track:
     """One animated property of one node, checked when built.
 
+    A Track is frozen and compares by identity. Its times and values are stored as read-only float64
+    arrays: views of the arrays given when those are float64 already, not copies.
+
+    Parameters
+    ----------
+    node : str
+        Name of the animated node.
+    path : {"translation", "rotation", "scale", "weights"}
+        The animated property, as a glTF channel's target path names it.
+    times : array_like, shape (N,)
+        Key times in seconds: N >= 1 (N >= 2 for CUBICSPLINE), finite, strictly increasing.
+    values : array_like
+        Key values, finite and shaped for the path: rotation (N, 4) unit quaternions in (x, y, z, w)
+        order (within 1e-6 of unit length; readers normalize before building a Track), translation and
+        scale (N, 3), weights (N, W) for W morph targets. CUBICSPLINE tracks hold (N, 3, C): in-tangent,
+        value, out-tangent per key, as glTF stores them; their rotation value elements are kept as given
+        and need only be within 0.00769 of unit length (the spline is normalized after interpolation).
+    interpolation : {"LINEAR", "STEP", "CUBICSPLINE"}, default "LINEAR"
+        How the track is interpolated between keys (glTF's sampler interpolation).
+    target : int or None, default None
+        Index of the animated node in the glTF document the track was read from (names need not be
+        unique).
+
+    Attributes
+    ----------
+    key_count : int
+        The number of keys, N.
+    duration : float
+        Seconds from the first key to the last.
+    key_values : ndarray
+        The values at the keys: `values`, or for CUBICSPLINE the value elements without the tangents.
+
+    Raises
+    ------
+    InputDataError
+        An unknown path or interpolation, times or values of the wrong shape, not finite, times that do
+        not strictly increase, or a rotation key that is not a unit quaternion.
+
+    See Also
+    --------
+    Clip : the tracks of one animation.
+
+    Examples
+    --------
     >>> t = Track("door", "rotation", [0.0, 1.0], [[0, 0, 0, 1], [0, 0, 1, 0]])
     >>> t.key_count, t.duration
     (2, 1.0)
+    >>> t.values.dtype, t.values.flags.writeable
+    (dtype('float64'), False)
     """
 
     node: str
-    path: str
+    path: TrackPath
     times: np.ndarray
     values: np.ndarray
-    interpolation: str = "LINEAR"
+    interpolation: Interpolation = "LINEAR"
     target: int | None = None
     """Index of the animated node in the glTF document the track was read from (names need not be unique)."""
 
@@ -41,17 +92,29 @@ class Track:
     def trusted(
         cls,
         node: str,
-        path: str,
+        path: TrackPath,
         times: np.ndarray,
         values: np.ndarray,
-        interpolation: str = "LINEAR",
+        interpolation: Interpolation = "LINEAR",
         target: int | None = None,
     ) -> Track:
-        """A Track from float64 data its reader has already checked value by value (finite, strictly
-        increasing times, unit rotations): only the shapes are checked again, not every key.
+        """A Track from float64 data its reader has already checked value by value.
 
+        The caller vouches that the times are finite and strictly increasing and the values finite, with
+        unit rotations: only the path, the interpolation and the shapes are checked again, not every key.
         For readers of large files, where the second pass over millions of keys is a third of the time.
 
+        Parameters
+        ----------
+        node, path, times, values, interpolation, target
+            As for `Track`; times and values float64 arrays.
+
+        Returns
+        -------
+        Track
+
+        Examples
+        --------
         >>> Track.trusted("n", "scale", np.array([0.0]), np.array([[1.0, 1.0, 1.0]])).key_count
         1
         """
@@ -122,10 +185,12 @@ class Track:
 
     @property
     def key_count(self) -> int:
+        """The number of keys."""
         return int(self.times.size)
 
     @property
     def duration(self) -> float:
+        """Seconds from the first key to the last."""
         return float(self.times[-1] - self.times[0])
 
     @property
@@ -136,10 +201,42 @@ class Track:
 
 @dataclass(frozen=True, eq=False)
 class Clip:
-    """A named animation: tracks, each (node, path) at most once (glTF forbids duplicate targets).
+    """A named animation: its tracks, each (node, path) at most once.
 
-    >>> Clip("walk", [Track("hips", "translation", [0.0], [[0, 1, 0]])]).nodes
-    ['hips']
+    glTF forbids two channels with the same target. A track's node is its `target` index when it has
+    one, otherwise its name, so two glTF nodes that share a name may each have a track of the same path.
+    A Clip is frozen and compares by identity; `tracks` is a new list, not the one given.
+
+    Parameters
+    ----------
+    name : str
+        The animation's name.
+    tracks : list of Track, optional
+        The tracks, in order (default: none).
+
+    Attributes
+    ----------
+    nodes : list of str
+        Node names, in first-seen order.
+    key_count : int
+        Keys of all tracks together.
+    start, end : float
+        The first and last key time over all tracks, in seconds (a ValueError for a clip without
+        tracks).
+
+    Raises
+    ------
+    TypeError
+        An element of tracks is not a Track.
+    InputDataError
+        Two tracks animate the same path of the same node.
+
+    Examples
+    --------
+    >>> clip = Clip("walk", [Track("hips", "translation", [0.0, 2.0], [[0, 1, 0], [0, 1, 1]]),
+    ...                      Track("hips", "rotation", [0.5], [[0, 0, 0, 1]])])
+    >>> clip.nodes, clip.key_count, clip.start, clip.end
+    (['hips'], 3, 0.0, 2.0)
     """
 
     name: str
@@ -164,12 +261,15 @@ class Clip:
 
     @property
     def key_count(self) -> int:
+        """Keys of all tracks together."""
         return sum(track.key_count for track in self.tracks)
 
     @property
     def start(self) -> float:
+        """The earliest key time of any track (seconds)."""
         return min(float(track.times[0]) for track in self.tracks)
 
     @property
     def end(self) -> float:
+        """The latest key time of any track (seconds)."""
         return max(float(track.times[-1]) for track in self.tracks)

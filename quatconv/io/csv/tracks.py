@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Literal, cast
 
 import numpy as np
 
 from quatconv.core import rotations
-from quatconv.core.model import Track
+from quatconv.core.model import Track, TrackPath
 from quatconv.core.motion import MOTION_REPRESENTATIONS, NodeMotion, large_steps
 from quatconv.core.timebase import Float32TimeError, check_float32
 from quatconv.defaults import VECTOR_COLUMNS
@@ -200,7 +201,12 @@ def _check_float32_times(
 
 
 def _vector_tracks(
-    src: CsvSource, table: RowTable, layout: Layout, node: str, rows: slice | np.ndarray, interpolation: str
+    src: CsvSource,
+    table: RowTable,
+    layout: Layout,
+    node: str,
+    rows: slice | np.ndarray,
+    interpolation: Literal["LINEAR", "STEP"],
 ) -> list[Track]:
     """The node's translation and scale tracks, each value checked against float32's range."""
     tracks = []
@@ -216,7 +222,7 @@ def _vector_tracks(
             raise InputDataError(
                 f"{src.at(table.line_of(_row_of(rows, k)))}: {path} {vec[k].tolist()} is too large for glTF's float32"
             )
-        tracks.append(Track(node, path, times, vec, interpolation))
+        tracks.append(Track(node, cast(TrackPath, path), times, vec, interpolation))  # translation, scale
     return tracks
 
 
@@ -286,7 +292,7 @@ def note_motion(src: CsvSource, built: Built, representation: str, max_step: flo
 class TrackSettings:
     """The options track building takes, resolved to the values in effect."""
 
-    interpolation: str
+    interpolation: Literal["LINEAR", "STEP"]
     max_step: float
     unwrap: str
     max_keys: int

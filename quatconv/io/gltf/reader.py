@@ -16,7 +16,7 @@ from typing import Any, BinaryIO
 import numpy as np
 from numpy.typing import NDArray
 
-from quatconv.core.model import CUBIC_UNIT_TOLERANCE, INTERPOLATIONS, PATHS, Clip, Track
+from quatconv.core.model import CUBIC_UNIT_TOLERANCE, INTERPOLATIONS, PATHS, Clip, Interpolation, Track
 from quatconv.core.rotations import normalize
 from quatconv.defaults import MAX_INPUT_SIZE, MAX_KEYS
 from quatconv.errors import InputDataError, RotationValueError, UnsupportedError
@@ -42,7 +42,7 @@ class _Sampler:
 
     pointer: str  # /animations/a/samplers/s
     json: dict[str, Any]
-    interpolation: str
+    interpolation: Interpolation
 
     @property
     def cubic(self) -> bool:
