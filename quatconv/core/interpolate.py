@@ -26,12 +26,32 @@ GRID_MARGIN_FRAMES = 1e-3
 
 
 def slerp(q0: ArrayLike, q1: ArrayLike, u: ArrayLike) -> np.ndarray:
-    """Spherical linear interpolation on the short arc, u in [0, 1]; q(0) = q0, q(1) = +-q1.
+    """Spherical linear interpolation between unit quaternions, on the short arc.
 
-    Inputs are unit quaternions (as Tracks hold them); the result is unit to rounding.
+    q and -q are the same rotation: q1 is taken in q0's hemisphere, so the result turns the short way
+    and q(1) is q1 or -q1. The ends are exact: q(0) = q0, q(1) = +-q1. Where half the angle between the
+    two rotations is below `NLERP_ANGLE` (radians) it is normalized lerp, exact to second order there.
 
+    Parameters
+    ----------
+    q0, q1 : array_like, shape (..., 4)
+        Unit quaternions (x, y, z, w), as Tracks hold them; they are not normalized or checked here.
+    u : array_like
+        The interpolation parameter in [0, 1], broadcast against the leading axes of q0 and q1.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        The interpolated quaternions (x, y, z, w), unit to rounding.
+
+    Examples
+    --------
     >>> slerp([0, 0, 0, 1], [0, 0, 1, 0], 0.5).round(4)
     array([0.    , 0.    , 0.7071, 0.7071])
+    >>> slerp([0, 0, 0, 1], [0, 0, 1, 0], [0, 0.5, 1]).round(4)
+    array([[0.    , 0.    , 0.    , 1.    ],
+           [0.    , 0.    , 0.7071, 0.7071],
+           [0.    , 0.    , 1.    , 0.    ]])
     """
     q0 = np.asarray(q0, dtype=np.float64)
     q1 = np.asarray(q1, dtype=np.float64)
@@ -188,10 +208,41 @@ def resample(track: Track, fps: float, max_keys: int = MAX_KEYS) -> Track:
 
 
 def resample_clip(clip: Clip, fps: float, max_keys: int = MAX_KEYS) -> Clip:
-    """resample() every track of a clip.
+    """Sample every track of a clip at a frame rate, as a glTF player evaluates it.
 
+    Each track is sampled over its own key range: at its first and last key time and at the frames
+    n / fps strictly between them (frames within `GRID_MARGIN_FRAMES` of an end are dropped), the
+    interior frames rounded to float32 (glTF's time type) before sampling. CUBICSPLINE tracks become
+    LINEAR; rotations come out sign-continuous. STEP tracks stay STEP, hold their key values exactly
+    and keep their key times (where the value switches) besides the frames.
+
+    Parameters
+    ----------
+    clip : Clip
+        The clip to resample.
+    fps : float
+        Frames per second, finite and > 0.
+    max_keys : int, default 20_000_000
+        Most keys one resampled track may have (`quatconv.defaults.MAX_KEYS`).
+
+    Returns
+    -------
+    Clip
+        A new clip with the same name and one resampled track per track, in order.
+
+    Raises
+    ------
+    ValueError
+        fps is not a positive number.
+    InputDataError
+        A track would get more than max_keys keys.
+
+    Examples
+    --------
     >>> c = Clip("c", [Track("n", "scale", [0.0, 1.0], [[1, 1, 1], [2, 2, 2]])])
     >>> resample_clip(c, 2).key_count
     3
+    >>> resample_clip(c, 4).tracks[0].times
+    array([0.  , 0.25, 0.5 , 0.75, 1.  ])
     """
     return Clip(clip.name, [resample(track, fps, max_keys) for track in clip.tracks])

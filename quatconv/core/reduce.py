@@ -24,14 +24,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from quatconv.core.interpolate import NLERP_ANGLE, sample
-from quatconv.core.model import Clip, Track
+from quatconv.core.model import Clip, Track, TrackPath
 from quatconv.core.rotations import angle_between, make_continuous
 from quatconv.core.walk_backend import WALK_BACKEND as WALK_BACKEND
 from quatconv.core.walk_backend import walk_module as _walk
 from quatconv.errors import UsageError
 from quatconv.system import usable_cpus
 
-Store = Callable[[str, np.ndarray], np.ndarray]
+Store = Callable[[TrackPath, np.ndarray], np.ndarray]
 """store(path, values) -> the values as the output file will decode them (float32 rounding, or normalized
 integers for rotations). The kept keys are judged by those values, so the bound holds in the file."""
 
@@ -402,11 +402,61 @@ def reduce_clip(
     max_step_deg: float = MAX_KEY_ANGLE_DEG,
     store: Store | None = None,
 ) -> Clip:
-    """reduce_clip_with_stats() without the statistics.
+    """Keyframe reduction: the fewest keys (greedy) that keep each track within the bound for its path.
 
+    The bound is checked at every source key time and segment midpoint, with the kept keys interpolated
+    as the output declares (slerp for LINEAR rotation, linear for LINEAR translation and scale, held
+    values for STEP); a CUBICSPLINE track comes out LINEAR, its keys picked from a subdivision of the
+    spline. First and last keys are kept, and a track constant within its bound becomes one key; when
+    that would shorten the clip, the longest such track that reached the clip's end keeps a key there
+    too (a held pose lasts as long as it did). Tracks without
+    a bound for their path, with fewer than two keys, weights tracks, and CUBICSPLINE tracks under a
+    bound of 0 are left as they are. A bound of 0 means exact: within `ZERO_TOLERANCE_DEG` (1e-5
+    degrees) for rotation, `ZERO_TOLERANCE_RELATIVE` (1e-7 of the track's largest component, at least 1
+    unit) for translation and scale, of the values as stored. `reduce_clip_with_stats` also returns the
+    keys in and out and the error reached per track.
+
+    Parameters
+    ----------
+    clip : Clip
+        The clip to reduce.
+    max_error_deg : float or None, default None
+        Bound for rotation tracks: the angle of the relative rotation, in degrees. None leaves rotation
+        tracks as they are.
+    max_error_translation, max_error_scale : float or None, default None
+        Bounds for translation and scale tracks: the largest absolute component difference, in the
+        file's units. None leaves those tracks as they are.
+    max_step_deg : float, default 179.99
+        Consecutive kept rotations stay less than this many degrees apart (at most `MAX_KEY_ANGLE_DEG`,
+        179.99: at 180 degrees slerp's short arc is undefined).
+    store : callable, optional
+        ``store(path, values) -> values`` as the output file will decode them (float32 rounding, or
+        normalized integers for rotations); the kept keys are judged by those values, so the bound holds
+        in the file. Default: the float64 values as they are.
+
+    Returns
+    -------
+    Clip
+        A new clip with the same name and its tracks reduced, in order.
+
+    Raises
+    ------
+    ValueError
+        A bound for a path the clip has is negative or not finite.
+    UsageError
+        The values as store stores them are already further off than the bound, or a CUBICSPLINE track
+        cannot be followed within it by 64 LINEAR segments per spline segment.
+
+    Examples
+    --------
     >>> c = Clip("c", [Track("n", "scale", [0.0, 1.0, 2.0], [[1, 1, 1], [1, 1, 1], [1, 1, 1]])])
     >>> reduce_clip(c, max_error_scale=0).tracks[0].times  # constant; the clip keeps its length
     array([0., 2.])
+    >>> from quatconv.core.rotations import from_euler
+    >>> turn = from_euler("xyz", [[0, 0, 0], [0, 0, 10], [0, 0, 20], [0, 0, 30]], degrees=True)
+    >>> door = Clip("open", [Track("door", "rotation", [0.0, 1.0, 2.0, 3.0], turn)])
+    >>> reduce_clip(door, max_error_deg=0.01).tracks[0].times  # a steady turn: slerp needs no inner key
+    array([0., 3.])
     """
     return reduce_clip_with_stats(
         clip,

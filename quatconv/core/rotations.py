@@ -206,13 +206,44 @@ def make_continuous(q: ArrayLike, *, copy: bool = True) -> np.ndarray:
 
 
 def from_euler(seq: str, angles: ArrayLike, *, degrees: bool = False) -> np.ndarray:
-    """Euler angles -> unit quaternions (x, y, z, w).
+    """Euler angles to unit quaternions (x, y, z, w).
 
-    seq: three axes, "XYZ" intrinsic (rotating axes) or "xyz" extrinsic (fixed axes).
-    angles: shape (..., 3), in the order of the letters. Returns shape (..., 4).
+    Parameters
+    ----------
+    seq : str
+        Three letters from x, y, z, as scipy names sequences: all uppercase for intrinsic rotations
+        (about the rotating axes, e.g. "XYZ"), all lowercase for extrinsic ones (about the fixed axes,
+        e.g. "xyz"). Consecutive axes differ: Tait-Bryan ("xyz") or proper Euler ("zxz") sequences, 24
+        in all (`EULER_SEQUENCES`).
+    angles : array_like, shape (..., 3)
+        The angles in the order of the letters of seq, in radians (degrees with degrees=True).
+    degrees : bool, default False
+        Whether the angles are in degrees.
 
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Unit quaternions (x, y, z, w), float64.
+
+    Raises
+    ------
+    ValueError
+        seq is not an Euler sequence, or angles is not shaped (..., 3).
+    RotationValueError
+        An angle is NaN or infinite (an InputDataError; its `indices` are those of the offending
+        triples, flattened over the leading axes).
+
+    See Also
+    --------
+    as_euler : the inverse.
+
+    Examples
+    --------
     >>> from_euler("xyz", [0, 0, 90], degrees=True).round(4)
     array([0.    , 0.    , 0.7071, 0.7071])
+    >>> from_euler("ZYX", [[90, 0, 0], [0, 0, 90]], degrees=True).round(4)
+    array([[0.    , 0.    , 0.7071, 0.7071],
+           [0.7071, 0.    , 0.    , 0.7071]])
     """
     axes, intrinsic = parse_euler_seq(seq)
     angles = np.asarray(angles, dtype=np.float64)
@@ -255,15 +286,47 @@ def from_euler(seq: str, angles: ArrayLike, *, degrees: bool = False) -> np.ndar
 
 
 def as_euler(seq: str, q: ArrayLike, *, degrees: bool = False) -> np.ndarray:
-    """Unit quaternions -> Euler angles (..., 3) in the order of the letters of seq.
+    """Unit quaternions (x, y, z, w) to Euler angles in the order of the letters of seq.
 
-    Angles lie in [-pi, pi], the middle one in [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper Euler).
-    At gimbal lock the first and last axes coincide and only their sum (or difference) is defined:
-    then the last angle of the sequence is set to 0 and the first carries the whole turn (as scipy).
-    Method: Bernardes and Viollet (2022), as in scipy.
+    Angles lie in (-pi, pi] (an exact half turn reads as +pi), the middle one in [-pi/2, pi/2]
+    (Tait-Bryan) or [0, pi] (proper Euler). At gimbal lock (the middle angle within `GIMBAL_EPSILON`
+    radians of a singular value) the first and last axes coincide and only the sum (or difference) of
+    their angles is defined: the last angle of the sequence is then set to 0 and the first carries the
+    whole turn, as scipy does. Method: Bernardes and Viollet (2022), as in scipy.
 
+    Parameters
+    ----------
+    seq : str
+        An Euler sequence, as for `from_euler`: "XYZ" intrinsic, "xyz" extrinsic, any of the 24.
+    q : array_like, shape (..., 4)
+        Quaternions (x, y, z, w); they are normalized first.
+    degrees : bool, default False
+        Return degrees instead of radians.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        The angles, float64. Each rotation's canonical angles, which jump along a track where an angle
+        passes +-180 degrees (`rotations.as_euler_continuous` gives continuous ones).
+
+    Raises
+    ------
+    ValueError
+        seq is not an Euler sequence, or q is not shaped (..., 4).
+    RotationValueError
+        A quaternion has zero length or a NaN or infinite component (an InputDataError, with the
+        offending `indices`).
+
+    See Also
+    --------
+    from_euler : the inverse.
+
+    Examples
+    --------
     >>> as_euler("xyz", [0, 0, 0.7071068, 0.7071068], degrees=True).round(3)
     array([ 0.,  0., 90.])
+    >>> as_euler("XYZ", from_euler("XYZ", [30, 90, 10], degrees=True), degrees=True).round(3)  # lock
+    array([40., 90.,  0.])
     """
     angles, _ = _as_euler(seq, normalize(q), GIMBAL_EPSILON)
     return np.degrees(angles) if degrees else angles
