@@ -156,33 +156,74 @@ def read_csv(
     on_warning: WarningHandler | None = None,
     parallel: bool = False,
 ) -> Clip:
-    """Read rotation keyframes from a CSV file ("-" for stdin) into a Clip of unit, sign-continuous tracks.
+    """Read rotation keyframes from a CSV file into a Clip of unit, sign-continuous tracks.
 
-    Each group holds the options of one kind (quatconv.options; a field left None takes its default):
+    The first non-comment row is the header; its column names are matched case-insensitively (this
+    module's docstring lists them; docs/csv-format.md has the whole format). Every error names the file
+    and line, and the column where one is at fault.
 
-    reading (CsvReading): euler, the sequence for rx ry rz columns ("XYZ" intrinsic, "xyz" extrinsic, or
-    a preset such as blender:ZXY), required for Euler input; degrees, the unit of Euler and axis-angle
-    input (required for them; rotation vectors default to radians); node, the node name when the file has
-    no node column (default: the file's stem); name, the animation's; columns, canonical name -> header,
-    e.g. {"time": "timestamp", "rx": "roll"}; delimiter; interpolation; matrix_tolerance; on_invalid,
-    for rows whose rotation is blank, NaN, a zero quaternion or a degenerate matrix: "error" (naming the
-    line and column), "drop" them, "hold" the previous valid rotation, or "interpolate" between the valid
-    neighbours (by time, per node).
-    time (TimeOptions): time_unit, s, ms, us, ns or frame (with frame_rate); time_offset, "auto" shifts a
-    clip to start at 0 when its times are negative or too large for float32 to hold the key spacing (an
-    epoch log), "none", or seconds to subtract; sort, sort rows by time within each node instead of
-    refusing unsorted rows; duplicates, "error", or keep the "first" or "last" of rows with equal times,
-    or their "mean".
-    motion (MotionOptions): max_step, for Euler, axis-angle and rotation vectors keys are added
-    (interpolating the source parameters) so no step turns more than this many degrees, 0 turns it off;
-    for quaternions and matrices larger steps get a warning (they carry no turn count). unwrap, "auto"
-    unwraps angle columns that look wrapped at +-180 degrees; "always"; "never".
-    limits (Limits): max_keys, most keyframe rows in the file, and keys in one track after key
-    insertion; max_input_size, most bytes to read. Both are checked before arrays are built.
-    on_warning(code, message) receives warnings (default: warnings.warn with QuatconvWarning).
-    parallel: let the fast parser fork a child process for a large body (Linux with two or more usable
-    CPUs only); a library call never forks unless asked to.
+    Parameters
+    ----------
+    source : str, path-like or binary file
+        The file's path, "-" for stdin, or an open binary stream.
+    reading : CsvReading, optional
+        How the columns are read (each option group is from quatconv.options; a field left None takes
+        its default). euler: the sequence for rx ry rz (or e1 e2 e3) columns ("XYZ" intrinsic, "xyz"
+        extrinsic, or a preset such as blender:ZXY), required for Euler input. degrees: the unit of
+        Euler and axis-angle input, required for them (rotation vectors default to radians). node: the
+        node name when the file has no node column (default: the file's stem). name: the animation's
+        (default: the file's stem). columns: canonical name -> header, e.g. {"time": "timestamp",
+        "rx": "roll"}. delimiter: "," ";" or tab (default: detected from the header). interpolation:
+        "LINEAR" (default) or "STEP". matrix_tolerance: largest accepted |M^T M - I| element of a
+        matrix (default 1e-3). on_invalid, for rows whose rotation is blank, NaN, a zero quaternion or a
+        degenerate matrix: "error" (default; naming the line and column), "drop" them, "hold" the
+        previous valid rotation, or "interpolate" between the valid neighbours (by time, per node).
+    time : TimeOptions, optional
+        time_unit: "s" (default), "ms", "us", "ns" or "frame" (with frame_rate). time_offset: "auto"
+        (default) shifts a clip to start at 0 when its times are negative or too large for float32 to
+        hold the key spacing (an epoch log), "none", or seconds to subtract. sort: sort rows by time
+        within each node instead of refusing unsorted rows (default False). duplicates: "error"
+        (default), or keep the "first" or "last" of rows with equal times, or their "mean".
+    motion : MotionOptions, optional
+        max_step (degrees, default 90): for Euler, axis-angle and rotation vectors, keys are added
+        (interpolating the source parameters) so no step turns more than this, 0 turns it off; for
+        quaternions and matrices larger steps get a warning (they carry no turn count). unwrap: "auto"
+        (default) unwraps angle columns that look wrapped at +-180 degrees; "always"; "never".
+    limits : Limits, optional
+        max_keys (default 20_000_000): most keyframe rows in the file, and keys in one track after key
+        insertion. max_input_size (default 1_000_000_000): most bytes to read. Both are checked before
+        arrays are built.
+    on_warning : callable, optional
+        ``on_warning(code, message)`` receives warnings and notes (default: `warnings.warn` with a
+        QuatconvWarning).
+    parallel : bool, default False
+        Let the fast parser fork a child process for a large body (Linux with two or more usable CPUs
+        only); a library call never forks unless asked to.
 
+    Returns
+    -------
+    Clip
+        Per node, in first-seen order, its rotation track and then its translation and scale tracks
+        where the file has tx ty tz and sx sy sz columns. Rotations are unit quaternions (x, y, z, w),
+        sign-continuous; times are in seconds.
+
+    Raises
+    ------
+    InputDataError
+        The file is missing or unreadable, over a limit, or holds bad data (a bad header, a bad cell,
+        unsorted or duplicate times as refused, an invalid rotation with on_invalid "error").
+    UsageError
+        The file needs an option that was not given (the Euler sequence, the angle unit), or
+        reading.node was given for a file with a node column.
+    ValueError
+        An option's value is invalid: an unknown Euler sequence or preset, delimiter or column name.
+
+    See Also
+    --------
+    read_csv_with_info : also tells how the file was read.
+
+    Examples
+    --------
     >>> import io
     >>> from quatconv.options import CsvReading
     >>> data = io.BytesIO(b"time,qx,qy,qz,qw\\n0,0,0,0,1\\n1,0,0,0.6,0.8\\n")
@@ -205,11 +246,32 @@ def read_csv_with_info(
     parallel: bool = False,
     keep_stored: bool = False,
 ) -> tuple[Clip, CsvInfo]:
-    """read_csv, and how the file was read (CsvInfo: representation, columns, parser, warnings, ...).
+    """Read a CSV file as `read_csv` does, and tell how it was read.
 
-    keep_stored: for quaternion input, CsvInfo.stored_quaternions holds each node's keys as written,
-    before they are normalized and made sign-continuous (what `quatconv inspect` checks).
+    Parameters
+    ----------
+    source, reading, time, motion, limits, on_warning, parallel
+        As for `read_csv`.
+    keep_stored : bool, default False
+        For quaternion input, keep each node's keys as written, before they are normalized and made
+        sign-continuous, in CsvInfo.stored_quaternions (what `quatconv inspect` checks).
 
+    Returns
+    -------
+    clip : Clip
+        As `read_csv` returns it.
+    info : CsvInfo
+        How the file was read: representation, delimiter, columns (canonical name -> header), rows,
+        nodes, the Euler sequence and unit, the parser ("fast" or "careful"), the warnings, keys
+        inserted for max_step, the time unit and shift, rows dropped, held or filled.
+
+    Raises
+    ------
+    InputDataError, UsageError, ValueError
+        As for `read_csv`.
+
+    Examples
+    --------
     >>> import io
     >>> from quatconv.options import CsvReading, MotionOptions
     >>> data = io.BytesIO(b"t;rx;ry;rz\\n0;0;0;0\\n1;0;0;120\\n")

@@ -21,7 +21,7 @@ from quatconv.core.rotations import normalize
 from quatconv.defaults import MAX_INPUT_SIZE, MAX_KEYS
 from quatconv.errors import InputDataError, RotationValueError, UnsupportedError
 from quatconv.io.gltf.accessors import COMPONENT_DTYPES, read_accessor
-from quatconv.io.gltf.container import load_gltf  # public here too: quatconv.load_gltf comes from here
+from quatconv.io.gltf.container import load_gltf  # importable from here too (tests do)
 from quatconv.io.gltf.document import GltfDocument, is_index, is_integer, is_key_of
 
 OUTPUT_TYPES = {"translation": "VEC3", "rotation": "VEC4", "scale": "VEC3", "weights": "SCALAR"}
@@ -278,16 +278,46 @@ def read_gltf(
     max_keys: int = MAX_KEYS,
     max_input_size: int | None = MAX_INPUT_SIZE,
 ) -> list[Clip]:
-    """Read every animation of a .gltf or .glb file ("-" for stdin) as Clips, one per animation.
+    """Read every animation of a glTF 2.0 file (.gltf or .glb) as Clips, one per animation.
 
-    Tracks carry the target node's index (Track.target) and its name (or "node<i>" when unnamed).
-    Rotation keys are normalized; CUBICSPLINE tracks keep their tangents, shape (N, 3, width).
-    max_keys: most keys of one channel (its input accessor's count), checked before reading it;
-    max_input_size: most bytes of the file and of each buffer file (None: no limit).
+    Every channel is checked as the spec requires (its target, sampler, times and values) and errors
+    name the JSON pointer of the offending object. Channels without a node (KHR_animation_pointer) are
+    not read; editing a file keeps them.
 
+    Parameters
+    ----------
+    source : str, path-like or binary file
+        The file's path, "-" for stdin, or an open binary stream. The buffer and image files it names
+        must lie inside its folder.
+    max_keys : int, default 20_000_000
+        Most keys of one channel (its input accessor's count), checked before it is read.
+    max_input_size : int or None, default 1_000_000_000
+        Most bytes of the file and of each buffer file (None: no limit).
+
+    Returns
+    -------
+    list of Clip
+        One per animation, in the file's order, named as the file names it (else "animation<i>").
+        Tracks carry the target node's index (Track.target) and its name (or "node<i>" when unnamed).
+        Rotation keys are normalized; CUBICSPLINE tracks keep their tangents, shape (N, 3, width).
+
+    Raises
+    ------
+    InputDataError
+        The file is missing, unreadable, over a limit, or not valid glTF: bad JSON, structure, accessor
+        or buffer, times that are negative or do not strictly increase, a zero or non-finite
+        quaternion.
+    UnsupportedError
+        The file is not glTF 2.0, requires an extension quatconv does not support, or a channel has an
+        unknown animation path.
+
+    Examples
+    --------
     >>> clips = read_gltf("tests/data/real-gltf/khronos/AnimatedTriangle.gltf")
     >>> [(t.node, t.path, t.key_count, t.interpolation) for t in clips[0].tracks]
     [('node0', 'rotation', 5, 'LINEAR')]
+    >>> [(c.name, c.tracks[0].path) for c in read_gltf("tests/data/real-gltf/khronos/BoxAnimated.gltf")]
+    [('animation0', 'rotation'), ('animation1', 'translation')]
     """
     return [a.clip for a in read_gltf_document(source, max_keys=max_keys, max_input_size=max_input_size)[1]]
 

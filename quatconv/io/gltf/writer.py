@@ -19,7 +19,7 @@ import os
 import struct
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 from urllib.parse import quote
 
 import numpy as np
@@ -447,20 +447,62 @@ def write_gltf(
     clips: Clip | list[Clip],
     path: str | os.PathLike[str],
     *,
-    mesh: MeshData | str | None = "triad",
+    mesh: MeshData | Literal["triad"] | None = "triad",
     embed: bool = False,
-    rotation_storage: str = "float",
+    rotation_storage: Literal["float", "short", "byte"] = "float",
 ) -> WriteResult:
-    """Write clips as glTF: .glb, .gltf with a .bin beside it (or embedded with embed=True), "-" = GLB stdout.
+    """Write clips as a new glTF 2.0 file, atomically.
 
-    rotation_storage: "float", or "short"/"byte" for normalized integer quaternions (smaller files).
-    Atomic: on any failure nothing is left at the path, and an existing file there stays as it was.
+    The clips share one set of nodes, one per node name, each with an axis triad by default; every clip
+    with tracks becomes an animation, its name made unique (walk, walk.2, ...). Times and values are
+    stored as float32, rotations sign-continuous. Atomic: on any failure nothing is left at the path,
+    and an existing file there stays as it was.
 
+    Parameters
+    ----------
+    clips : Clip or list of Clip
+        The animations.
+    path : str or path-like
+        The output: .glb, .gltf with a .bin beside it (case-insensitive), or "-" for GLB on stdout.
+    mesh : MeshData, "triad" or None, default "triad"
+        "triad" puts an axis triad on every animated node, None writes nodes only, a MeshData
+        (quatconv.io.gltf.meshes) that mesh.
+    embed : bool, default False
+        For .gltf output, embed the buffer in the JSON as a data: URI instead of writing a .bin.
+    rotation_storage : {"float", "short", "byte"}, default "float"
+        How rotations are stored: float32, or normalized 16-bit or 8-bit integer quaternions (smaller
+        files; the error is in the result).
+
+    Returns
+    -------
+    WriteResult
+        format ("glb", "gltf" or "gltf-embedded"), files [(path, bytes)] in the order written, and
+        rotation_error_deg, the worst rotation quantization error in degrees (0.0 for float).
+
+    Raises
+    ------
+    ValueError
+        The path does not end in .glb or .gltf, or rotation_storage or mesh is not one of the above.
+    InputDataError
+        There are no tracks to write, or times or values do not fit glTF's float32 (negative or too
+        large times, keys that fall on the same float32 time, values too large).
+    UnsupportedError
+        A weights track: morph target weights need the node's mesh with its morph targets.
+    UsageError
+        A CUBICSPLINE rotation track with integer rotation_storage.
+    OutputError
+        The file cannot be written.
+
+    Examples
+    --------
     >>> import tempfile, os
     >>> clip = Clip("spin", [Track("box", "rotation", [0.0, 1.0], [[0, 0, 0, 1], [0, 0, 1, 0]])])
     >>> out = os.path.join(tempfile.mkdtemp(), "spin.glb")
     >>> write_gltf(clip, out).format
     'glb'
+    >>> result = write_gltf(clip, out.replace(".glb", ".gltf"), rotation_storage="short")
+    >>> [os.path.basename(name) for name, _ in result.files], result.rotation_error_deg < 0.01
+    (['spin.bin', 'spin.gltf'], True)
     """
     path = os.fspath(path)
     output_format(path)
