@@ -36,17 +36,59 @@ def convert_file(
     on_warning: WarningHandler | None = None,
     on_read: Callable[[str], None] | None = None,
 ) -> ConvertReport:
-    """Convert one input (CSV or glTF, "-" for stdin) into a glTF or CSV output ("-" for stdout).
+    """Convert one input file into a glTF or CSV output: `quatconv convert` for one input.
 
-    on_warning(code, message) gets warnings and notes; on_read(line) gets the one line saying how the
-    input was read, as soon as it is known (before anything is written). With options.dry_run nothing
-    is written and the report holds each node's first rotation key.
+    The input is read once (CSV or glTF, told by its extension, else by its first bytes), shaped
+    (relative-to, source frame, loop), resampled and reduced as the options say, and written: a new
+    glTF document for CSV input (or the animation put into options.gltf.model), the input document with
+    its converted animations for glTF input (everything else passes through), or CSV. With
+    options.reduction.verify the written file is read back and checked against the bounds.
 
+    Parameters
+    ----------
+    input : str
+        The input file, or "-" for stdin.
+    output : str
+        The output file (.glb, .gltf or .csv), or "-" for stdout (GLB unless options.to says "csv").
+    options : ConvertOptions, optional
+        What the command line's options say (default: none given). They are checked against each other
+        and, once it is known, against the kind of input (`ConvertOptions.validate`).
+    on_warning : callable, optional
+        ``on_warning(code, message)`` gets warnings and notes as they happen; they are in the report
+        too.
+    on_read : callable, optional
+        ``on_read(line)`` gets the one line saying how the input was read, as soon as it is known
+        (before anything is written).
+
+    Returns
+    -------
+    ConvertReport
+        What was read and written. With options.dry_run nothing is written and the report holds each
+        node's first rotation key.
+
+    Raises
+    ------
+    UsageError
+        The options do not fit each other, the input or the output.
+    InputDataError, UnsupportedError
+        The input holds bad data, or something quatconv does not support.
+    OutputError
+        The output cannot be written.
+    QuatconvError
+        With verify, the written file does not reproduce the source within the bounds (exit code 1).
+    ValueError
+        An option's value is invalid where `validate` does not check it: an unknown Euler sequence or
+        preset, delimiter or column name (the command line refuses these before the call).
+
+    Examples
+    --------
     >>> import tempfile, os
     >>> out = os.path.join(tempfile.mkdtemp(), "arm.glb")
     >>> report = convert_file("fixtures/arm_quat.csv", out, ConvertOptions.from_flat(fps=30.0))
     >>> report.format, report.fps, report.files[0][0] == out
     ('glb', 30.0, True)
+    >>> convert_file("fixtures/arm_quat.csv", out, ConvertOptions(dry_run=True)).first_frames[0]
+    ('shoulder', (0.0, 0.0, 0.0, 1.0))
     """
     options = options or ConvertOptions()
     options.validate(output=output)

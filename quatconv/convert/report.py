@@ -34,7 +34,64 @@ class ChannelReduction:
 
 @dataclass
 class ConvertReport:
-    """What a conversion read and wrote: the fields of the JSON report (`to_json`)."""
+    """What a conversion read and wrote: the fields of the JSON report (`to_json`).
+
+    `convert_file` returns one, built from what its steps did; the CLI prints it. How it is shown (the
+    summary line, the reduction table) is the CLI's.
+
+    Attributes
+    ----------
+    input : str
+        The input's name ("<stdin>" for stdin).
+    output : str
+        The output path, as given.
+    read_as : str
+        How the input was read (representation, columns, units, nodes, rows), as `quatconv convert`
+        says it.
+    animations, channels : int
+        Animations and channels read.
+    keys_in : int
+        Keys in the source (for CSV without the keys that max_step inserted).
+    keys_out : int
+        Keys written (in a dry run: the keys after reading).
+    format : str
+        "glb", "gltf", "gltf-embedded" or "csv"; "" when nothing was written (dry run).
+    files : list of (str, int)
+        Each file written and its size in bytes.
+    fps : float or None
+        The resampling rate, if one was given.
+    rotation_error_deg : float
+        The worst rotation quantization error in degrees (0.0 for float storage).
+    warnings : list of (str, str)
+        Each warning and note as (code, message).
+    first_frames : list of (str, tuple of float)
+        Dry runs: each node's first rotation key (x, y, z, w).
+    duration : float
+        Seconds the converted clips span (0.0 in a dry run).
+    rotation_storage : str
+        "float", "short" or "byte".
+    bounds : dict of str to float
+        The reduction bounds given, by path.
+    reduction : list of ChannelReduction
+        Per channel reduced: keys in and out, the error reached, the bound.
+    verified : list or None
+        With verify: each channel's check (verify.VerifiedChannel).
+    read_back : str
+        CSV output: the options that read it back as written.
+    files_read : list of str
+        Every file the conversion read: the input (not stdin), its external buffers and images, the
+        model and its resources, the mesh file.
+
+    Examples
+    --------
+    >>> from quatconv import ConvertOptions, convert_file
+    >>> report = convert_file("fixtures/arm_quat.csv", "arm.glb", ConvertOptions(dry_run=True))
+    >>> report.animations, report.channels, report.keys_in, report.format, report.files
+    (1, 6, 54, '', [])
+    >>> record = report.to_json()
+    >>> record["output"], record["keys_out"], record["exit_code"]
+    (None, 54, 0)
+    """
 
     input: str
     output: str
@@ -61,7 +118,16 @@ class ConvertReport:
     files_read: list[str] = field(default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
-        """The report as JSON-ready data (docs/build-systems.md "Reports" documents the fields)."""
+        """The report as JSON-ready data: what ``quatconv convert --report json`` prints.
+
+        docs/build-systems.md ("Reports") documents the fields; "output" is None when nothing was
+        written.
+
+        Returns
+        -------
+        dict
+            Plain str, int, float, list, dict and None values.
+        """
         record: dict[str, Any] = {
             "input": self.input,
             "output": self.output if self.files else None,
