@@ -184,10 +184,50 @@ _GLTF_OUTPUT_FIELDS = ("embed", "mesh", "rotation_storage", "model", "node_map",
 class ConvertOptions:
     """Everything one conversion can be told, grouped; None everywhere means "not given".
 
-    Build it from groups, or from the flat names the command line uses with from_flat().
+    Build it from groups, or from the flat names the command line uses with `from_flat`. A group's
+    `get(name)` gives the value in effect (the given one, else the default of quatconv.defaults) and
+    `given()` the names that were given. Options are frozen and picklable.
 
-    >>> ConvertOptions.from_flat(max_error=0.05, verify=True).reduction.bounds()
-    {'rotation': 0.05}
+    Parameters
+    ----------
+    read : CsvReading, optional
+        How a CSV's columns are read: euler, degrees, matrix_tolerance, node, name, columns, delimiter,
+        interpolation, on_invalid (CSV input only).
+    time : TimeOptions, optional
+        How a time column becomes seconds: time_unit, frame_rate, time_offset, sort, duplicates.
+    motion : MotionOptions, optional
+        Key insertion for large steps and unwrapping: max_step (degrees), unwrap.
+    basis : BasisOptions, optional
+        Whole-clip changes of a new clip: source_frame, allow_mirror, relative_to, loop.
+    reduction : ReductionOptions, optional
+        Keyframe reduction: max_error (degrees), max_error_translation, max_error_scale,
+        drop_constant, verify.
+    gltf : GltfOutput, optional
+        glTF output: embed, mesh, rotation_storage, model, node_map, append.
+    csv : CsvOutput, optional
+        CSV output: rotation, out_euler, out_degrees.
+    limits : Limits, optional
+        Resource limits: max_keys, max_input_size.
+    fps : float or None, default None
+        Resample every track at this rate.
+    animations : tuple of str, default ()
+        glTF input: the animations to convert (empty: all).
+    to : {"glb", "gltf", "csv"} or None, default None
+        The output format for "-" (GLB by default) or for an output folder.
+    dry_run : bool, default False
+        Read and check, write nothing.
+    parallel : bool, default False
+        Parse a large CSV body in two processes (a fork, where the platform has fork and two CPUs).
+        A library call forks only when asked: the command line asks; a caller that holds threads
+        should not.
+
+    Examples
+    --------
+    >>> options = ConvertOptions.from_flat(max_error=0.05, verify=True)
+    >>> options.reduction.bounds(), options.reduction.given(), options.motion.get("max_step")
+    ({'rotation': 0.05}, ('max_error', 'verify'), 90.0)
+    >>> ConvertOptions(reduction=ReductionOptions(max_error=0.05)) == ConvertOptions.from_flat(max_error=0.05)
+    True
     """
 
     read: CsvReading = field(default_factory=CsvReading)
@@ -228,7 +268,31 @@ class ConvertOptions:
 
     @classmethod
     def from_flat(cls, **settings: Any) -> ConvertOptions:
-        """Options from flat names (max_step=45, euler="XYZ", fps=30, ...): the command line's shape."""
+        """Options from flat names, the command line's shape: max_step=45, euler="XYZ", fps=30, ...
+
+        Parameters
+        ----------
+        **settings
+            Each option by its flat name: a field of one of the groups, or fps, animations, to,
+            dry_run, parallel. These are the command line's flags with "_" for "-" (--max-step 45 is
+            max_step=45), except that --radians is degrees=False, --axes MAP is source_frame=MAP and
+            each --animation NAME goes into animations=(NAME, ...).
+
+        Returns
+        -------
+        ConvertOptions
+
+        Raises
+        ------
+        TypeError
+            A name that is no option.
+
+        Examples
+        --------
+        >>> options = ConvertOptions.from_flat(euler="XYZ", degrees=True, fps=30.0, animations=["walk"])
+        >>> options.read.given(), options.fps, options.animations
+        (('euler', 'degrees'), 30.0, ('walk',))
+        """
         group_of = cls.group_of()
         grouped: dict[str, dict[str, Any]] = {group: {} for group in cls.GROUPS}
         top: dict[str, Any] = {}
@@ -264,10 +328,31 @@ class ConvertOptions:
     def validate(
         self, input_kind: InputKind | None = None, output: str | None = None, source_name: str = ""
     ) -> None:
-        """Every rule between options, and between options and the kinds of input and output.
+        """Check every rule between options, and between options and the kinds of input and output.
 
         Call it with what is known: the command line calls it before reading (input_kind None), the
-        conversion once it knows what the input is. Raises UsageError naming the options.
+        conversion once it knows what the input is.
+
+        Parameters
+        ----------
+        input_kind : {"csv", "gltf"} or None, default None
+            The kind of input, if known.
+        output : str or None, default None
+            The output path ("-" for stdout), if known.
+        source_name : str, default ""
+            The input's name, to start the message with.
+
+        Raises
+        ------
+        UsageError
+            A rule is broken; the message names the options.
+
+        Examples
+        --------
+        >>> ConvertOptions.from_flat(embed=True).validate(output="walk.glb")
+        Traceback (most recent call last):
+        ...
+        quatconv.errors.UsageError: --embed applies to .gltf output only
         """
         self._validate_values()
         output_kind = None if output is None or self.dry_run else output_kind_of(output, self.to)
