@@ -11,15 +11,55 @@ from typing import ClassVar
 
 
 class QuatconvError(Exception):
-    """A failure reported to the user; the CLI exits with exit_code."""
+    """A failure reported to the user; the CLI exits with exit_code.
+
+    The base of every error meant for a user. Messages start with the place at fault (``walk.csv:14:``
+    or a glTF JSON pointer) and say what to do.
+
+    Parameters
+    ----------
+    message : str
+        What went wrong, and where.
+
+    Attributes
+    ----------
+    exit_code : int
+        The command line's exit status for this error: 1 here (unexpected failures and --verify),
+        2 UsageError, 3 InputDataError, 4 UnsupportedError, 5 OutputError.
+
+    Examples
+    --------
+    >>> import quatconv
+    >>> try:
+    ...     quatconv.read_gltf("no-such-file.glb")
+    ... except QuatconvError as exc:
+    ...     print(type(exc).__name__, exc.exit_code)
+    InputDataError 3
+    """
 
     exit_code: ClassVar[int] = 1
 
 
 class UsageError(QuatconvError):
-    """The options lack something the input turned out to need, e.g. an Euler sequence (exit code 2).
+    """The options lack something the input turned out to need, or do not fit it (exit code 2).
 
-    param: the option at fault (its API name, e.g. "time_unit"), when one is; the CLI names its flag.
+    For example an Euler sequence for Euler columns, or two options that exclude each other.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, naming the options (by their flags).
+    param : str or None, default None
+        The option at fault (its API name, e.g. "time_unit"), when one is; the CLI names its flag.
+
+    Examples
+    --------
+    >>> from quatconv.options import ConvertOptions
+    >>> try:
+    ...     ConvertOptions.from_flat(time_unit="frame").validate()
+    ... except UsageError as exc:
+    ...     print(exc.exit_code, exc.param, exc)
+    2 time_unit --time-unit frame needs --frame-rate FPS
     """
 
     exit_code = 2
@@ -30,19 +70,70 @@ class UsageError(QuatconvError):
 
 
 class InputDataError(QuatconvError, ValueError):
-    """The input holds bad values or a bad structure (exit code 3)."""
+    """The input holds bad values or a bad structure (exit code 3); also a ValueError.
+
+    Invalid rotations in arrays raise its subclass RotationValueError, whose ``indices`` list the
+    offending elements (flattened over the leading axes) and whose ``reason`` says what is wrong.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, starting with the place (``walk.csv:14:`` or a JSON pointer).
+
+    Examples
+    --------
+    >>> import quatconv
+    >>> try:
+    ...     quatconv.from_euler("xyz", [[0, 0, 0], [0, 0, float("nan")]])
+    ... except InputDataError as exc:
+    ...     print(type(exc).__name__, exc.exit_code, isinstance(exc, ValueError), exc.indices)
+    RotationValueError 3 True [1]
+    """
 
     exit_code = 3
 
 
 class UnsupportedError(QuatconvError):
-    """The input uses something quatconv does not support (exit code 4)."""
+    """The input uses something quatconv does not support (exit code 4).
+
+    For example a glTF version other than 2.0, or a required extension quatconv does not know.
+
+    Parameters
+    ----------
+    message : str
+        What is not supported, and where.
+
+    Examples
+    --------
+    >>> import io, quatconv
+    >>> try:
+    ...     quatconv.read_gltf(io.BytesIO(b'{"asset": {"version": "1.0"}}'))
+    ... except UnsupportedError as exc:
+    ...     print(exc.exit_code)
+    4
+    """
 
     exit_code = 4
 
 
 class OutputError(QuatconvError, OSError):
-    """The output cannot be written (exit code 5)."""
+    """The output cannot be written (exit code 5); also an OSError.
+
+    Parameters
+    ----------
+    message : str
+        The path and why it cannot be written.
+
+    Examples
+    --------
+    >>> import quatconv
+    >>> clip = quatconv.Clip("c", [quatconv.Track("n", "rotation", [0.0], [[0, 0, 0, 1]])])
+    >>> try:
+    ...     quatconv.write_gltf(clip, "no-such-folder/out.glb")
+    ... except OutputError as exc:
+    ...     print(exc.exit_code, isinstance(exc, OSError))
+    5 True
+    """
 
     exit_code = 5
 
@@ -78,7 +169,29 @@ class RotationValueError(InputDataError):
 
 
 class QuatconvWarning(UserWarning):
-    """A warning with a stable code such as W-RADIANS-LOOK-LIKE-DEGREES."""
+    """A warning with a stable code such as W-RADIANS-LOOK-LIKE-DEGREES.
+
+    Functions that take ``on_warning(code, message)`` call it instead; without one, warnings go to
+    Python's `warnings` as QuatconvWarning. docs/errors.md lists the codes.
+
+    Parameters
+    ----------
+    code : str
+        The stable code, "W-..." (kept as ``code``).
+    message : str
+        What was noticed (kept as ``message``); ``str(warning)`` is "code: message".
+
+    Examples
+    --------
+    >>> import io, warnings, quatconv
+    >>> from quatconv.options import CsvReading
+    >>> data = io.BytesIO(b"t,rx,ry,rz\\n0,0,0,0\\n1,0,0,90\\n2,0,0,180\\n")
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     clip = quatconv.read_csv(data, reading=CsvReading(euler="XYZ", degrees=False))
+    >>> [(type(w.message).__name__, w.message.code) for w in caught]
+    [('QuatconvWarning', 'W-RADIANS-LOOK-LIKE-DEGREES')]
+    """
 
     def __init__(self, code: str, message: str):
         self.code = code
