@@ -8,6 +8,13 @@ in the order of the letters.
 
 Functions that can meet invalid data raise RotationValueError, which carries the indices of the offending
 elements (flattened over the leading axes) so a reader can turn them into file locations.
+
+Examples
+--------
+>>> from quatconv import rotations
+>>> q = rotations.from_axis_angle([0, 0, 1], 90, degrees=True)
+>>> rotations.rotate_vectors(q, [1, 0, 0]).round(6) + 0.0, rotations.as_matrix(q).round(6)[0] + 0.0
+(array([0., 1., 0.]), array([ 0., -1.,  0.]))
 """
 
 from __future__ import annotations
