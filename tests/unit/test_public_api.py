@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import re
 import types
+from pathlib import Path
 
 import pytest
 
@@ -12,6 +14,7 @@ import quatconv
 from tests.unit.test_doctests import MODULES
 
 NAMES = [name for name in quatconv.__all__ if name != "__version__"]
+API_PAGE = Path(__file__).resolve().parents[2] / "docs" / "api.md"
 
 
 def test_dir_is_all():
@@ -56,3 +59,11 @@ def test_examples_are_run(name):
 def test_unknown_name():
     with pytest.raises(AttributeError, match="no attribute 'nothing'"):
         quatconv.nothing  # noqa: B018
+
+
+def test_api_page_lists_the_names():
+    """docs/api.md's table of public names holds each name of __all__ once, and nothing else."""
+    rows = [line for line in API_PAGE.read_text().splitlines() if line.startswith("| ")][1:]
+    cells = [row.split("|")[2] for row in rows]  # | group | names |
+    listed = [name.removeprefix("quatconv.") for cell in cells for name in re.findall(r"`([^`]+)`", cell)]
+    assert sorted(listed) == NAMES
