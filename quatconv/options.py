@@ -203,7 +203,7 @@ class ConvertOptions:
         Keyframe reduction: max_error (degrees), max_error_translation, max_error_scale,
         drop_constant, verify.
     gltf : GltfOutput, optional
-        glTF output: embed, mesh, rotation_storage, model, node_map, append.
+        What a glTF output holds: embed, mesh, rotation_storage, model, node_map, append.
     csv : CsvOutput, optional
         CSV output: rotation, out_euler, out_degrees.
     limits : Limits, optional
@@ -211,7 +211,7 @@ class ConvertOptions:
     fps : float or None, default None
         Resample every track at this rate.
     animations : tuple of str, default ()
-        glTF input: the animations to convert (empty: all).
+        For glTF input, the animations to convert (empty: all).
     to : {"glb", "gltf", "csv"} or None, default None
         The output format for "-" (GLB by default) or for an output folder.
     dry_run : bool, default False

@@ -69,7 +69,7 @@ class Track:
 
     See Also
     --------
-    Clip : the tracks of one animation.
+    Clip : The tracks of one animation.
 
     Examples
     --------
@@ -106,8 +106,16 @@ class Track:
 
         Parameters
         ----------
-        node, path, times, values, interpolation, target
-            As for `Track`; times and values float64 arrays.
+        node : str
+            As for `Track`.
+        path : {"translation", "rotation", "scale", "weights"}
+            As for `Track`.
+        times, values : ndarray
+            Arrays of float64, shaped as for `Track`.
+        interpolation : {"LINEAR", "STEP", "CUBICSPLINE"}, default "LINEAR"
+            As for `Track`.
+        target : int or None, default None
+            As for `Track`.
 
         Returns
         -------

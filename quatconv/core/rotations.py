@@ -242,7 +242,7 @@ def from_euler(seq: str, angles: ArrayLike, *, degrees: bool = False) -> np.ndar
 
     See Also
     --------
-    as_euler : the inverse.
+    as_euler : The inverse.
 
     Examples
     --------
@@ -326,7 +326,7 @@ def as_euler(seq: str, q: ArrayLike, *, degrees: bool = False) -> np.ndarray:
 
     See Also
     --------
-    from_euler : the inverse.
+    from_euler : The inverse.
 
     Examples
     --------

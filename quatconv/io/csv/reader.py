@@ -179,18 +179,18 @@ def read_csv(
         degenerate matrix: "error" (default; naming the line and column), "drop" them, "hold" the
         previous valid rotation, or "interpolate" between the valid neighbours (by time, per node).
     time : TimeOptions, optional
-        time_unit: "s" (default), "ms", "us", "ns" or "frame" (with frame_rate). time_offset: "auto"
+        How a time column becomes seconds. time_unit: "s" (default), "ms", "us", "ns" or "frame" (with frame_rate). time_offset: "auto"
         (default) shifts a clip to start at 0 when its times are negative or too large for float32 to
         hold the key spacing (an epoch log), "none", or seconds to subtract. sort: sort rows by time
         within each node instead of refusing unsorted rows (default False). duplicates: "error"
         (default), or keep the "first" or "last" of rows with equal times, or their "mean".
     motion : MotionOptions, optional
-        max_step (degrees, default 90): for Euler, axis-angle and rotation vectors, keys are added
+        The motion a source meant. max_step (degrees, default 90): for Euler, axis-angle and rotation vectors, keys are added
         (interpolating the source parameters) so no step turns more than this, 0 turns it off; for
         quaternions and matrices larger steps get a warning (they carry no turn count). unwrap: "auto"
         (default) unwraps angle columns that look wrapped at +-180 degrees; "always"; "never".
     limits : Limits, optional
-        max_keys (default 20_000_000): most keyframe rows in the file, and keys in one track after key
+        Resource limits. max_keys (default 20_000_000): most keyframe rows in the file, and keys in one track after key
         insertion. max_input_size (default 1_000_000_000): most bytes to read. Both are checked before
         arrays are built.
     on_warning : callable, optional
@@ -220,7 +220,7 @@ def read_csv(
 
     See Also
     --------
-    read_csv_with_info : also tells how the file was read.
+    read_csv_with_info : Also tells how the file was read.
 
     Examples
     --------
@@ -250,7 +250,11 @@ def read_csv_with_info(
 
     Parameters
     ----------
-    source, reading, time, motion, limits, on_warning, parallel
+    source : str, path-like or binary file
+        As for `read_csv`.
+    reading, time, motion, limits, on_warning : optional
+        As for `read_csv`.
+    parallel : bool, default False
         As for `read_csv`.
     keep_stored : bool, default False
         For quaternion input, keep each node's keys as written, before they are normalized and made

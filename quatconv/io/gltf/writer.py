@@ -476,7 +476,7 @@ def write_gltf(
     Returns
     -------
     WriteResult
-        format ("glb", "gltf" or "gltf-embedded"), files [(path, bytes)] in the order written, and
+        The format ("glb", "gltf" or "gltf-embedded"), files [(path, bytes)] in the order written, and
         rotation_error_deg, the worst rotation quantization error in degrees (0.0 for float).
 
     Raises
