@@ -94,5 +94,5 @@ def open_once(path: str, max_size: int | None) -> tuple[str, str | BinaryIO, byt
 
 def _named_stream(data: bytes, name: str) -> BinaryIO:
     stream = io.BytesIO(data)
-    stream.name = name  # type: ignore[attr-defined]  # readers name the input and resolve references by it
+    stream.name = name  # readers name the input and resolve references by it
     return stream
