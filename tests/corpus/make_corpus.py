@@ -349,7 +349,7 @@ def gltf_cases() -> dict[str, Case]:
         "gltf-count-zero.gltf": _case(gltf(set_at("accessors/1/count", 0)), 3, "/accessors/1: 'count' must be an integer >= 1, got 0"),
         "gltf-count-float.gltf": _case(gltf(set_at("accessors/1/count", 3.0)), 3, "/accessors/1: 'count' must be an integer >= 1, got 3.0"),
         "gltf-count-bool.gltf": _case(gltf(set_at("accessors/1/count", True)), 3, "/accessors/1: 'count' must be an integer >= 1, got True"),
-        "gltf-count-1e400.gltf": _case(gltf(set_at("accessors/1/count", 7)).replace(b'"count":7', b'"count":1e400'), 3, "/accessors/1: 'count' must be an integer >= 1, got inf"),
+        "gltf-count-1e400.gltf": _case(gltf(set_at("accessors/1/count", 7)).replace(b'"count":7', b'"count":1e400'), 3, "/accessors/1/count: inf is not a JSON number"),
         "gltf-component-type-unknown.gltf": _case(gltf(set_at("accessors/1/componentType", 5124)), 3, "/accessors/1: unknown componentType 5124"),
         "gltf-pointer-channel-sampler-string.gltf": _case(gltf(lambda d: (d["animations"][0]["channels"][0]["target"].pop("node"), d["animations"][0]["samplers"].__setitem__(0, "2.0"))), 3, "/animations/0/samplers/0: expected a sampler object, got str", found_by="fuzz (make fuzz, 20,000 examples): a node-less (passed-through) channel's sampler that is not an object raised AttributeError"),
         "gltf-component-type-object.gltf": _case(gltf(set_at("accessors/1/componentType", {"version": "2.0"})), 3, "/accessors/1: unknown componentType {'version': '2.0'}", found_by="fuzz (make fuzz): an object as componentType raised TypeError (unhashable) in the membership test"),

@@ -10,6 +10,7 @@ input's folder (uris.py).
 from __future__ import annotations
 
 import json
+import math
 import os
 import struct
 from pathlib import Path
@@ -134,6 +135,42 @@ def _depth(value: Any) -> int:
     return deepest
 
 
+def _unwritable(value: Any) -> str | None:
+    """Why a parsed JSON value cannot be passed through as JSON: Python's parser takes NaN, Infinity and
+    1e999 (as inf) and lone surrogates ("\\ud800"), none of which is JSON or UTF-8; None when it can."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return f"{value!r} is not a JSON number (NaN, Infinity and out-of-range literals such as 1e999)"
+    if isinstance(value, str) and not value.isascii():
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError as exc:
+            return f"a string with a lone surrogate \\u{ord(value[exc.start]):04x}, which is not Unicode text"
+    return None
+
+
+def _find_unwritable(doc: Any) -> tuple[str, str] | None:
+    """(JSON pointer, reason) of the first value of doc that cannot be written back, or None."""
+    stack: list[tuple[Any, str]] = [(doc, "")]
+    while stack:
+        item, pointer = stack.pop()
+        if isinstance(item, dict):
+            for key, value in item.items():
+                # A hostile name is shown escaped: the pointer goes into a message on a terminal.
+                shown = str(key).encode("utf-8", "backslashreplace").decode("utf-8")
+                child = f"{pointer}/{shown.replace('~', '~0').replace('/', '~1')}"
+                reason = _unwritable(key)
+                if reason is not None:
+                    return child, f"a member name is {reason}"
+                stack.append((value, child))
+        elif isinstance(item, list):
+            stack.extend((value, f"{pointer}/{i}") for i, value in enumerate(item))
+        else:
+            reason = _unwritable(item)
+            if reason is not None:
+                return pointer or "/", reason
+    return None
+
+
 def parse_json(name: str, text: bytes) -> dict[str, Any]:
     """The glTF JSON as a dict, its encoding, nesting, asset version and required extensions checked."""
     if text.startswith(b"\xef\xbb\xbf"):
@@ -153,6 +190,10 @@ def parse_json(name: str, text: bytes) -> dict[str, Any]:
         raise UnsupportedError(f"{name}: /asset/version: glTF {version!r}; quatconv reads glTF 2.0")
     if _depth(doc) > MAX_JSON_DEPTH:
         raise _fail(name, "", f"the glTF JSON is nested deeper than {MAX_JSON_DEPTH} levels")
+    unwritable = _find_unwritable(doc)
+    if unwritable is not None:
+        pointer, reason = unwritable
+        raise _fail(name, pointer, reason)
     required = doc.get("extensionsRequired", [])
     if not isinstance(required, list) or not all(isinstance(e, str) for e in required):
         raise _fail(name, "/extensionsRequired", "expected an array of extension names")
