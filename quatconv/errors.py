@@ -14,6 +14,13 @@ class QuatconvError(Exception):
     """A failure reported to the user; the CLI exits with exit_code."""
 
     exit_code: ClassVar[int] = 1
+    # The parameters the message names (API names, e.g. "sort", "max_keys"), written in it between
+    # backticks as code (`sort=True`, `max_keys=N`, `fps`); the CLI says them as flags (cli/messages.py).
+    params: tuple[str, ...] = ()
+
+    def __init__(self, *args: object, params: tuple[str, ...] = ()):
+        super().__init__(*args)
+        self.params = tuple(params)
 
 
 class UsageError(QuatconvError):
@@ -24,9 +31,9 @@ class UsageError(QuatconvError):
 
     exit_code = 2
 
-    def __init__(self, message: str, *, param: str | None = None):
+    def __init__(self, message: str, *, param: str | None = None, params: tuple[str, ...] = ()):
         self.param = param
-        super().__init__(message)
+        super().__init__(message, params=params)
 
 
 class InputDataError(QuatconvError, ValueError):

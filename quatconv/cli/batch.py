@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from quatconv.cli import render
+from quatconv.cli.messages import for_cli
 from quatconv.errors import CheckError, QuatconvError, UsageError, WarningAsError
 from quatconv.system import usable_cpus
 
@@ -190,7 +191,7 @@ def _compare(path: str, expected: bytes) -> str:
 def failure_record(job: Job, exc: QuatconvError) -> dict[str, Any]:
     """The JSON report of a failed job (docs/build-systems.md "Reports")."""
     output = None if job.output == "-" else job.output
-    return {"input": job.input, "output": output, "error": str(exc), "exit_code": exc.exit_code}
+    return {"input": job.input, "output": output, "error": for_cli(exc), "exit_code": exc.exit_code}
 
 
 def success_record(report: Any, settings: RunSettings) -> dict[str, Any]:
@@ -207,7 +208,7 @@ def work(job: Job, settings: RunSettings) -> JobResult:
     try:
         report = run_job(job, settings, messages.append)
     except QuatconvError as exc:
-        messages.append(f"Error: {exc}")
+        messages.append(f"Error: {for_cli(exc)}")
         result.exit_code, result.record = exc.exit_code, failure_record(job, exc)
     except Exception as exc:  # a bug: the traceback travels with the result, like the CLI prints it
         from quatconv import __version__

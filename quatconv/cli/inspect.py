@@ -13,6 +13,7 @@ from typing import Any
 import click
 
 from quatconv.cli.main import cli, convert
+from quatconv.cli.messages import for_cli
 from quatconv.errors import QuatconvError
 
 READING_OPTIONS = ("euler", "degrees", "node", "columns", "delimiter", "time_unit", "frame_rate")
@@ -64,9 +65,9 @@ def inspect_command(files: tuple[str, ...], as_json: bool, strict: bool, **setti
         try:
             report = inspect_file(path, options)
         except QuatconvError as exc:
-            click.echo(f"Error: {exc}", err=True)
+            click.echo(f"Error: {for_cli(exc)}", err=True)
             exit_code = max(exit_code, exc.exit_code)
-            reports.append({"file": path, "error": {"exit_code": exc.exit_code, "message": str(exc)}})
+            reports.append({"file": path, "error": {"exit_code": exc.exit_code, "message": for_cli(exc)}})
             continue
         if report.problems() and strict:
             exit_code = max(exit_code, 1)

@@ -16,6 +16,7 @@ from typing import Any, NoReturn
 import click
 
 from quatconv import __version__
+from quatconv.cli.messages import flag, for_cli
 from quatconv.defaults import COLUMN_NAMES, CSV_ROTATIONS, MATRIX_TOLERANCE, MAX_INPUT_SIZE, MAX_KEYS
 from quatconv.errors import ClosedPipeError, QuatconvError, UsageError
 
@@ -40,11 +41,11 @@ class QuatconvGroup(click.Group):
             sys.exit(exc.exit_code)
         except UsageError as exc:
             # Like click's own usage errors: the message, then where to look.
-            click.echo(f"Error: {exc}", err=True)
+            click.echo(f"Error: {for_cli(exc)}", err=True)
             click.echo(f"Try '{ctx.command_path} {ctx.invoked_subcommand} --help' for help.", err=True)
             sys.exit(exc.exit_code)
         except QuatconvError as exc:
-            _fail(str(exc), exc.exit_code)
+            _fail(for_cli(exc), exc.exit_code)
         except KeyboardInterrupt:
             _fail("interrupted", 130)
         except Exception as exc:
@@ -185,7 +186,7 @@ def _print_version(ctx: click.Context, param: click.Parameter, value: bool) -> N
     try:
         from quatconv.core.walk_backend import WALK_BACKEND
     except QuatconvError as exc:  # QUATCONV_WALK names a walk that cannot load
-        _fail(str(exc), exc.exit_code)
+        _fail(for_cli(exc), exc.exit_code)
     click.echo(f"quatconv {__version__} (reduction walk: {WALK_BACKEND})")
     ctx.exit()
 
@@ -583,7 +584,7 @@ def _convert_options(ctx: click.Context, output: str | None, given: dict[str, An
     except UsageError as exc:
         if exc.param is None:
             raise
-        raise click.BadParameter(str(exc), param_hint=f"'--{exc.param.replace('_', '-')}'") from None
+        raise click.BadParameter(for_cli(exc), param_hint=f"'{flag(exc.param)}'") from None
     return options
 
 

@@ -24,6 +24,7 @@ import pytest
         "quatconv.core.reduce",
         "quatconv.core.static",
         "quatconv.cli.batch",
+        "quatconv.cli.messages",
         "quatconv.io.depfile",
         "quatconv.system",
     ],
