@@ -54,7 +54,7 @@ def resample(name: str, clip: Clip, options: ConvertOptions) -> Clip:
     try:
         return resample_clip(clip, options.fps, options.limits.get("max_keys"))
     except InputDataError as exc:
-        raise InputDataError(f"{name}: {exc}") from None
+        raise InputDataError(f"{name}: {exc}", params=exc.params) from None
 
 
 def float32_times(clip: Clip) -> Clip:

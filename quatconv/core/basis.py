@@ -132,8 +132,9 @@ def change_basis_rotations(q: ArrayLike, b: ArrayLike, *, allow_mirror: bool = F
     if det < 0 and not allow_mirror:
         raise UsageError(
             f"axis map {format_axes(b)} is left-handed (determinant -1): it mirrors space, and a mirrored "
-            "rotation is not a rotation. Pass --allow-mirror to accept the mirroring: each rotation R then "
-            "becomes M R M^T, its mirror image, which is a rotation again"
+            "rotation is not a rotation. Pass `allow_mirror=True` to accept the mirroring: each rotation R "
+            "then becomes M R M^T, its mirror image, which is a rotation again",
+            params=("allow_mirror",),
         )
     q = normalize(q)
     # c q conj(c) keeps w and turns the vector part by B. For a mirror, M R M^T = (-M) R (-M)^T with -M a

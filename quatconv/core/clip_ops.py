@@ -85,7 +85,8 @@ def relative_to(clip: Clip, reference: str) -> Clip:
             assert isinstance(value, int)
             if value >= track.key_count:
                 raise InputDataError(
-                    f"--relative-to frame:{value}: node {track.node!r} has only {track.key_count} rotation keys"
+                    f"`relative_to='frame:{value}'`: node {track.node!r} has only {track.key_count} rotation keys",
+                    params=("relative_to",),
                 )
             ref = track.key_values[value]
         else:
@@ -108,13 +109,16 @@ def close_loop(clip: Clip) -> Clip:
     """
     steps = np.concatenate([np.diff(t.times) for t in clip.tracks])
     if steps.size == 0:
-        raise InputDataError(f"clip {clip.name!r}: --loop needs at least two keys in some track")
+        raise InputDataError(
+            f"clip {clip.name!r}: `loop=True` needs at least two keys in some track", params=("loop",)
+        )
     end = clip.end + float(np.median(steps))
     tracks = []
     for track in clip.tracks:
         if track.interpolation == "CUBICSPLINE":
             raise InputDataError(
-                f"track {track.node!r} {track.path}: --loop is not supported for CUBICSPLINE tracks"
+                f"track {track.node!r} {track.path}: `loop=True` is not supported for CUBICSPLINE tracks",
+                params=("loop",),
             )
         times, values = track.times, track.values
         if times[-1] < clip.end:

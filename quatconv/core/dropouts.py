@@ -132,5 +132,5 @@ def apply_on_invalid(
     try:
         filled = fill_invalid(representation, rep, times, group_ids, bad, policy, tolerance, half_turn)
     except ValueError as exc:
-        raise DropoutError(f"--on-invalid {policy}: {exc}") from None
+        raise DropoutError(f"`on_invalid='{policy}'`: {exc}", params=("on_invalid",)) from None
     return Dropouts(bad, None, filled)

@@ -138,8 +138,9 @@ def frame_times(start: float, end: float, fps: float, max_keys: int = MAX_KEYS) 
     if not math.isfinite(frames_needed) or frames_needed > max_keys:
         raise InputDataError(
             f"resampling {end - start:g} s at {fps:g} fps would make {frames_needed:.3g} keys, more than "
-            f"the limit of {max_keys:,} per track; lower --fps, check the time unit, or raise the limit "
-            "with --max-keys N"
+            f"the limit of {max_keys:,} per track; lower `fps`, check the time unit, or raise the limit "
+            "with `max_keys=N`",
+            params=("fps", "max_keys"),
         )
     first = math.ceil(start * fps - GRID_MARGIN_FRAMES)
     last = math.floor(end * fps + GRID_MARGIN_FRAMES)
@@ -166,7 +167,7 @@ def resample(track: Track, fps: float, max_keys: int = MAX_KEYS) -> Track:
     try:
         times = frame_times(float(track.times[0]), float(track.times[-1]), fps, max_keys)
     except InputDataError as exc:
-        raise InputDataError(f"track {track.node!r} {track.path}: {exc}") from None
+        raise InputDataError(f"track {track.node!r} {track.path}: {exc}", params=exc.params) from None
     inner = times[1:-1].astype(np.float32).astype(np.float64)
     if track.interpolation == "STEP":
         # A STEP track changes value at its keys: keep them, or the switches would move to the next frame.

@@ -132,8 +132,9 @@ def _check_key_count(total: float, max_keys: int, max_step_deg: float) -> None:
     if not total <= max_keys:  # also NaN
         raise InputDataError(
             f"adding keys so no step turns more than {max_step_deg:g} degrees would make {total:.3g} keys, "
-            f"more than the limit of {max_keys:,} (raise it with --max-keys N, or turn insertion off with "
-            "--max-step 0)"
+            f"more than the limit of {max_keys:,} (raise it with `max_keys=N`, or turn insertion off with "
+            "`max_step=0`)",
+            params=("max_keys", "max_step"),
         )
 
 
@@ -262,6 +263,6 @@ class NodeMotion:
                 times, params, self.to_quat, bound, self.max_step, self.max_keys
             )
         except InputDataError as exc:
-            raise InputDataError(f"node {node!r}: {exc}") from None
+            raise InputDataError(f"node {node!r}: {exc}", params=exc.params) from None
         self.inserted += inserted
         return times, quats

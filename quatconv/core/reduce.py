@@ -212,7 +212,8 @@ def _check_storage(track: Track, stored: Track, points: np.ndarray, target: np.n
         raise UsageError(
             f"track {track.node!r} {track.path}: the values as the file stores them are already "
             f"{worst:.3g}{unit} off at {where}, over the bound {bound:.3g}{unit}; raise the bound or "
-            "store finer values (--rotation-storage)"
+            "store finer values (`rotation_storage`)",
+            params=("rotation_storage",),
         )
 
 

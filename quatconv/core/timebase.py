@@ -68,7 +68,7 @@ class TimeError(InputDataError):
     'rows 3 and 4: time 1 does not increase'
     """
 
-    def __init__(self, reason: str, rows: list[int]):
+    def __init__(self, reason: str, rows: list[int], *, params: tuple[str, ...] = ()):
         self.reason = reason
         self.rows = [int(r) for r in rows]
         if not self.rows:
@@ -77,7 +77,7 @@ class TimeError(InputDataError):
             where = f"row {self.rows[0]}"
         else:
             where = f"rows {', '.join(map(str, self.rows[:-1]))} and {self.rows[-1]}"
-        super().__init__(f"{where}: {reason}")
+        super().__init__(f"{where}: {reason}", params=params)
 
 
 # --- units -------------------------------------------------------------------------------------------------
@@ -91,7 +91,7 @@ def units_per_second(unit: str, frame_rate: float | None = None) -> float:
     """
     if unit == FRAME_UNIT:
         if frame_rate is None:
-            raise ValueError("the time unit 'frame' needs a frame rate (--frame-rate N)")
+            raise ValueError("the time unit 'frame' needs a frame rate (`frame_rate=N`)")
         rate = float(frame_rate)
         if not (math.isfinite(rate) and rate > 0):
             raise ValueError(f"the frame rate must be a positive number, got {frame_rate!r}")
@@ -151,7 +151,7 @@ def parse_time_offset(text: str) -> str | float:
     except ValueError:
         seconds = math.nan
     if not math.isfinite(seconds):
-        raise ValueError(f"--time-offset: expected auto, none or a number of seconds, got {text!r}")
+        raise ValueError(f"time_offset: expected auto, none or a number of seconds, got {text!r}")
     return seconds
 
 
@@ -321,8 +321,9 @@ def order_rows(times: ArrayLike, groups: ArrayLike | None = None, *, sort: bool 
         whose = " of the same node" if g is not None else ""
         raise TimeError(
             f"time {t[second]:.9g} comes after {t[first]:.9g} in the previous row{whose}: rows must be in "
-            "time order; sort them, or pass --sort",
+            "time order; sort them, or pass `sort=True`",
             [first, second],
+            params=("sort",),
         )
     return np.arange(n)
 
@@ -404,8 +405,9 @@ def resolve_duplicates(
         whose = " of the same node" if g is not None else ""
         raise TimeError(
             f"time {t[second]:.9g} repeats the time of an earlier row{whose}: times must strictly increase; "
-            "remove one, or pass --duplicates first|last|mean",
+            "remove one, or pass `duplicates='first'|'last'|'mean'`",
             [first, second],
+            params=("duplicates",),
         )
     starts = np.flatnonzero(np.concatenate(([True], ~same)))
     counts = np.diff(np.append(starts, n))
@@ -500,7 +502,7 @@ def apply_time_rules(
             times, values, groups, duplicates, quaternions=quaternions, angles=angles, period=period
         )
     except TimeError as exc:
-        raise TimeError(exc.reason, [int(order[row]) for row in exc.rows]) from None
+        raise TimeError(exc.reason, [int(order[row]) for row in exc.rows], params=exc.params) from None
     if kept.size < times.size:
         groups = groups[kept] if groups is not None else None
         return TimedRows(times[kept], values, groups, order[kept], shift, int(times.size - kept.size))
@@ -521,8 +523,9 @@ def check_not_negative(times_s: ArrayLike) -> None:
         row = int(negative[0])
         raise TimeError(
             f"time {t[row]:g} s is negative and glTF animation times start at 0; shift the clip with "
-            "--time-offset auto (or SECONDS)",
+            "`time_offset='auto'` (or SECONDS)",
             [row],
+            params=("time_offset",),
         )
 
 
@@ -538,9 +541,9 @@ class Float32TimeError(TimeError):
     it in its own terms from kind and rows.
     """
 
-    def __init__(self, kind: str, reason: str, rows: list[int]):
+    def __init__(self, kind: str, reason: str, rows: list[int], *, params: tuple[str, ...] = ()):
         self.kind = kind
-        super().__init__(reason, rows)
+        super().__init__(reason, rows, params=params)
 
 
 def check_float32(times_s: ArrayLike, groups: ArrayLike | None = None) -> np.ndarray:
@@ -568,8 +571,9 @@ def check_float32(times_s: ArrayLike, groups: ArrayLike | None = None) -> np.nda
         raise Float32TimeError(
             "negative",
             f"time {t[row]:.9g} s is negative and glTF animation times start at 0; "
-            "shift the clip to start at 0 (--time-offset auto)",
+            "shift the clip to start at 0 (`time_offset='auto'`)",
             [row],
+            params=("time_offset",),
         )
     if not np.isfinite(t32).all():
         row = int(np.flatnonzero(~np.isfinite(t32))[0])
@@ -578,8 +582,9 @@ def check_float32(times_s: ArrayLike, groups: ArrayLike | None = None) -> np.nda
         raise Float32TimeError(
             "overflow",
             f"time {t[row]:g} s is beyond the range of float32, glTF's time type (at most {FLOAT32_MAX:.3g} s); "
-            "check --time-unit, or shift the clip to start at 0 (--time-offset auto)",
+            "check `time_unit`, or shift the clip to start at 0 (`time_offset='auto'`)",
             [row],
+            params=("time_unit", "time_offset"),
         )
     pair = _first_float32_collision(t32, g)
     if pair is not None:
@@ -594,9 +599,10 @@ def check_float32(times_s: ArrayLike, groups: ArrayLike | None = None) -> np.nda
         raise Float32TimeError(
             "collision",
             f"times {float(t[first])!r} and {float(t[second])!r} s are the same in float32, glTF's time type (resolution "
-            f"{resolution:.2g} s there); if the clip does not start near 0, shift it (--time-offset auto), "
+            f"{resolution:.2g} s there); if the clip does not start near 0, shift it (`time_offset='auto'`), "
             "otherwise space the keys wider apart",
             [first, second],
+            params=("time_offset",),
         )
     return t32
 

@@ -23,7 +23,9 @@ def located(src: CsvSource, layout: Layout, line_of: Callable[[int], int], exc: 
     """A TimeError's rows as lines: the later row's line first, the earlier one's in parentheses."""
     where = src.at(line_of(exc.rows[-1]))
     also = f" (line {line_of(exc.rows[0])})" if len(exc.rows) > 1 else ""
-    return InputDataError(f"{where}: column {layout.header_of('time')!r}: {exc.reason}{also}")
+    return InputDataError(
+        f"{where}: column {layout.header_of('time')!r}: {exc.reason}{also}", params=exc.params
+    )
 
 
 def apply_time(
@@ -79,7 +81,7 @@ def apply_invalid(
             180.0 if degrees else math.pi,
         )
     except DropoutError as exc:
-        raise InputDataError(f"{src.at(None)}: {exc}") from None
+        raise InputDataError(f"{src.at(None)}: {exc}", params=exc.params) from None
     if dropouts is None:
         return {}
     count = dropouts.count

@@ -253,7 +253,7 @@ def build_tracks(
             try:
                 key_times, node_quats = built.motion.apply(node, rows, node_times, node_quats)
             except InputDataError as exc:
-                raise InputDataError(f"{src.at(None)}: {exc}") from None
+                raise InputDataError(f"{src.at(None)}: {exc}", params=exc.params) from None
         elif settings.max_step > 0:
             built.ambiguous += [
                 table.line_of(_row_of(rows, k + 1)) for k in large_steps(node_quats, settings.max_step)

@@ -291,7 +291,7 @@ def test_a_left_handed_map_is_refused_without_allow_mirror():
     assert "axis map x,y,-z is left-handed" in message
     assert "mirrors space" in message
     assert "a mirrored rotation is not a rotation" in message
-    assert "--allow-mirror" in message
+    assert "`allow_mirror=True`" in message and info.value.params == ("allow_mirror",)
     assert info.value.exit_code == 2
 
 

@@ -31,7 +31,7 @@ def test_hold_fills_from_the_previous_valid_row_of_the_same_node():
 @pytest.mark.parametrize(
     ("policy", "message"),
     [("drop", "every row has an invalid rotation; nothing is left"),
-     ("hold", "--on-invalid hold: a node has no valid rotation at all")],
+     ("hold", "`on_invalid='hold'`: a node has no valid rotation at all")],
 )  # fmt: skip
 def test_a_policy_that_cannot_work_says_why(policy, message):
     groups = np.array([0, 1]) if policy == "hold" else None

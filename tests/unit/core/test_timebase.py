@@ -98,7 +98,7 @@ def test_to_seconds_keeps_float32_input_in_float64():
 @pytest.mark.parametrize(
     ("unit", "rate", "message"),
     [
-        ("frame", None, "--frame-rate"),
+        ("frame", None, "frame_rate=N"),
         ("frame", 0, "positive"),
         ("frame", float("nan"), "positive"),
         ("min", None, "s, ms, us, ns, frame"),
@@ -264,9 +264,9 @@ def test_choose_offset_refuses_a_non_number_policy():
 
 
 def test_unsorted_rows_name_the_first_out_of_order_pair():
-    with pytest.raises(TimeError, match="--sort") as info:
+    with pytest.raises(TimeError, match="`sort=True`") as info:
         order_rows([0.0, 1.0, 3.0, 2.0, 4.0, 0.5])
-    assert info.value.rows == [2, 3]
+    assert info.value.rows == [2, 3] and info.value.params == ("sort",)
 
 
 def test_unsorted_rows_within_interleaved_groups():
@@ -339,7 +339,7 @@ def test_duplicates_error_names_both_rows():
     with pytest.raises(TimeError, match="repeats the time") as info:
         resolve_duplicates(DUP_TIMES, [DUP_VALUES], None, "error")
     assert info.value.rows == [1, 2]
-    assert "--duplicates first|last|mean" in info.value.reason
+    assert "`duplicates='first'|'last'|'mean'`" in info.value.reason and info.value.params == ("duplicates",)
 
 
 @pytest.mark.parametrize(
@@ -491,8 +491,8 @@ def test_apply_time_rules_names_rows_as_passed_in_every_error():
     # The duplicate pair is found after sorting; its rows are still those of the input.
     with pytest.raises(TimeError) as info:
         apply_time_rules([2.0, 1.0, 2.0], [np.zeros((3, 1))], offset="none", sort=True)
-    assert info.value.rows == [0, 2]
-    with pytest.raises(TimeError, match="pass --sort") as info:
+    assert info.value.rows == [0, 2] and info.value.params == ("duplicates",)
+    with pytest.raises(TimeError, match="pass `sort=True`") as info:
         apply_time_rules([0.0, 2.0, 1.0], [np.zeros((3, 1))], offset="none")
     assert info.value.rows == [1, 2]
 
@@ -512,7 +512,7 @@ def test_check_float32_names_the_colliding_rows():
     with pytest.raises(TimeError) as info:
         check_float32(times)
     assert info.value.rows == [1, 2]
-    assert "same in float32" in info.value.reason and "--time-offset auto" in info.value.reason
+    assert "same in float32" in info.value.reason and "`time_offset='auto'`" in info.value.reason
     assert "6.1e-05" in info.value.reason
 
 
