@@ -11,13 +11,12 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 WarningHandler = Callable[[str, str], None]
 
 
-@dataclass(frozen=True)
-class ChannelReduction:
+class ChannelReduction(NamedTuple):
     """One channel's keyframe reduction: keys in and out, the error reached (degrees, or file units)."""
 
     animation: str
@@ -155,7 +154,7 @@ class ConvertReport:
                 "max_error_deg": max(
                     (r.max_error for r in self.reduction if r.path == "rotation"), default=None
                 ),
-                "channels": [dataclasses.asdict(r) for r in self.reduction],
+                "channels": [r._asdict() for r in self.reduction],
             }
         if self.verified is not None:
             record["verify"] = {
@@ -165,11 +164,11 @@ class ConvertReport:
         return record
 
 
-# --- Events: one dataclass per kind of thing a step can report -------------------------------------
+# --- Events: one named tuple per kind of thing a step can report (tuples: a CLI run creates these
+# classes at start-up, and a frozen dataclass costs about ten times as much to define) -----------
 
 
-@dataclass(frozen=True)
-class Read:
+class Read(NamedTuple):
     """The source was read: what it holds and how it was read."""
 
     input: str
@@ -180,32 +179,27 @@ class Read:
     keys: int  # keys after reading (CSV key insertion adds some)
 
 
-@dataclass(frozen=True)
-class ReadNote:
+class ReadNote(NamedTuple):
     """A whole-clip change made on the way in (relative-to, source frame, loop): part of "read as"."""
 
     text: str
     keys: int
 
 
-@dataclass(frozen=True)
-class FilesRead:
+class FilesRead(NamedTuple):
     paths: tuple[str, ...]
 
 
-@dataclass(frozen=True)
-class Warned:
+class Warned(NamedTuple):
     code: str
     message: str
 
 
-@dataclass(frozen=True)
-class FirstFrames:
+class FirstFrames(NamedTuple):
     frames: tuple[tuple[str, tuple[float, ...]], ...]
 
 
-@dataclass(frozen=True)
-class Settings:
+class Settings(NamedTuple):
     """The settings a report states (frame rate, storage, bounds), whatever happens next."""
 
     fps: float | None
@@ -213,26 +207,22 @@ class Settings:
     bounds: dict[str, float]
 
 
-@dataclass(frozen=True)
-class Timed:
+class Timed(NamedTuple):
     duration: float
 
 
-@dataclass(frozen=True)
-class Reduced:
+class Reduced(NamedTuple):
     channel: ChannelReduction
 
 
-@dataclass(frozen=True)
-class Dropped:
+class Dropped(NamedTuple):
     """--drop-constant removed these channels of one animation: (node, path) pairs."""
 
     animation: str
     channels: frozenset[tuple[str, str]]
 
 
-@dataclass(frozen=True)
-class Wrote:
+class Wrote(NamedTuple):
     format: str
     files: tuple[tuple[str, int], ...]
     keys_out: int
@@ -240,8 +230,7 @@ class Wrote:
     read_back: str = ""
 
 
-@dataclass(frozen=True)
-class Verified:
+class Verified(NamedTuple):
     channels: tuple[Any, ...]
 
 
@@ -303,7 +292,7 @@ def _apply(report: ConvertReport, event: Any) -> None:
         report.reduction.append(event.channel)
     elif isinstance(event, Dropped):
         report.reduction = [
-            dataclasses.replace(r, keys_out=0, dropped=True)
+            r._replace(keys_out=0, dropped=True)
             if r.animation == event.animation and (r.node, r.path) in event.channels
             else r
             for r in report.reduction

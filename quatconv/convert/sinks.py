@@ -42,7 +42,13 @@ class Sink:
         raise NotImplementedError
 
     def _write_document(
-        self, doc: dict[str, Any], blob: bytes, extra: list[Any], keys_out: int, error: float, events: Events
+        self,
+        doc: dict[str, Any],
+        blob: bytes | bytearray,
+        extra: list[Any],
+        keys_out: int,
+        error: float,
+        events: Events,
     ) -> None:
         from quatconv.io.gltf.writer import write_document
 

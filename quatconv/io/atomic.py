@@ -21,6 +21,8 @@ _HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 _captured: ContextVar[list[tuple[str, bytes]] | None] = ContextVar("captured", default=None)
 Protected = Callable[[], Iterable[tuple[str, str]]]
+Data = bytes | bytearray | memoryview
+"""What a file is written from: a large glTF buffer stays the bytearray it was built in (no copy)."""
 _protected: ContextVar[Protected | None] = ContextVar("protected", default=None)
 SYSTEM_FOLDERS = ("/dev", "/proc", "/sys")
 
@@ -105,7 +107,7 @@ def _signals_held() -> Iterator[None]:
             signal.raise_signal(held[0])  # now the usual handler runs: KeyboardInterrupt or SystemExit
 
 
-def write_files_atomically(files: Sequence[tuple[str, Iterable[bytes]]]) -> list[tuple[str, int]]:
+def write_files_atomically(files: Sequence[tuple[str, Iterable[Data]]]) -> list[tuple[str, int]]:
     """Write each (path, chunks) to a temporary file beside it, then rename them all into place.
 
     Returns [(path, bytes written)]. The renames run in the given order, so list a file that refers to
@@ -168,7 +170,7 @@ def write_files_atomically(files: Sequence[tuple[str, Iterable[bytes]]]) -> list
                     pass
 
 
-def write_stdout(chunks: Iterable[bytes]) -> int:
+def write_stdout(chunks: Iterable[Data]) -> int:
     """Write binary data to stdout; a closed pipe is an OutputError, not a traceback."""
     out = sys.stdout.buffer
     size = 0

@@ -306,7 +306,7 @@ def edit_document(
     node_of: Callable[[Track], int] = _source_node,
     rotation_storage: str = "float",
     node_values: dict[int, dict[str, list[float]]] | None = None,
-) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
+) -> tuple[dict[str, Any], bytes | bytearray, list[tuple[str, bytes]], float]:
     """The edited document for output_path: (JSON dict, buffer, extra files to write, quantization degrees).
 
     node_values: static properties to set by node index ({3: {"scale": [1, 1, 1]}}), for channels dropped
@@ -347,7 +347,7 @@ def _edit_document(
     node_of: Callable[[Track], int],
     rotation_storage: str,
     node_values: dict[int, dict[str, list[float]]],
-) -> tuple[dict[str, Any], bytes, list[tuple[str, bytes]], float]:
+) -> tuple[dict[str, Any], bytes | bytearray, list[tuple[str, bytes]], float]:
     """edit_document's work, on a source whose references were checked.
 
     The steps run in this order because each renumbers what the next reads, and the order in which

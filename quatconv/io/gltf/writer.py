@@ -29,7 +29,7 @@ from quatconv.core.model import Clip, Track
 from quatconv.core.rotations import angle_between, make_continuous, normalize
 from quatconv.core.timebase import Float32TimeError, check_float32
 from quatconv.errors import InputDataError, UnsupportedError, UsageError
-from quatconv.io.atomic import write_files_atomically, write_stdout
+from quatconv.io.atomic import Data, write_files_atomically, write_stdout
 from quatconv.io.gltf.container import CHUNK_BIN, CHUNK_JSON, GLB_MAGIC, GLB_VERSION
 from quatconv.io.gltf.meshes import MeshData, axis_triad
 
@@ -170,19 +170,12 @@ class DocumentBuilder:
     def __init__(self, doc: dict[str, Any] | None = None) -> None:
         self.doc: dict[str, Any] = doc if doc is not None else {"asset": {"version": "2.0"}}
         self.doc["asset"]["generator"] = GENERATOR
-        # The buffer's pieces, joined into bytes once by finish(): that is the one copy of the data
-        # (appending to a bytearray made one too, and more as it grew).
-        self._pieces: list[bytes | memoryview] = []
-        self._length = 0
+        self.blob = bytearray()
         self._times: dict[bytes, int] = {}
         self.rotation_error_deg = 0.0
 
     def _list(self, key: str) -> list[Any]:
         return self.doc.setdefault(key, [])
-
-    def _append(self, data: bytes | memoryview) -> None:
-        self._pieces.append(data)
-        self._length += len(data)
 
     def view(
         self,
@@ -193,13 +186,14 @@ class DocumentBuilder:
         stride: int | None = None,
     ) -> int:
         """A buffer view over new bytes, 4-byte aligned (or congruent to align_like modulo 4)."""
-        self._append(b"\x00" * ((align_like - self._length) % 4))
-        view: dict[str, Any] = {"buffer": 0, "byteOffset": self._length, "byteLength": len(data)}
+        pad = (align_like - len(self.blob)) % 4
+        self.blob += b"\x00" * pad
+        view: dict[str, Any] = {"buffer": 0, "byteOffset": len(self.blob), "byteLength": len(data)}
         if stride is not None:
             view["byteStride"] = stride
         if target is not None:
             view["target"] = target
-        self._append(data)
+        self.blob += data
         views = self._list("bufferViews")
         views.append(view)
         return len(views) - 1
@@ -310,14 +304,14 @@ class DocumentBuilder:
         meshes.append({"name": mesh.name, "primitives": [primitive]})
         return len(meshes) - 1
 
-    def finish(self) -> tuple[dict[str, Any], bytes]:
+    def finish(self) -> tuple[dict[str, Any], bytearray]:
         """The document with its buffer declared, and the buffer's bytes (padded to 4)."""
-        self._append(b"\x00" * (-self._length % 4))
-        if self._length:
-            self.doc["buffers"] = [{"byteLength": self._length}]
+        self.blob += b"\x00" * (-len(self.blob) % 4)
+        if self.blob:
+            self.doc["buffers"] = [{"byteLength": len(self.blob)}]
         else:
             self.doc.pop("buffers", None)
-        return self.doc, b"".join(self._pieces)
+        return self.doc, self.blob  # a bytearray: no 16 MB copy for a large file
 
 
 def unique_name(name: str, used: set[str]) -> str:
@@ -340,7 +334,7 @@ def build_document(
     mesh: MeshData | str | None = "triad",
     rotation_storage: str = "float",
     node_values: dict[str, dict[str, list[float]]] | None = None,
-) -> tuple[dict[str, Any], bytes, float]:
+) -> tuple[dict[str, Any], bytearray, float]:
     """A new document for clips sharing one set of nodes: (JSON dict, buffer, worst quantization degrees).
 
     mesh: "triad" (an axis triad on every animated node), None (nodes only) or a MeshData. node_values:
@@ -385,12 +379,12 @@ def build_document(
     return doc, blob, b.rotation_error_deg
 
 
-def glb_chunks(doc: dict[str, Any], blob: bytes) -> list[bytes]:
+def glb_chunks(doc: dict[str, Any], blob: bytes | bytearray) -> list[Data]:
     """The GLB container as pieces to write in order (no copy of the buffer): header, JSON chunk padded
     with spaces, BIN chunk (if any) padded with zeros."""
     text = json.dumps(doc, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
     text += b" " * (-len(text) % 4)
-    pieces = [struct.pack("<II", len(text), CHUNK_JSON), text]
+    pieces: list[Data] = [struct.pack("<II", len(text), CHUNK_JSON), text]
     if blob:
         pad = -len(blob) % 4
         pieces += [struct.pack("<II", len(blob) + pad, CHUNK_BIN), blob, b"\x00" * pad]
@@ -398,7 +392,7 @@ def glb_chunks(doc: dict[str, Any], blob: bytes) -> list[bytes]:
     return [struct.pack("<III", GLB_MAGIC, GLB_VERSION, total), *pieces]
 
 
-def glb_bytes(doc: dict[str, Any], blob: bytes) -> bytes:
+def glb_bytes(doc: dict[str, Any], blob: bytes | bytearray) -> bytes:
     """The GLB container as one bytes object (see glb_chunks)."""
     return b"".join(glb_chunks(doc, blob))
 
@@ -409,7 +403,7 @@ def json_bytes(doc: dict[str, Any]) -> bytes:
 
 def write_document(
     doc: dict[str, Any],
-    blob: bytes,
+    blob: bytes | bytearray,
     path: str,
     *,
     embed: bool = False,
@@ -429,7 +423,7 @@ def write_document(
         if path == "-":
             return "glb", [("-", write_stdout(data))]
         return "glb", write_files_atomically([*((p, [b]) for p, b in extra), (path, data)])
-    files = [(p, [b]) for p, b in extra]
+    files: list[tuple[str, list[Data]]] = [(p, [b]) for p, b in extra]
     if blob and embed:
         doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(blob).decode(
             "ascii"
