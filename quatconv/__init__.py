@@ -44,6 +44,7 @@ _EXPORTS = {
     "quatconv.io.gltf.reader": ("read_gltf",),
     "quatconv.io.gltf.writer": ("write_gltf",),
     "quatconv.convert.flow": ("convert_file",),
+    "quatconv.convert.many": ("ConvertResult", "convert_many"),
     "quatconv.convert.report": ("ConvertReport",),
     "quatconv.options": ("ConvertOptions",),
 }
@@ -53,6 +54,7 @@ __all__ = sorted([*_MODULE_OF, *_SUBMODULES, "__version__"])
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports on demand
     from quatconv.convert.flow import convert_file
+    from quatconv.convert.many import ConvertResult, convert_many
     from quatconv.convert.report import ConvertReport
     from quatconv.core import rotations
     from quatconv.core.interpolate import resample_clip, slerp

@@ -60,6 +60,11 @@ class ConvertReport:
     # resources, the --mesh file (for --depfile). stdin is not a file and is left out.
     files_read: list[str] = field(default_factory=list)
 
+    @property
+    def read_line(self) -> str:
+        """The line the CLI prints once the input is read: "quatconv: walk.csv: read as ..."."""
+        return f"quatconv: {self.input}: read as {self.read_as}"
+
     def to_json(self) -> dict[str, Any]:
         """The report as JSON-ready data (docs/build-systems.md "Reports" documents the fields)."""
         record: dict[str, Any] = {
@@ -199,8 +204,7 @@ class Events:
     def announce_read(self) -> None:
         """Tell on_read how the input was read (before anything is written)."""
         if self.on_read:
-            report = build_report(self.log, "")
-            self.on_read(f"quatconv: {report.input}: read as {report.read_as}")
+            self.on_read(build_report(self.log, "").read_line)
 
 
 def build_report(events: list[Any], output: str) -> ConvertReport:

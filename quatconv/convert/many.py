@@ -1,0 +1,201 @@
+"""Many conversions at once: convert_file mapped over (input, output) pairs with any Executor.
+
+The unit of work is convert_file itself: a pure function of its input (and the files that input
+refers to) and its options, writing only its output, atomically. The options (frozen dataclasses), the
+job (two strings) and the result (plain dataclasses) pickle, so the same call runs in threads, in
+worker processes, or on a cluster (dask.distributed's Client.get_executor(), docs/scale.md).
+
+`in_order` is the scheduling both convert_many and the CLI's batches use: submit everything, yield in
+input order, turn a lost task into a failed result of its own, and with fail_fast cancel what is left
+after the first failure.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import Executor, Future
+from dataclasses import dataclass, field
+from typing import TypeVar
+
+from quatconv.convert.report import ConvertReport
+from quatconv.errors import QuatconvError
+from quatconv.options import ConvertOptions
+
+Job = TypeVar("Job")
+Result = TypeVar("Result")
+
+
+@dataclass
+class ConvertResult:
+    """One file of convert_many: its report, or the exit code and one-line message of its failure.
+
+    exit_code is the one `quatconv convert` exits with for this file (0: converted; docs/errors.md);
+    error is the message the CLI prints after "Error: " ("walk.csv:14: ..."). read_line and warnings
+    are what the CLI prints before it: the "read as" line once the input was read, and every
+    (code, message) given to on_warning, also those emitted before a failure. skipped: never run,
+    because an earlier file failed with fail_fast.
+    """
+
+    input: str
+    output: str
+    exit_code: int = 0
+    error: str = ""
+    report: ConvertReport | None = None
+    read_line: str = ""
+    warnings: list[tuple[str, str]] = field(default_factory=list)
+    skipped: bool = False
+
+    @property
+    def ok(self) -> bool:
+        """Converted: a report and exit code 0."""
+        return self.exit_code == 0 and not self.skipped
+
+
+def convert_one(input: str, output: str, options: ConvertOptions | None = None) -> ConvertResult:
+    """convert_file for one job of convert_many: never raises for a file, the failure is in the result.
+
+    Module level, so every executor (threads, processes, a Dask cluster) finds it by name.
+    """
+    from quatconv.convert.flow import convert_file
+
+    result = ConvertResult(input, output)
+
+    def on_read(line: str) -> None:
+        result.read_line = line
+
+    try:
+        result.report = convert_file(
+            input, output, options, lambda code, message: result.warnings.append((code, message)), on_read
+        )
+    except QuatconvError as exc:
+        result.exit_code, result.error = exc.exit_code, str(exc)
+    except Exception as exc:  # a bug in quatconv: one file's, the others go on (exit 1, as the CLI)
+        from quatconv import __version__
+
+        result.exit_code = 1
+        result.error = f"internal error (a bug in quatconv {__version__}, please report it): {exc!r}"
+    return result
+
+
+def convert_many(
+    jobs: Iterable[tuple[str, str]],
+    options: ConvertOptions | None = None,
+    executor: Executor | None = None,
+    *,
+    fail_fast: bool = False,
+) -> Iterator[ConvertResult]:
+    """Convert each (input, output) pair with convert_file, and yield a ConvertResult per pair in input
+    order, whichever finishes first.
+
+    executor: any concurrent.futures.Executor (a ThreadPoolExecutor, a ProcessPoolExecutor, a Dask
+    Client's get_executor()); it is used, not shut down. Default: a pool of worker processes, one per
+    usable CPU, as `quatconv convert -j 0` uses, shut down at the end. A failed file is a result with
+    its exit code and message; the other files go on, unless fail_fast: then the files after the first
+    failure (in input order) that have not started are cancelled and yielded as skipped.
+
+    Every job is submitted on the first next(); closing the iterator early cancels what has not run.
+    """
+    pairs = [(str(i), str(o)) for i, o in jobs]
+    if executor is not None:
+        yield from _convert_in_order(executor, pairs, options, fail_fast)
+        return
+    from quatconv.system import usable_cpus
+
+    with process_pool(min(usable_cpus(), max(len(pairs), 1))) as pool:
+        yield from _convert_in_order(pool, pairs, options, fail_fast)
+
+
+def _convert_in_order(
+    executor: Executor, pairs: Sequence[tuple[str, str]], options: ConvertOptions | None, fail_fast: bool
+) -> Iterator[ConvertResult]:
+    yield from in_order(
+        executor,
+        lambda pair: executor.submit(convert_one, pair[0], pair[1], options),
+        pairs,
+        fail_fast=fail_fast,
+        failed=lambda result: result.exit_code != 0,
+        skipped=lambda pair: ConvertResult(pair[0], pair[1], skipped=True),
+        lost=lambda pair, exc: ConvertResult(pair[0], pair[1], 1, lost_message(pair[0], exc)),
+    )
+
+
+def lost_message(input: str, exc: BaseException) -> str:
+    """The message of a job whose task failed outside quatconv (its worker died, the pool broke)."""
+    return f"{input}: not converted: the task failed in the executor: {type(exc).__name__}: {exc}"
+
+
+def in_order(
+    executor: Executor | None,
+    submit: Callable[[Job], Future[Result]],
+    jobs: Sequence[Job],
+    *,
+    fail_fast: bool,
+    failed: Callable[[Result], bool],
+    skipped: Callable[[Job], Result],
+    lost: Callable[[Job, BaseException], Result],
+    run_here: Callable[[Job], Result] | None = None,
+) -> Iterator[Result]:
+    """Each job's result in input order: submit(job) for every job at once, then wait for each in turn.
+
+    A task that raises (its worker was killed, a process pool broke) becomes lost(job, exc), so it stops
+    nothing else. With fail_fast, the first failed result stops the rest: a job whose future can still be
+    cancelled is yielded as skipped(job); one already running is waited for and yielded as it is. With
+    executor None, run_here(job) runs each job in this process, one after the other.
+    """
+    if executor is None:
+        assert run_here is not None
+        for index, job in enumerate(jobs):
+            result = run_here(job)
+            yield result
+            if fail_fast and failed(result):
+                yield from (skipped(j) for j in jobs[index + 1 :])
+                return
+        return
+    futures = [submit(job) for job in jobs]
+    try:
+        for index, (job, future) in enumerate(zip(jobs, futures, strict=True)):
+            result = _result(job, future, lost)
+            yield result
+            if fail_fast and failed(result):
+                for j, f in zip(jobs[index + 1 :], futures[index + 1 :], strict=True):
+                    yield skipped(j) if f.cancel() else _result(j, f, lost)
+                return
+    finally:
+        # An early close (the caller stopped iterating, Ctrl-C): what has not started never runs.
+        for future in futures:
+            future.cancel()
+
+
+def _result(job: Job, future: Future[Result], lost: Callable[[Job, BaseException], Result]) -> Result:
+    try:
+        return future.result()
+    except Exception as exc:
+        return lost(job, exc)
+
+
+def _ignore_sigint() -> None:
+    import signal
+
+    # Ctrl-C reaches the whole process group: the parent stops the batch; a worker finishes its file
+    # (outputs are atomic) instead of printing its own traceback.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def process_pool(workers: int, preload: Sequence[str] = ()) -> Executor:
+    """The worker processes of `quatconv convert -j N` and convert_many's default: N processes that
+    ignore Ctrl-C (the caller handles it), started without fork.
+
+    Not fork: the parent may already hold numpy and its BLAS threads (the --euler check imports them),
+    and forking a process with threads can deadlock a child. forkserver forks each worker from a small
+    single-threaded server that imports quatconv and numpy once (and the modules in preload), so a
+    worker still starts in milliseconds; spawn (a new interpreter per worker) where forkserver does not
+    exist (Windows).
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if "forkserver" in methods:
+        context.set_forkserver_preload(["quatconv.convert.many", "quatconv.convert.flow", "numpy", *preload])
+    return ProcessPoolExecutor(workers, mp_context=context, initializer=_ignore_sigint)
