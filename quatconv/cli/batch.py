@@ -8,11 +8,11 @@ finished first. A worker never prints: its messages travel with its result.
 from __future__ import annotations
 
 import os
-import signal
 import sys
 import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -229,49 +229,71 @@ def worker_count(jobs: int, files: int) -> int:
     return max(1, min(jobs, files))
 
 
-def _ignore_sigint() -> None:
-    # Ctrl-C reaches the whole process group: the parent stops the batch; a worker finishes its file
-    # (outputs are atomic) instead of printing its own traceback.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+def worker_pool(workers: int) -> Executor:
+    """The process pool of -j N (N > 1); its workers have the batch code loaded before the first job."""
+    from quatconv.convert.many import process_pool
+
+    return process_pool(workers, preload=["quatconv.cli.batch"])
 
 
 def run_batch(
-    jobs: Sequence[Job], settings: RunSettings, workers: int, fail_fast: bool
+    jobs: Sequence[Job], settings: RunSettings, executor: Executor | None, fail_fast: bool
 ) -> Iterator[JobResult]:
-    """Yield each job's result in input order, running up to `workers` at once.
+    """Yield each job's result in input order: in this process, one after the other, when executor is
+    None (-j 1), else as tasks of the executor (the -j process pool, a Dask cluster's executor).
 
-    With fail_fast, the first failure (in input order) stops the rest: jobs not yet started are yielded
-    as skipped.
+    A task the executor loses (its worker was killed, the pool broke) is a failed job (exit 1) and stops
+    no other. With fail_fast, the first failure (in input order) stops the rest: jobs not yet started
+    are yielded as skipped. The caller owns the executor: it shuts it down, then calls
+    remove_stale_temporaries.
     """
-    if workers <= 1:
-        for index, job in enumerate(jobs):
-            result = work(job, settings)
-            yield result
-            if fail_fast and result.exit_code:
-                yield from (JobResult(j, 0, skipped=True) for j in jobs[index + 1 :])
-                return
-        return
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+    from quatconv.convert.many import in_order
 
-    # Not fork: the parent may already hold numpy and its BLAS threads (the --euler check imports them),
-    # and forking a process with threads can deadlock a child. forkserver forks each worker from a small
-    # single-threaded server that imports quatconv and numpy once, so a worker still starts in
-    # milliseconds; spawn (a new interpreter per worker) where forkserver does not exist (Windows).
-    methods = multiprocessing.get_all_start_methods()
-    context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
-    if "forkserver" in methods:
-        context.set_forkserver_preload(["quatconv.cli.batch", "quatconv.convert.flow", "numpy"])
-    with ProcessPoolExecutor(workers, mp_context=context, initializer=_ignore_sigint) as pool:
-        futures = [pool.submit(work, job, settings) for job in jobs]
+    yield from in_order(
+        executor,
+        lambda job: executor.submit(work, job, settings),  # type: ignore[union-attr]
+        jobs,
+        fail_fast=fail_fast,
+        failed=lambda result: result.exit_code != 0,
+        skipped=lambda job: JobResult(job, 0, skipped=True),
+        lost=_lost,
+        run_here=lambda job: work(job, settings),
+    )
+
+
+def _lost(job: Job, exc: BaseException) -> JobResult:
+    from quatconv.convert.many import lost_message
+
+    error = QuatconvError(lost_message(job.input, exc))
+    return JobResult(job, error.exit_code, [f"Error: {error}"], failure_record(job, error))
+
+
+def remove_stale_temporaries(jobs: Sequence[Job]) -> None:
+    """Remove the temporary files a killed worker left beside the outputs (io/atomic.py names them
+    .<output name>.<random>.tmp; a .gltf output also writes <stem>.bin).
+
+    A worker killed outright (SIGKILL, the OOM killer, a lost machine) cannot clean up; its task runs
+    again elsewhere and writes the output, but the temporary file of the first attempt stays. After the
+    batch (and its executor) has ended nothing of it is writing any more, so each output folder is listed
+    once and swept.
+    """
+    by_folder: dict[str, set[str]] = {}
+    for job in jobs:
+        if job.output != "-":
+            names = by_folder.setdefault(os.path.dirname(job.output) or ".", set())
+            stem, ext = os.path.splitext(os.path.basename(job.output))
+            names.update([stem + ext, stem + ".bin"] if ext.lower() == ".gltf" else [stem + ext])
+    for folder, names in by_folder.items():
         try:
-            for index, future in enumerate(futures):
-                result = future.result()
-                yield result
-                if fail_fast and result.exit_code:
-                    for j, f in zip(jobs[index + 1 :], futures[index + 1 :], strict=True):
-                        # Cancelled if it had not started; one already running finishes and is reported.
-                        yield JobResult(j, 0, skipped=True) if f.cancel() else f.result()
-                    return
-        finally:
-            pool.shutdown(wait=True, cancel_futures=True)
+            entries = os.listdir(folder)
+        except OSError:
+            continue  # not created (a usage error stopped the batch), or not ours to list
+        for entry in entries:
+            if not (entry.startswith(".") and entry.endswith(".tmp")):
+                continue
+            name, _, random = entry[1:-4].rpartition(".")
+            if name in names and random:
+                try:
+                    os.unlink(os.path.join(folder, entry))
+                except OSError:
+                    pass  # gone already, or not ours: nothing to lose by leaving it

@@ -10,7 +10,9 @@ from __future__ import annotations
 import json
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from concurrent.futures import Executor
+from contextlib import contextmanager
 from typing import Any
 
 import click
@@ -21,10 +23,12 @@ from quatconv.cli.batch import (
     RunSettings,
     failure_record,
     plan_jobs,
+    remove_stale_temporaries,
     run_batch,
     run_job,
     success_record,
     worker_count,
+    worker_pool,
 )
 from quatconv.errors import OutputError, QuatconvError, UsageError
 
@@ -44,7 +48,10 @@ def run_convert(
     error_on: frozenset[str],
     verbose: bool,
 ) -> None:
-    """Run convert for the CLI; raises QuatconvError (one input) or exits with the worst code (a batch)."""
+    """Run convert for the CLI; raises QuatconvError (one input) or exits with the worst code (a batch).
+
+    A batch runs here (-j 1) or in worker processes (-j N).
+    """
     planned = plan_jobs(inputs, output, directory, options.to)
     _check_modes(planned, options, check, depfile)
     settings = RunSettings(options, quiet, verbose, check, error_on)
@@ -58,7 +65,22 @@ def run_convert(
             raise OutputError(
                 f"{directory}: cannot create the output folder: {exc.strerror or exc}"
             ) from None
-    _run_many(planned, settings, report_to, depfile, jobs, fail_fast)
+    try:
+        with _executor(worker_count(jobs, len(planned))) as executor:
+            _run_many(planned, settings, report_to, depfile, executor, fail_fast)
+    finally:
+        if worker_count(jobs, len(planned)) > 1:
+            remove_stale_temporaries(planned)
+
+
+@contextmanager
+def _executor(workers: int) -> Iterator[Executor | None]:
+    """Where a batch runs: None (here, -j 1) or the -j process pool."""
+    if workers > 1:
+        with worker_pool(workers) as pool:
+            yield pool
+    else:
+        yield None
 
 
 def _check_modes(jobs: Sequence[Job], options: Any, check: bool, depfile: str | None) -> None:
@@ -124,7 +146,7 @@ def _run_many(
     settings: RunSettings,
     report_to: str | None,
     depfile: str | None,
-    jobs_option: int,
+    executor: Executor | None,
     fail_fast: bool,
 ) -> None:
     to_stdout = report_to is not None and report_to.lower() == "json"
@@ -132,7 +154,7 @@ def _run_many(
     results: list[JobResult] = []
     # A bar only for a person watching: never in pipes, CI logs or files.
     show_bar = len(jobs) > 1 and not settings.quiet and sys.stderr.isatty()
-    stream = run_batch(jobs, settings, worker_count(jobs_option, len(jobs)), fail_fast)
+    stream = run_batch(jobs, settings, executor, fail_fast)
     if show_bar:
         with click.progressbar(length=len(jobs), label="quatconv", file=sys.stderr) as bar:
             for result in stream:
