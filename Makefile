@@ -27,8 +27,10 @@ $(VENV)/.installed: pyproject.toml setup.py quatconv/core/_walk.c | $(BIN)/pytho
 	$(BIN)/python -m compileall -q quatconv
 	touch $@
 
+# The dask extra too: the e2e tier runs a real dask.distributed cluster (tests/e2e/test_dask.py); the unit
+# and cli tiers (`make test-fast`) run without it.
 $(VENV)/.installed-test: pyproject.toml setup.py quatconv/core/_walk.c | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+	$(BIN)/python -m pip install --quiet -e '.[test,bench,dask]'
 	$(BIN)/python -m compileall -q quatconv
 	touch $@ $(VENV)/.installed
 

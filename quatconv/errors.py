@@ -29,6 +29,13 @@ class UsageError(QuatconvError):
         super().__init__(message)
 
 
+class ClusterError(QuatconvError):
+    """convert --scheduler: the cluster cannot be reached, or its workers cannot run the batch (they lack
+    quatconv, or cannot read the inputs or write the outputs); nothing was converted (exit code 2)."""
+
+    exit_code = 2
+
+
 class InputDataError(QuatconvError, ValueError):
     """The input holds bad values or a bad structure (exit code 3)."""
 

@@ -172,6 +172,17 @@ def _parse_error_on(ctx: click.Context, param: click.Parameter, value: str | Non
         raise click.BadParameter(str(exc)) from None
 
 
+def _parse_scheduler(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is None:
+        return None
+    from quatconv.cli.cluster import parse_scheduler
+
+    try:
+        return parse_scheduler(value)
+    except UsageError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
 INPUT_PATH = click.Path(exists=True, dir_okay=False, allow_dash=True)
 
 # A fixed help width, so --help, and docs/cli.md (tools/cli_reference.py), read the same in every terminal.
@@ -241,6 +252,16 @@ def cli() -> None:
 )
 @click.option(
     "--fail-fast", is_flag=True, help="Stop at the first file that fails (default: convert the rest)."
+)
+@click.option(
+    "--scheduler",
+    metavar="ADDRESS|local:N",
+    envvar="QUATCONV_SCHEDULER",
+    show_envvar=True,
+    callback=_parse_scheduler,
+    help="With -d: convert the files as tasks on a dask.distributed cluster, tcp://HOST:8786, or local:N "
+    "to start N worker processes here; the paths must be on a file system the workers share. Needs "
+    "quatconv[dask] (docs/scale.md).",
 )
 @click.option(
     "--check",
@@ -538,6 +559,7 @@ def convert(inputs: tuple[str, ...], output: str | None, quiet: bool, mesh: str,
             "stdout carries the output with -o -; write the report to a file", param_hint="'--report'"
         )
     run = {key: settings.pop(key) for key in ("jobs", "fail_fast", "check", "depfile", "error_on", "verbose")}
+    run["scheduler"] = _scheduler(click.get_current_context(), settings.pop("scheduler"), directory)
     if quiet and run["verbose"]:
         raise click.BadParameter("give -q or -v, not both", param_hint="'-v'")
     # What validate() can know before reading: a representative output (-d writes DIR/<stem>.<--to>).
@@ -546,6 +568,25 @@ def convert(inputs: tuple[str, ...], output: str | None, quiet: bool, mesh: str,
     from quatconv.cli.run import run_convert
 
     run_convert(inputs, output, directory, options, quiet, report_to, **run)
+
+
+def _scheduler(ctx: click.Context, scheduler: str | None, directory: str | None) -> str | None:
+    """--scheduler for a batch (-d); QUATCONV_SCHEDULER gives way to -o (one file, here) and to -j."""
+    if scheduler is None:
+        return None
+    typed = ctx.get_parameter_source("scheduler") != click.core.ParameterSource.ENVIRONMENT
+    if directory is None:
+        if typed:
+            raise click.BadParameter(
+                "sends the files of a batch (-d DIR) to a cluster; -o converts one file here",
+                param_hint="'--scheduler'",
+            )
+        return None
+    if ctx.get_parameter_source("jobs") == click.core.ParameterSource.COMMANDLINE:
+        if typed:
+            raise click.BadParameter("give -j or --scheduler, not both", param_hint="'--scheduler'")
+        return None
+    return scheduler
 
 
 # Choices the library spells in one case; click accepts any case on the command line.

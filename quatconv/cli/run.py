@@ -47,11 +47,16 @@ def run_convert(
     depfile: str | None,
     error_on: frozenset[str],
     verbose: bool,
+    scheduler: str | None = None,
 ) -> None:
     """Run convert for the CLI; raises QuatconvError (one input) or exits with the worst code (a batch).
 
-    A batch runs here (-j 1) or in worker processes (-j N).
+    A batch runs here (-j 1), in worker processes (-j N) or on a Dask cluster (scheduler, with -d); the
+    workers of a cluster may run in another folder, so its paths are made absolute first.
     """
+    if scheduler is not None and directory is not None:
+        inputs = [path if path == "-" else os.path.abspath(path) for path in inputs]
+        directory = os.path.abspath(directory)
     planned = plan_jobs(inputs, output, directory, options.to)
     _check_modes(planned, options, check, depfile)
     settings = RunSettings(options, quiet, verbose, check, error_on)
@@ -65,18 +70,27 @@ def run_convert(
             raise OutputError(
                 f"{directory}: cannot create the output folder: {exc.strerror or exc}"
             ) from None
+    writes = directory is not None and not check and not options.dry_run
     try:
-        with _executor(worker_count(jobs, len(planned))) as executor:
+        with _executor(planned, scheduler, worker_count(jobs, len(planned)), writes) as executor:
             _run_many(planned, settings, report_to, depfile, executor, fail_fast)
     finally:
-        if worker_count(jobs, len(planned)) > 1:
+        if scheduler is not None or worker_count(jobs, len(planned)) > 1:
             remove_stale_temporaries(planned)
 
 
 @contextmanager
-def _executor(workers: int) -> Iterator[Executor | None]:
-    """Where a batch runs: None (here, -j 1) or the -j process pool."""
-    if workers > 1:
+def _executor(
+    jobs: Sequence[Job], scheduler: str | None, workers: int, writes: bool
+) -> Iterator[Executor | None]:
+    """Where a batch runs: None (here, -j 1), the -j process pool, or a Dask cluster's executor."""
+    if scheduler is not None:
+        from quatconv.cli.cluster import cluster_executor
+
+        folders = sorted({os.path.dirname(job.output) for job in jobs}) if writes else []
+        with cluster_executor(scheduler, [job.input for job in jobs], folders) as executor:
+            yield executor
+    elif workers > 1:
         with worker_pool(workers) as pool:
             yield pool
     else:
