@@ -56,12 +56,16 @@ def cluster_executor(address: str, inputs: Sequence[str], folders: Sequence[str]
     distributed = _import_distributed(address)
     cluster: Any = None
     if address.startswith("local:"):
-        # One thread per worker process, as -j N: a conversion holds the GIL for most of its time.
+        # One thread per worker process, as -j N: a conversion holds the GIL for most of its time. Only
+        # this machine can reach it; its HTTP server (health checks, even without a dashboard) takes a
+        # free port rather than 8787, which another cluster may hold.
         cluster = distributed.LocalCluster(
             n_workers=int(address.partition(":")[2]),
             threads_per_worker=1,
             processes=True,
+            host="127.0.0.1",
             dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
         )
         client = distributed.Client(cluster, set_as_default=False)
     else:
