@@ -10,7 +10,9 @@ from __future__ import annotations
 import json
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from concurrent.futures import Executor
+from contextlib import contextmanager
 from typing import Any
 
 import click
@@ -21,10 +23,12 @@ from quatconv.cli.batch import (
     RunSettings,
     failure_record,
     plan_jobs,
+    remove_stale_temporaries,
     run_batch,
     run_job,
     success_record,
     worker_count,
+    worker_pool,
 )
 from quatconv.errors import OutputError, QuatconvError, UsageError
 
@@ -43,8 +47,16 @@ def run_convert(
     depfile: str | None,
     error_on: frozenset[str],
     verbose: bool,
+    scheduler: str | None = None,
 ) -> None:
-    """Run convert for the CLI; raises QuatconvError (one input) or exits with the worst code (a batch)."""
+    """Run convert for the CLI; raises QuatconvError (one input) or exits with the worst code (a batch).
+
+    A batch runs here (-j 1), in worker processes (-j N) or on a Dask cluster (scheduler, with -d); the
+    workers of a cluster may run in another folder, so its paths are made absolute first.
+    """
+    if scheduler is not None and directory is not None:
+        inputs = [path if path == "-" else os.path.abspath(path) for path in inputs]
+        directory = os.path.abspath(directory)
     planned = plan_jobs(inputs, output, directory, options.to)
     _check_modes(planned, options, check, depfile)
     _check_side_files(planned, depfile, report_to)
@@ -59,7 +71,31 @@ def run_convert(
             raise OutputError(
                 f"{directory}: cannot create the output folder: {exc.strerror or exc}"
             ) from None
-    _run_many(planned, settings, report_to, depfile, jobs, fail_fast)
+    writes = directory is not None and not check and not options.dry_run
+    try:
+        with _executor(planned, scheduler, worker_count(jobs, len(planned)), writes) as executor:
+            _run_many(planned, settings, report_to, depfile, executor, fail_fast)
+    finally:
+        if scheduler is not None or worker_count(jobs, len(planned)) > 1:
+            remove_stale_temporaries(planned)
+
+
+@contextmanager
+def _executor(
+    jobs: Sequence[Job], scheduler: str | None, workers: int, writes: bool
+) -> Iterator[Executor | None]:
+    """Where a batch runs: None (here, -j 1), the -j process pool, or a Dask cluster's executor."""
+    if scheduler is not None:
+        from quatconv.cli.cluster import cluster_executor
+
+        folders = sorted({os.path.dirname(job.output) for job in jobs}) if writes else []
+        with cluster_executor(scheduler, [job.input for job in jobs], folders) as executor:
+            yield executor
+    elif workers > 1:
+        with worker_pool(workers) as pool:
+            yield pool
+    else:
+        yield None
 
 
 def _check_modes(jobs: Sequence[Job], options: Any, check: bool, depfile: str | None) -> None:
@@ -153,7 +189,7 @@ def _run_many(
     settings: RunSettings,
     report_to: str | None,
     depfile: str | None,
-    jobs_option: int,
+    executor: Executor | None,
     fail_fast: bool,
 ) -> None:
     to_stdout = report_to is not None and report_to.lower() == "json"
@@ -161,7 +197,7 @@ def _run_many(
     results: list[JobResult] = []
     # A bar only for a person watching: never in pipes, CI logs or files.
     show_bar = len(jobs) > 1 and not settings.quiet and sys.stderr.isatty()
-    stream = run_batch(jobs, settings, worker_count(jobs_option, len(jobs)), fail_fast)
+    stream = run_batch(jobs, settings, executor, fail_fast)
     if show_bar:
         with click.progressbar(length=len(jobs), label="quatconv", file=sys.stderr) as bar:
             for result in stream:
