@@ -34,6 +34,27 @@ class ConvertResult:
     are what the CLI prints before it: the "read as" line once the input was read, and every
     (code, message) given to on_warning, also those emitted before a failure. skipped: never run,
     because an earlier file failed with fail_fast.
+
+    Attributes
+    ----------
+    input, output : str
+        The job, as given.
+    exit_code : int
+        0 when converted; else the code of the failure (2 usage, 3 bad data, 5 output, 1 a lost worker).
+    error : str
+        The one-line message of a failure ("" when converted).
+    report : ConvertReport or None
+        The report of a conversion; None for a failure or a skipped file.
+    read_line, warnings
+        What the CLI prints before the summary: the "read as" line and every (code, message) warning.
+    skipped : bool
+        Never run, because an earlier file failed with fail_fast.
+
+    Examples
+    --------
+    >>> result = ConvertResult("walk.csv", "walk.glb", exit_code=3, error="walk.csv:2: expected a number")
+    >>> result.ok, result.exit_code
+    (False, 3)
     """
 
     input: str
@@ -94,6 +115,32 @@ def convert_many(
     failure (in input order) that have not started are cancelled and yielded as skipped.
 
     Every job is submitted on the first next(); closing the iterator early cancels what has not run.
+
+    Parameters
+    ----------
+    jobs : iterable of (str, str)
+        (input, output) pairs, as convert_file takes them.
+    options : ConvertOptions, optional
+        The same options for every file (frozen and picklable, so they travel to any worker).
+    executor : concurrent.futures.Executor, optional
+        Where the files run; default: a process pool of one worker per usable CPU.
+    fail_fast : bool
+        Stop at the first failure (in input order); later files not started are skipped.
+
+    Returns
+    -------
+    iterator of ConvertResult
+        One per job, in input order.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> from concurrent.futures import ThreadPoolExecutor
+    >>> out = tempfile.mkdtemp()
+    >>> jobs = [("fixtures/arm_quat.csv", os.path.join(out, "arm.glb")), ("missing.csv", os.path.join(out, "m.glb"))]
+    >>> with ThreadPoolExecutor(2) as pool:
+    ...     [(r.ok, r.exit_code) for r in convert_many(jobs, executor=pool)]
+    [(True, 0), (False, 3)]
     """
     pairs = [(str(i), str(o)) for i, o in jobs]
     if executor is not None:

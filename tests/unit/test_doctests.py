@@ -32,6 +32,7 @@ MODULES = [
     "quatconv.defaults",
     "quatconv.core.static",
     "quatconv.cli.batch",
+    "quatconv.convert.many",
     "quatconv.cli.messages",
     "quatconv.io.depfile",
     "quatconv.system",

@@ -63,7 +63,9 @@ def test_unknown_name():
 
 def test_api_page_lists_the_names():
     """docs/api.md's table of public names holds each name of __all__ once, and nothing else."""
-    rows = [line for line in API_PAGE.read_text().splitlines() if line.startswith("| ")][1:]
+    text = API_PAGE.read_text()
+    table = text[text.index("| group | names |") :].split("\n\n", 1)[0]  # the first table only
+    rows = [line for line in table.splitlines() if line.startswith("| ")][1:]
     cells = [row.split("|")[2] for row in rows]  # | group | names |
     listed = [name.removeprefix("quatconv.") for cell in cells for name in re.findall(r"`([^`]+)`", cell)]
     assert sorted(listed) == NAMES
