@@ -20,13 +20,30 @@ def too_large(name: str, size: int | None, max_size: int) -> InputDataError:
     )
 
 
-def _read_limited(name: str, stream: BinaryIO, max_size: int | None) -> bytes:
-    if max_size is None:
-        return stream.read()
-    data = stream.read(max_size + 1)  # one byte more than allowed tells "too large" without reading it all
-    if len(data) > max_size:
-        raise too_large(name, None, max_size)
-    return data
+CHUNK_BYTES = 1 << 20
+"""A stream of unknown length is read this much at a time, so memory grows with the data that came."""
+
+
+def _read_limited(name: str, stream: BinaryIO, max_size: int | None, expected: int = 0) -> bytes:
+    """All of stream, refused once it passes max_size. Never asks for max_size bytes at once: Python
+    reserves what read(n) asks for, so a 60-byte file under the 1 GB default limit would reserve 1 GB
+    (a MemoryError under `ulimit -v`). expected: a regular file's size, read in one call."""
+    limit = sys.maxsize - 1 if max_size is None else max_size
+    parts: list[bytes] = []
+    total = 0
+    if expected:
+        first = stream.read(min(expected, limit) + 1)
+        parts.append(first)
+        total = len(first)
+    while total <= limit:
+        chunk = stream.read(min(CHUNK_BYTES, limit + 1 - total))
+        if not chunk:
+            break
+        parts.append(chunk)
+        total += len(chunk)
+    if total > limit:
+        raise too_large(name, None, limit)
+    return parts[0] if len(parts) == 1 else b"".join(parts)
 
 
 def read_input(
@@ -48,7 +65,7 @@ def read_input(
                 size = os.fstat(handle.fileno()).st_size
                 if max_size is not None and size > max_size:
                     raise too_large(str(source), size, max_size)
-                data = _read_limited(str(source), handle, max_size)
+                data = _read_limited(str(source), handle, max_size, expected=size)
             return str(source), data, path.resolve().parent
         except FileNotFoundError:
             raise InputDataError(f"{source}: no such file") from None
