@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -384,15 +385,7 @@ def resolve_duplicates(
     t = np.asarray(times, dtype=np.float64)
     n = t.shape[0]
     g = _as_groups(groups, n)
-    arrays = [np.asarray(v) for v in values_list]
-    for v in arrays:
-        if v.shape[:1] != (n,):
-            raise ValueError(f"every value array needs {n} rows like the times, got shape {v.shape}")
-    for index in quaternions:
-        if arrays[index].shape != (n, 4):
-            raise ValueError(
-                f"values_list[{index}] is listed as quaternions but has shape {arrays[index].shape}"
-            )
+    arrays = _value_arrays(values_list, n, quaternions)
     by_time = _time_sort(t, g)
     same = t[by_time[1:]] == t[by_time[:-1]]
     if g is not None:
@@ -418,30 +411,62 @@ def resolve_duplicates(
         return kept, [v[kept] for v in arrays]
     merged = run_order[counts[run_order] > 1]  # runs of two rows or more, in the order of `kept`
     at = np.flatnonzero(counts[run_order] > 1)  # their positions in `kept`
-    run_of_row = np.repeat(np.arange(starts.size), counts)  # the run of each entry of by_time
+    runs = _Runs(by_time, starts, counts, np.repeat(np.arange(starts.size), counts))
     out: list[np.ndarray] = []
     for index, v in enumerate(arrays):
-        grouped = v[by_time].astype(np.float64)
-        if index in quaternions:
-            grouped = _aligned(grouped, grouped[starts][run_of_row])
-        elif index in angles:
-            # Angle columns average on the circle: 179 and -179 give 180, not 0 (a swing the other way).
-            first = grouped[starts][run_of_row]
-            grouped = first + (grouped - first + period / 2) % period - period / 2
-        # reduceat sums each run in one pass; the division broadcasts the counts over trailing axes.
-        means = np.add.reduceat(grouped, starts, axis=0) / counts.reshape((-1,) + (1,) * (v.ndim - 1))
-        if index in quaternions:
-            norms = np.linalg.norm(means, axis=-1, keepdims=True)
-            zero = np.flatnonzero(~(norms[merged, 0] > 0))
-            if zero.size:
-                run = int(merged[zero[0]])
-                rows = sorted(by_time[starts[run] : starts[run] + counts[run]].tolist())
-                raise RotationValueError("duplicate rows whose quaternions have no mean rotation", rows)
-            means = means / np.where(norms > 0, norms, 1.0)
+        kind = "quaternion" if index in quaternions else "angle" if index in angles else "value"
+        means = _run_means(v, runs, kind, period, merged)
         result = v[kept].astype(np.float64)
         result[at] = means[merged]
         out.append(result)
     return kept, out
+
+
+def _value_arrays(values_list: Sequence[ArrayLike], n: int, quaternions: Collection[int]) -> list[np.ndarray]:
+    """The value arrays of resolve_duplicates, each checked to have a row per time."""
+    arrays = [np.asarray(v) for v in values_list]
+    for v in arrays:
+        if v.shape[:1] != (n,):
+            raise ValueError(f"every value array needs {n} rows like the times, got shape {v.shape}")
+    for index in quaternions:
+        if arrays[index].shape != (n, 4):
+            raise ValueError(
+                f"values_list[{index}] is listed as quaternions but has shape {arrays[index].shape}"
+            )
+    return arrays
+
+
+class _Runs(NamedTuple):
+    """Runs of equal times: rows in time order, where each run starts, its length, each row's run."""
+
+    by_time: np.ndarray
+    starts: np.ndarray
+    counts: np.ndarray
+    run_of_row: np.ndarray
+
+
+def _run_means(v: np.ndarray, runs: _Runs, kind: str, period: float, merged: np.ndarray) -> np.ndarray:
+    """The mean of each run of one value array: plain, on the circle (angles) or sign-aligned and
+    normalized (quaternions, refused where a merged run has no mean rotation)."""
+    by_time, starts, counts, run_of_row = runs
+    grouped = v[by_time].astype(np.float64)
+    if kind == "quaternion":
+        grouped = _aligned(grouped, grouped[starts][run_of_row])
+    elif kind == "angle":
+        # Angle columns average on the circle: 179 and -179 give 180, not 0 (a swing the other way).
+        first = grouped[starts][run_of_row]
+        grouped = first + (grouped - first + period / 2) % period - period / 2
+    # reduceat sums each run in one pass; the division broadcasts the counts over trailing axes.
+    means = np.add.reduceat(grouped, starts, axis=0) / counts.reshape((-1,) + (1,) * (v.ndim - 1))
+    if kind != "quaternion":
+        return means
+    norms = np.linalg.norm(means, axis=-1, keepdims=True)
+    zero = np.flatnonzero(~(norms[merged, 0] > 0))
+    if zero.size:
+        run = int(merged[zero[0]])
+        rows = sorted(by_time[starts[run] : starts[run] + counts[run]].tolist())
+        raise RotationValueError("duplicate rows whose quaternions have no mean rotation", rows)
+    return means / np.where(norms > 0, norms, 1.0)
 
 
 # --- the time rules together --------------------------------------------------------------------------------
