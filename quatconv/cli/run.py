@@ -134,6 +134,8 @@ def _check_side_files(jobs: Sequence[Job], depfile: str | None, report_to: str |
     named = _run_files(jobs)
     if depfile is not None:
         check_target(depfile, named)
+        # The paths the rules will name, as far as they are known now (referenced files come later).
+        _depfile_text([(job.output, [job.input]) for job in jobs])
         named.append((depfile, "the --depfile"))
     if report_to is not None and report_to.lower() != "json":
         check_target(report_to, named)

@@ -21,6 +21,11 @@ def escape_make_path(path: str) -> str:
     """
     if "\n" in path or "\r" in path:
         raise ValueError(f"{path!r}: a path with a line break cannot be written in a make rule")
+    # make has no escape for these in a rule: ':' ends the target list, and '%' in a target (every
+    # dependency gets an empty rule of its own) makes a pattern rule; either stops the next make.
+    for ch, what in ((":", "a colon"), ("%", "a percent sign")):
+        if ch in path:
+            raise ValueError(f"{path!r}: a path with {what} cannot be written in a make rule")
     out: list[str] = []
     backslashes = 0
     for ch in path:

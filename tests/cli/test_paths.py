@@ -86,3 +86,12 @@ def test_other_outputs_still_work(folder):
     )
     assert result.exit_code == 0, result.output
     assert (folder / "walk2.bin").exists() and (folder / "walk2.d").exists()
+
+
+@pytest.mark.parametrize(("output", "what"), [("a%b.glb", "a percent sign"), ("a:b.glb", "a colon")])
+def test_a_depfile_that_make_cannot_read_is_refused_before_converting(folder, output, what):
+    before = digest(folder)
+    result = invoke("convert", "arm.csv", "-o", output, "--depfile", "out.d", cwd=folder)
+    assert result.exit_code == 2, result.output
+    assert f"--depfile: '{output}': a path with {what} cannot be written in a make rule" in result.stderr
+    assert digest(folder) == before

@@ -13,4 +13,8 @@ def test_make_escaping():
     assert escape_make_path("dir\\ x") == "dir\\\\\\ x"  # a backslash before a space is doubled
     with pytest.raises(ValueError, match="line break"):
         escape_make_path("a\nb")
+    with pytest.raises(ValueError, match="a colon"):
+        escape_make_path("c:/anim.csv")
+    with pytest.raises(ValueError, match="a percent sign"):
+        escape_make_path("walk%1.glb")
     assert dependency_rules([("o.glb", ["i.csv"])]) == "o.glb: i.csv\n"
