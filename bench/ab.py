@@ -7,7 +7,7 @@ a change make quatconv slower?": both installs run the same command on the same 
 same sitting, so machine load that drifts over minutes hits both alike.
 
 Measurements (the CLI ones are real subprocesses, the venv's `quatconv` script, run through
-bench/ab_spawn.py -- bench/spawn.py plus CPU time -- for wall time, peak RSS and CPU time, with the work folder as the current directory so no
+bench/spawn.py for wall time, peak RSS and CPU time, with the work folder as the current directory so no
 checkout's package shadows the install):
 
 1. csv-euler: `convert IN.csv -o OUT.glb --euler XYZ --degrees --fps 30 -q` on bench/run.py's seeded
@@ -56,7 +56,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 BENCH = Path(__file__).resolve().parent
-SPAWN = BENCH / "ab_spawn.py"  # bench/spawn.py plus the CPU time
+SPAWN = BENCH / "spawn.py"
 INPROC = BENCH / "ab_inproc.py"
 NODE_ROWS = 1_000_000
 NODE_COUNT = 20
@@ -141,7 +141,7 @@ class Run:
 
 
 def spawn(cmd: Sequence[str], work: Path) -> Run:
-    """Wall s, peak RSS MB and CPU s of cmd through bench/ab_spawn.py, run in work; RuntimeError if it fails."""
+    """Wall s, peak RSS MB and CPU s of cmd through bench/spawn.py, run in work; RuntimeError if it fails."""
     env = {k: v for k, v in os.environ.items() if k not in ("QUATCONV_WALK", "PYTHONPATH")}
     with tempfile.TemporaryFile() as err:
         launcher = subprocess.run(

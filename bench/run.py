@@ -123,8 +123,8 @@ def run_child(cmd: Sequence[str]) -> Child:
         err.seek(0)
         message = err.read().decode(errors="replace").strip()
     fields = launcher.stdout.split()
-    if launcher.returncode != 0 or len(fields) != 3 or fields[2] != b"0":
-        code = fields[2].decode() if len(fields) == 3 else f"launcher {launcher.returncode}"
+    if launcher.returncode != 0 or len(fields) != 4 or fields[2] != b"0":
+        code = fields[2].decode() if len(fields) == 4 else f"launcher {launcher.returncode}"
         raise RuntimeError(f"command failed (exit code {code}): {' '.join(cmd)}\n{message}")
     return Child(float(fields[0]), int(fields[1]) * 1024 / 1e6)
 

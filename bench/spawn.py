@@ -1,4 +1,5 @@
-"""Run one command and print its wall seconds, peak RSS (KiB) and exit code: `spawn.py CMD...`.
+"""Run one command and print its wall seconds, peak RSS (KiB), exit code and CPU seconds (user +
+system, its threads and reaped children included): `spawn.py CMD...`.
 
 Why a separate small launcher: on Linux a process's peak RSS (ru_maxrss) survives exec, and a child
 created by fork, vfork or posix_spawn starts with its parent's high-water mark. Spawned directly from the
@@ -22,7 +23,7 @@ def main() -> int:
     proc.returncode = os.waitstatus_to_exitcode(status)  # so Popen does not try to reap it again
     # ru_maxrss is KiB on Linux, bytes on macOS.
     kib = usage.ru_maxrss // 1024 if sys.platform == "darwin" else usage.ru_maxrss
-    print(f"{wall:.6f} {kib} {proc.returncode}")
+    print(f"{wall:.6f} {kib} {proc.returncode} {usage.ru_utime + usage.ru_stime:.6f}")
     return 0
 
 
