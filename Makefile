@@ -69,9 +69,11 @@ docs/plot.png: fixtures/arm_quat.csv quatconv/convert/plotting.py quatconv/core/
 	@mkdir -p build docs
 	$(BIN)/quatconv convert fixtures/arm_quat.csv -o build/arm3.glb --fps 3 -q
 	$(BIN)/quatconv plot fixtures/arm_quat.csv --compare build/arm3.glb --only elbow -o $@
-# The picture in docs/bvh.md: the hips and left leg of the CMU walk (`make docs/bvh.png`).
-docs/bvh.png: tests/data/bvh/pybvh_cmu_12_01_walk.bvh quatconv/convert/plotting.py quatconv/core/curves.py | $(VENV)/.installed-test
-	$(BIN)/quatconv plot tests/data/bvh/pybvh_cmu_12_01_walk.bvh --only Hips,LeftUpLeg,LeftLeg -o $@
+# The picture in docs/bvh.md: the figure convert writes for the CMU walk, posed at six times (`make docs/bvh.png`).
+docs/bvh.png: tests/data/bvh/pybvh_cmu_12_01_walk.bvh quatconv/convert/posing.py quatconv/convert/figure_drawing.py quatconv/core/pose.py | $(VENV)/.installed-test
+	@mkdir -p build docs
+	$(BIN)/quatconv convert tests/data/bvh/pybvh_cmu_12_01_walk.bvh -o build/walk.glb -q
+	cd build && ../$(BIN)/quatconv plot walk.glb --figure -o ../$@
 # The fuzz tests with a longer budget (FUZZ_EXAMPLES per harness; the suite runs a fixed smaller one):
 # file contents (test_fuzz.py), and the command line's file-system layouts and option values (test_fuzz_cli.py).
 fuzz: $(VENV)/.installed-test $(VALIDATOR) $(THREE)

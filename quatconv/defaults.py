@@ -75,6 +75,8 @@ BVH_LENGTH_UNIT = "cm"
 """The length unit of a BVH file's OFFSETs and positions when --length-unit does not say: centimetres,
 the unit most BVH files are written in (glTF's metres are 100 of them)."""
 
+FIGURE_POSES = 6
+"""plot --figure's poses without --at: enough to see a stride or a turn, few enough to read each one."""
 BVH_EULER = "ZXY"
 """The order of the rotation channels quatconv writes in a BVH when --euler does not say: Zrotation
 Xrotation Yrotation, the most common order in motion capture files."""

@@ -6,6 +6,7 @@ imported only when the command runs.
 
 from __future__ import annotations
 
+import math
 import os
 from typing import Any
 
@@ -13,10 +14,13 @@ import click
 
 from quatconv.cli.inspect import csv_options, reading_options
 from quatconv.cli.main import cli
+from quatconv.defaults import FIGURE_POSES
 from quatconv.errors import listed, quoted
 
 MAX_NODES = 12
 """Rows drawn without --only: a skeleton's 60 bones would make an unreadable picture."""
+MAX_POSES = 24
+"""--at's times at most: four rows of six panels."""
 
 
 def _check_image(ctx: click.Context, param: click.Parameter, value: str) -> str:
@@ -30,6 +34,20 @@ def _parse_nodes(ctx: click.Context, param: click.Parameter, value: str | None) 
     if value is not None and not names:
         raise click.BadParameter("expected node names separated by commas")
     return names
+
+
+def _parse_times(ctx: click.Context, param: click.Parameter, value: str | None) -> list[float] | None:
+    if value is None:
+        return None
+    try:
+        times = [float(t) for t in value.split(",") if t.strip()]
+    except ValueError:
+        times = []
+    if not times or not all(math.isfinite(t) for t in times):
+        raise click.BadParameter(f"{value!r}: expected times in seconds separated by commas (0.5,1,1.5)")
+    if len(times) > MAX_POSES:
+        raise click.BadParameter(f"{value!r}: {len(times)} times; at most {MAX_POSES} poses fit one picture")
+    return times
 
 
 @cli.command("plot")
@@ -54,21 +72,51 @@ def _parse_nodes(ctx: click.Context, param: click.Parameter, value: str | None) 
     callback=_parse_nodes,
     help=f"Plot only these nodes [default: every rotated node, at most {MAX_NODES}].",
 )
+@click.option(
+    "--figure",
+    is_flag=True,
+    help="Draw the figure instead: the joints and bones of a BVH or glTF skeleton, posed at a few times.",
+)
+@click.option(
+    "--at",
+    metavar="SECONDS,...",
+    callback=_parse_times,
+    help=f"--figure: the times to pose it at [default: {FIGURE_POSES} from the first key to the last].",
+)
+@click.option(
+    "--view",
+    type=click.Choice(["auto", "xy", "zy", "xz"], case_sensitive=False),
+    default="auto",
+    show_default=True,
+    help="--figure: the axes to the right and up (xz: from above); auto: xy or zy, whichever the joints "
+    "spread along most.",
+)
 def plot_command(
-    input: str, output: str, compare: str | None, animation: str | None, only: list[str], **settings: Any
+    input: str,
+    output: str,
+    compare: str | None,
+    animation: str | None,
+    only: list[str],
+    figure: bool,
+    at: list[float] | None,
+    view: str,
+    **settings: Any,
 ) -> None:
-    """Plot each node's quaternion components and angular speed over time, keys marked.
+    """Plot each node's quaternion components and angular speed over time, keys marked; or, with
+    --figure, the skeleton itself.
 
     Rotations are drawn as quatconv reads and a glTF player plays them (CSV Euler, axis-angle and rotvec
     turns over 90 degrees get keys added, as convert does). With --compare the second file is drawn
     dashed, and a third column shows the angle between the two over time, sampled at the keys of both and
-    on an even grid. Needs matplotlib: pip install 'quatconv[plot]'.
+    on an even grid. --figure draws a BVH's joints, or a glTF's animated node hierarchy, as a stick
+    figure in metres, one panel per time. Needs matplotlib: pip install 'quatconv[plot]'.
 
     \b
     Examples:
       quatconv plot door.glb -o door.png
       quatconv plot fixtures/door_euler.csv -o door.svg --euler XYZ --degrees
       quatconv plot fixtures/arm_quat.csv --compare arm.glb -o arm.png --only elbow
+      quatconv plot walk.bvh --figure -o walk.png --at 0.5,1,1.5
     """
     from quatconv.convert.inspection import read_keyframes
     from quatconv.convert.plotting import plot_rotations, require_matplotlib, rotation_tracks
@@ -78,6 +126,10 @@ def plot_command(
 
     require_matplotlib()  # before reading anything: say at once what is missing
     options = csv_options(settings)
+    if figure or at is not None or view.lower() != "auto":
+        _plot_figure(input, output, animation, at, None if view.lower() == "auto" else view.lower(),
+                     figure=figure, compare=compare, only=only, length_unit=options.get("length_unit"))  # fmt: skip
+        return
     clip, name = _pick(read_keyframes(input, options, motion=MotionOptions()), animation)
     tracks = rotation_tracks(clip, only)
     if not only and len(tracks) > MAX_NODES:
@@ -107,6 +159,71 @@ def plot_command(
         compared = f"; largest angle between them {degrees:.3g} deg (node {quoted(node)} at {time:.4g} s)"
     click.echo(
         f"quatconv: {name}: plotted {len(result.nodes)} node(s){compared}; wrote {output} "
+        f"({image_format.upper()}, {format_size(size)})",
+        err=True,
+    )
+
+
+def _plot_figure(
+    input: str,
+    output: str,
+    animation: str | None,
+    at: list[float] | None,
+    view: str | None,
+    *,
+    figure: bool,
+    compare: str | None,
+    only: list[str],
+    length_unit: str | None,
+) -> None:
+    """plot --figure: read the skeleton, pose it, draw it, write the image, say what was drawn."""
+    from quatconv.convert.figure_drawing import VIEWS, draw_figure
+    from quatconv.convert.posing import bvh_figure, gltf_figure
+    from quatconv.convert.sources import input_kind
+    from quatconv.errors import UsageError
+    from quatconv.io.atomic import write_files_atomically
+    from quatconv.io.gltf.writer import format_size
+    from quatconv.io.source import open_once
+
+    if not figure:
+        given = "--at" if at is not None else "--view"
+        raise UsageError(f"{given} poses the figure: it applies with --figure", param="figure")
+    for flag, value in (("--compare", compare), ("--only", only)):
+        if value:
+            raise UsageError(f"{flag} plots rotations; it does not apply with --figure", param="figure")
+    name, source, head = open_once(input, None)
+    kind = input_kind(name, head)
+    if kind == "csv":
+        raise UsageError(
+            f"--figure: {name}: a CSV file holds flat nodes, no skeleton; --figure draws a BVH or glTF file's "
+            "joints (convert the CSV with --model rig.glb, then plot that)",
+            param="figure",
+        )
+    if kind == "bvh":
+        if animation is not None:
+            raise UsageError("--animation picks a glTF animation; a BVH file has one", param="animation")
+        posed = bvh_figure(name, source, length_unit, at)
+    else:
+        posed = gltf_figure(name, source, animation, at)
+    if animation is None and posed.animations > 1:
+        click.echo(
+            f"Note: {name}: posing animation {quoted(posed.animation)}, the first of {posed.animations}; "
+            "choose with --animation",
+            err=True,
+        )
+    image_format = os.path.splitext(output)[1].lower()[1:]
+    drawn = draw_figure(posed, title=f"{name}: {posed.animation}", view=view, image_format=image_format)
+    ((_, size),) = write_files_atomically([(output, [drawn.data])])
+    first, last = float(posed.times[0]), float(posed.times[-1])
+    when = (
+        f"at {first:.4g} s"
+        if posed.times.size == 1
+        else f"at {posed.times.size} times from {first:.4g} to {last:.4g} s"
+    )
+    click.echo(
+        f"quatconv: {name}: drew the figure ({len(posed.points)} joints and End Sites, "
+        f"{len(posed.bones)} bone{'' if len(posed.bones) == 1 else 's'}) "
+        f"{when}, {VIEWS[drawn.view].words} (--view {drawn.view}); wrote {output} "
         f"({image_format.upper()}, {format_size(size)})",
         err=True,
     )

@@ -96,7 +96,7 @@ def _rest(doc: Any, index: int) -> Rest:
     return Rest(values["translation"], rotations.normalize(values["rotation"]), values["scale"])
 
 
-def _tree(doc: Any) -> tuple[list[int], list[list[int]], list[int]]:
+def node_tree(doc: Any) -> tuple[list[int], list[list[int]], list[int]]:
     """(parent of each node, -1 for none; children of each node; the top nodes in order: the scene's,
     then any other node without a parent). A node with two parents, or in a cycle, is an error: the
     walks up and down the hierarchy need the trees glTF requires."""
@@ -156,7 +156,7 @@ class Hierarchy:
 
 def joint_hierarchy(doc: Any, animated: set[int]) -> Hierarchy:
     """The BVH joints of a document whose nodes in `animated` have channels (the module's rules)."""
-    parent, children, top = _tree(doc)
+    parent, children, top = node_tree(doc)
     is_joint = set(animated)
     for node in animated:
         path, up = [], parent[node]

@@ -133,8 +133,16 @@ def plot_rotations(
     axes[0][0].legend(loc="lower left", ncols=4, fontsize="x-small")
     if compare:
         axes[0][1].legend(loc="upper right", fontsize="x-small")
+    return PlotResult(save_image(figure, matplotlib, image_format), [t.node for t in tracks], worst)
+
+
+def save_image(figure: Any, matplotlib: Any, image_format: str) -> bytes:
+    """The figure as PNG or SVG bytes that depend on the drawing alone: no date, no software version,
+    SVG ids hashed with a fixed salt."""
+    if image_format not in IMAGE_FORMATS:
+        raise ValueError(f"image_format must be one of {', '.join(IMAGE_FORMATS)}, got {image_format!r}")
     buffer = io.BytesIO()
     metadata = {"Date": None, "Creator": None} if image_format == "svg" else {"Software": None}
     with matplotlib.rc_context({"svg.hashsalt": SVG_SALT}):
         figure.savefig(buffer, format=image_format, metadata=metadata)
-    return PlotResult(buffer.getvalue(), [t.node for t in tracks], worst)
+    return buffer.getvalue()

@@ -93,10 +93,10 @@ def test_frame_rate_example_is_what_quatconv_prints(tmp_path):
 
 
 def test_bvh_examples_are_what_quatconv_prints(tmp_path):
-    # docs/bvh.md: the CMU walk with no option, onto the figure it wrote as a model, then back to BVH;
+    # docs/bvh.md: the CMU walk with no option, onto the figure it wrote as a model, back to BVH, drawn;
     # in order, as the page shows them.
     blocks = _blocks("bvh.md")
-    assert [command[-1] for command, _ in blocks] == ["walk.glb", "walk-take.glb", "walk.bvh"]
+    assert [command[-1] for command, _ in blocks] == ["walk.glb", "walk-take.glb", "walk.bvh", "walk.png"]
     folder = tmp_path / "tests" / "data" / "bvh"
     folder.mkdir(parents=True)
     (folder / "pybvh_cmu_12_01_walk.bvh").write_bytes(
@@ -105,4 +105,7 @@ def test_bvh_examples_are_what_quatconv_prints(tmp_path):
     for command, output in blocks:
         result = invoke(*command, cwd=tmp_path)
         assert result.exit_code == 0, result.output
-        assert result.stderr.strip() == output.strip()
+        said, shown = result.stderr.strip(), output.strip()
+        if command[0] == "plot":  # a PNG's size moves with matplotlib's release; the rest may not
+            said, shown = (re.sub(r"\(PNG, [\d.]+ kB\)", "(PNG)", text) for text in (said, shown))
+        assert said == shown

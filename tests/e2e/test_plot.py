@@ -10,7 +10,7 @@ import pytest
 
 from tests.cli.runner import AsProcess, invoke
 from tests.gltf_builder import GltfBuilder
-from tests.paths import FIXTURES
+from tests.paths import FIXTURES, ROOT
 from tests.processes import run
 
 pytest.importorskip("matplotlib")  # the test extra installs it; only a bare environment skips
@@ -26,6 +26,18 @@ def test_svg_is_xml_and_the_same_bytes_on_every_run(tmp_path):
     assert svg == (tmp_path / "b.svg").read_bytes()
     assert b"<dc:date>" not in svg and b"Matplotlib v" not in svg
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+
+
+def test_the_figure_is_the_same_bytes_on_every_run_and_a_piped_bvh_is_told_by_its_first_bytes(tmp_path):
+    walk = ROOT / "tests" / "data" / "bvh" / "pybvh_cmu_12_01_walk.bvh"
+    for name in ("a.png", "b.png"):
+        result = run("plot", walk, "--figure", "--at", "1,2", "-o", name, cwd=tmp_path)
+        assert result.returncode == 0, result.stderr
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+    piped = run("plot", "-", "--figure", "-o", "pipe.svg", cwd=tmp_path, stdin=walk.read_bytes(), text=False)
+    assert piped.returncode == 0, piped.stderr
+    assert b"quatconv: <stdin>: drew the figure (38 joints and End Sites, 37 bones)" in piped.stderr
+    assert ET.fromstring((tmp_path / "pipe.svg").read_bytes()).tag == "{http://www.w3.org/2000/svg}svg"
 
 
 def test_compare_a_csv_with_its_own_conversion(tmp_path):

@@ -1,0 +1,149 @@
+"""convert.posing and convert.figure_drawing: the figure `plot --figure` draws, posed at given times.
+
+The positions are held to tests/bvh_oracle.py (plain Python and scipy reading the BVH, no quatconv) at
+every frame of both real files, for the BVH read directly and for the glTF convert writes from it; the
+drawing is checked for what it promises: the same bytes for the same figure, and the views' axes.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quatconv.convert.posing import Figure, bvh_figure, gltf_figure, pose_times
+from quatconv.core.model import Clip, Track
+from quatconv.errors import UsageError
+from tests import bvh_oracle
+from tests.gltf_builder import GltfBuilder
+from tests.paths import ROOT
+
+BVH = ROOT / "tests" / "data" / "bvh"
+REAL = {"cmu walk": BVH / "pybvh_cmu_12_01_walk.bvh", "mocapbank": BVH / "20tab_test_mocapbank.bvh"}
+IDENTITY = [0.0, 0.0, 0.0, 1.0]
+
+
+@functools.cache
+def _oracle(path: Path) -> tuple[bvh_oracle.Parsed, np.ndarray]:
+    parsed = bvh_oracle.parse(path)
+    return parsed, bvh_oracle.world_positions(parsed, 0.01)  # cm, the reader's default
+
+
+@functools.cache
+def _converted(path: Path, folder: Path) -> Path:
+    from quatconv.convert.flow import convert_file
+
+    out = folder / (path.stem + ".glb")
+    convert_file(str(path), str(out), on_warning=lambda code, message: None)
+    return out
+
+
+@pytest.mark.parametrize("name", REAL)
+def test_a_bvh_figure_stands_where_scipy_puts_every_joint_at_every_frame(name):
+    parsed, want = _oracle(REAL[name])
+    frames = np.arange(parsed.motion.shape[0])
+    figure = bvh_figure(name, str(REAL[name]), None, list(frames * parsed.frame_time))
+    assert figure.positions.shape == want.shape
+    np.testing.assert_allclose(figure.positions, want, atol=1e-9)
+    assert [(p, j) for j, joint in enumerate(parsed.joints) if (p := joint.parent) >= 0] == figure.bones
+
+
+@pytest.mark.parametrize("name", REAL)
+def test_the_written_gltf_poses_as_the_bvh_does(name, tmp_path_factory):
+    """The glTF's hierarchy, evaluated by the document's own nodes and channels (the stick figure's mesh
+    node not drawn), gives the same joints, bones and places: float32 keys, so within 1e-5 of the height."""
+    parsed, want = _oracle(REAL[name])
+    glb = _converted(REAL[name], tmp_path_factory.mktemp("posing"))
+    frames = np.arange(0, parsed.motion.shape[0], 7)
+    figure = gltf_figure("walk.glb", str(glb), None, list(frames * parsed.frame_time))
+    direct = bvh_figure(name, str(REAL[name]), None, None)
+    assert (figure.points, figure.bones) == (direct.points, direct.bones)
+    np.testing.assert_allclose(figure.positions, want[frames], atol=1e-5 * bvh_oracle.height(parsed, 0.01))
+
+
+def test_a_length_unit_scales_the_whole_figure():
+    parsed, want = _oracle(REAL["mocapbank"])
+    figure = bvh_figure("m", str(REAL["mocapbank"]), "m", [0.0, parsed.frame_time])
+    np.testing.assert_allclose(figure.positions, want[:2] * 100, atol=1e-9)
+
+
+def _chain(tmp_path: Path, top: dict) -> Path:
+    """A top node (its transform given) over an animated two-joint chain with an End Site."""
+    b = GltfBuilder()
+    site = b.add_node("tip", translation=[0.0, 1.0, 0.0])
+    elbow = b.add_node("elbow", translation=[0.0, 1.0, 0.0], children=[site])
+    shoulder = b.add_node("shoulder", children=[elbow])
+    b.add_node("rig", children=[shoulder], **top)
+    quarter = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]
+    b.add_animation(
+        [(elbow, "rotation", b.add_times([0.0, 1.0]), b.add_values([IDENTITY, quarter]), None)], name="bend"
+    )
+    return b.write_glb(tmp_path / "chain.glb")
+
+
+def test_a_gltf_figure_is_posed_through_its_unanimated_parents_matrix(tmp_path):
+    """The rig's matrix moves the chain up 2 and scales it by 3 (a matrix node, which channels cannot
+    target): at 1 s the elbow has turned a quarter about z, so the tip points along -x."""
+    matrix = [3.0, 0, 0, 0, 0, 3.0, 0, 0, 0, 0, 3.0, 0, 0, 2.0, 0, 1.0]  # column-major
+    figure = gltf_figure("chain.glb", str(_chain(tmp_path, {"matrix": matrix})), None, [0.0, 1.0])
+    assert figure.points == ["elbow", "tip"] and figure.bones == [(0, 1)]
+    np.testing.assert_allclose(figure.positions[0], [[0, 5, 0], [0, 8, 0]], atol=1e-6)
+    np.testing.assert_allclose(figure.positions[1], [[0, 5, 0], [-3, 5, 0]], atol=1e-6)
+
+
+def test_a_gltf_figure_takes_a_parents_rotation_and_translation(tmp_path):
+    turned = {"rotation": [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)], "translation": [1.0, 0.0, 0.0]}
+    figure = gltf_figure("chain.glb", str(_chain(tmp_path, turned)), None, [0.0])
+    # The shoulder sits at the rig's (1, 0, 0); each bone's +y turns to -x.
+    np.testing.assert_allclose(figure.positions[0], [[0, 0, 0], [-1, 0, 0]], atol=1e-6)
+
+
+def test_an_animation_of_single_nodes_has_no_figure_to_draw():
+    door = ROOT / "tests" / "data" / "real-gltf" / "khronos" / "BoxAnimated.gltf"
+    with pytest.raises(UsageError, match=r"no joint or End Site below.*without --figure"):
+        gltf_figure("box", str(door), None, None)
+
+
+def test_an_unknown_animation_names_those_the_file_has(tmp_path):
+    with pytest.raises(UsageError, match="no animation named 'walk'; the file has 'bend'"):
+        gltf_figure("chain.glb", str(_chain(tmp_path, {})), "walk", None)
+
+
+def test_times_default_to_evenly_spaced_poses_and_must_lie_within_the_keys():
+    clip = Clip("c", [Track("n", "rotation", [1.0, 3.0], [IDENTITY] * 2)])
+    assert pose_times(clip, None, "f").tolist() == [1.0, 1.4, 1.8, 2.2, 2.6, 3.0]
+    assert pose_times(Clip("c", [Track("n", "rotation", [2.0], [IDENTITY])]), None, "f").tolist() == [2.0]
+    with pytest.raises(
+        UsageError, match=r"--at: f: 0.5 s, 4 s outside the animation 'c', whose keys run from 1 s to 3 s"
+    ):
+        pose_times(clip, [0.5, 2.0, 4.0], "f")
+
+
+def _walker(axis: int) -> Figure:
+    """Two points a bone apart, standing up y, walking 3 along the axis over two poses."""
+    positions = np.zeros((2, 2, 3))
+    positions[:, 1, 1] = 1.0
+    positions[1, :, axis] += 3.0
+    return Figure("w", "a", 1, ["hip", "head"], [(0, 1)], np.array([0.0, 1.0]), positions)
+
+
+def test_the_view_is_chosen_from_the_side_of_the_walk():
+    from quatconv.convert.figure_drawing import choose_view
+
+    assert (choose_view(_walker(0), None), choose_view(_walker(2), None)) == ("xy", "zy")
+
+
+@pytest.mark.parametrize("view", ["xy", "zy", "xz", None])
+@pytest.mark.parametrize("image_format", ["png", "svg"])
+def test_the_drawing_is_the_same_bytes_for_the_same_figure(view, image_format):
+    pytest.importorskip("matplotlib")
+    from quatconv.convert.figure_drawing import draw_figure
+
+    first = draw_figure(_walker(2), title="w", view=view, image_format=image_format)
+    again = draw_figure(_walker(2), title="w", view=view, image_format=image_format)
+    assert first.data == again.data and first.view == (view or "zy")
+    assert first.data.startswith(b"\x89PNG" if image_format == "png" else b"<?xml")
+    if image_format == "svg":
+        assert b"<dc:date>" not in first.data
