@@ -5,7 +5,7 @@ The public API, about twenty names (docs/api.md):
 - the data model: Track, Clip;
 - rotations: from_euler, as_euler, slerp, and the module `rotations` for the rest (matrices,
   axis-angle, rotation vectors, products, angles);
-- files: read_csv, read_csv_with_info, read_gltf, write_gltf;
+- files: read_csv, read_csv_with_info, read_gltf, read_bvh, write_gltf;
 - operations on clips: resample_clip, reduce_clip;
 - the whole `quatconv convert` job: convert_file, ConvertOptions, ConvertReport (the subpackage
   quatconv.convert holds the flow, so the function has the longer name);
@@ -42,6 +42,7 @@ _EXPORTS = {
     "quatconv.core.reduce": ("reduce_clip",),
     "quatconv.io.csv.reader": ("read_csv", "read_csv_with_info"),
     "quatconv.io.gltf.reader": ("read_gltf",),
+    "quatconv.io.bvh.reader": ("read_bvh",),
     "quatconv.io.gltf.writer": ("write_gltf",),
     "quatconv.convert.flow": ("convert_file",),
     "quatconv.convert.many": ("ConvertResult", "convert_many"),
@@ -69,6 +70,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports
         UnsupportedError,
         UsageError,
     )
+    from quatconv.io.bvh.reader import read_bvh
     from quatconv.io.csv.reader import read_csv, read_csv_with_info
     from quatconv.io.gltf.reader import read_gltf
     from quatconv.io.gltf.writer import write_gltf
