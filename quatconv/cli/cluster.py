@@ -13,6 +13,7 @@ the files is one message (exit 2), not one failure per file.
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from collections.abc import Iterator, Sequence
 from concurrent.futures import Executor
@@ -144,13 +145,35 @@ def _check_paths(executor: Executor, address: str, inputs: Sequence[str], folder
         )
 
 
+def refuse_unshared_inputs(inputs: Sequence[str]) -> None:
+    """The workers open each input by its path, so each must be a regular file: a FIFO, a process
+    substitution (/dev/fd/63) or a device is one stream, read once by one process (and opening one
+    for the path check would wait for its writer, or cut its stream short)."""
+    from quatconv.io.source import file_kind
+
+    for path in inputs:
+        try:
+            mode = os.stat(path).st_mode
+        except OSError:
+            continue  # the workers' path check says what they find there
+        if not stat.S_ISREG(mode):
+            raise UsageError(
+                f"--scheduler: {path}: is {file_kind(mode)}; the cluster's workers open each input by its "
+                "path, and a stream can be read once, by one process: convert it without --scheduler (-j), "
+                "or save it to a file the workers share",
+                param="scheduler",
+            )
+
+
 def probe_paths(inputs: Sequence[str], folders: Sequence[str]) -> tuple[str, list[str]]:
     """Run on a worker: (its quatconv version, what it cannot do), each problem starting with the path.
 
     It writes and removes a file in each folder, and opens each input, rather than asking os.access,
-    which answers for the local permission bits, not what a network file system will allow.
+    which answers for the local permission bits, not what a network file system will allow. An input
+    that is not a regular file there is not opened: a FIFO would wait for a writer.
     """
     from quatconv import __version__
+    from quatconv.io.source import file_kind
 
     problems: list[str] = []
     for folder in folders:
@@ -165,6 +188,10 @@ def probe_paths(inputs: Sequence[str], folders: Sequence[str]) -> tuple[str, lis
             problems.append(f"{folder}: cannot write in the output folder: {exc.strerror or exc}")
     for path in inputs:
         try:
+            mode = os.stat(path).st_mode
+            if not stat.S_ISREG(mode):
+                problems.append(f"{path}: is {file_kind(mode)}, not a regular file")
+                continue
             with open(path, "rb"):
                 pass
         except OSError as exc:

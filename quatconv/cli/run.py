@@ -60,6 +60,9 @@ def run_convert(
     workers of a cluster may run in another folder, so its paths are made absolute first.
     """
     if scheduler is not None and directory is not None:
+        from quatconv.cli.cluster import refuse_unshared_inputs
+
+        refuse_unshared_inputs(inputs)
         inputs = [path if path == "-" else os.path.abspath(path) for path in inputs]
         directory = os.path.abspath(directory)
     planned = plan_jobs(inputs, output, directory, options.to, options.in_place, keep_tree)

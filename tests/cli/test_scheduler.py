@@ -39,3 +39,16 @@ def test_the_variable_gives_way_to_o_and_to_j(tmp_path):
     batch = convert(ARM, TUMBLE, "-d", "out", "-j", "1", "-q", cwd=tmp_path, env=env)
     assert batch.exit_code == 0, batch.output
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["arm_quat.glb", "tumble_matrix.glb"]
+
+
+def test_a_fifo_input_is_refused_before_any_cluster_is_reached(tmp_path):
+    """The workers open inputs by path; a FIFO is one stream, and the path check would wait on it."""
+    import os
+
+    os.mkfifo(tmp_path / "live.csv")
+    result = convert("live.csv", ARM, "-d", "out", "--scheduler", NOWHERE, cwd=tmp_path)
+    assert result.exit_code == 2, result.output
+    assert (
+        "--scheduler: live.csv: is a FIFO; the cluster's workers open each input by its path" in result.stderr
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["live.csv"]
