@@ -151,7 +151,8 @@ def _node_name(doc: Any, index: int) -> str:
 
 def gltf_figure(name: str, source: Any, animation: str | None, at: Sequence[float] | None) -> Figure:
     """The figure of a glTF/GLB file's animation (the first, or the one named)."""
-    from quatconv.convert.bvh_export import joint_hierarchy, node_tree
+    from quatconv.convert.bvh_export import joint_hierarchy
+    from quatconv.io.gltf.document import node_tree
     from quatconv.io.gltf.reader import read_gltf_document
 
     doc, animations = read_gltf_document(source)

@@ -88,6 +88,7 @@ def plan_attach(
             "each joint needs a node of its own",
             param="node_map",
         )
+    _check_hierarchy(model, doc, skeleton, targets)
     roots = {skeleton.names[j] for j in skeleton.roots()}
     left_out = (
         []
@@ -96,6 +97,39 @@ def plan_attach(
     )
     mapped = sum(name in node_map for name in targets)
     return AttachPlan(targets, mapped, left_out, no_node)
+
+
+def _check_hierarchy(model: str, doc: Any, skeleton: Any, targets: dict[str, int]) -> None:
+    """Each placed joint's node must be below the node of its nearest placed BVH ancestor, with no other
+    joint's node between: a BVH rotation is local to its parent joint, so on a node under another
+    joint's node it would turn the wrong bones (a wrong animation, not a different rest pose). Nodes
+    between that no joint is on are allowed (a model's extra bones); End Sites carry no motion."""
+    from quatconv.io.gltf.document import node_tree
+
+    parent = node_tree(doc)[0]
+    joints = {name: node for name, node in targets.items() if not skeleton.leaves[skeleton.index(name)]}
+    name_of = {node: name for name, node in joints.items()}
+    wrong: list[str] = []
+    for name, node in joints.items():
+        up = skeleton.parents[skeleton.index(name)]
+        while up >= 0 and skeleton.names[up] not in joints:
+            up = skeleton.parents[up]
+        want = skeleton.names[up] if up >= 0 else None
+        above = parent[node]
+        while above >= 0 and above not in name_of:
+            above = parent[above]
+        found = name_of.get(above)
+        if found != want:
+            under = f"the node of {quoted(found)}" if found else "no joint's node"
+            in_bvh = f"in the BVH under {quoted(want)}" if want else "in the BVH a root"
+            wrong.append(f"{quoted(name)} (/nodes/{node}) is under {under}, {in_bvh}")
+    if wrong:
+        more = f" (and {len(wrong) - 3} more)" if len(wrong) > 3 else ""
+        raise InputDataError(
+            f"{model}: the model's hierarchy is not the BVH's: {'; '.join(wrong[:3])}{more}; a BVH rotation "
+            "is local to its parent joint, so it would turn the wrong bones: name the right nodes with "
+            "--node-map JOINT=NODE"
+        )
 
 
 def describe_attach(model: str, plan: AttachPlan, skeleton: Any, clip: Clip, bvh_offsets: bool) -> str:

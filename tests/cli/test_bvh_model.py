@@ -285,3 +285,59 @@ def test_mesh_is_refused_with_model(tmp_path):
     result = convert(csv, "--model", model, "-o", tmp_path / "csv.glb", "--mesh", "triad")
     assert result.exit_code == 2 and "--model keeps the model's own meshes" in result.stderr
     assert not (tmp_path / "out.glb").exists() and not (tmp_path / "csv.glb").exists()
+
+
+def _reparent(model: Path, child: str, new_parent: str | None, between: str | None = None) -> None:
+    """Move node `child` under `new_parent`, or (between) put a new node named so between it and its parent."""
+    doc = json.loads(model.read_text())
+    nodes = doc["nodes"]
+    index = {node["name"]: n for n, node in enumerate(nodes)}
+    old = next(n for n, node in enumerate(nodes) if index[child] in node.get("children", []))
+    nodes[old]["children"].remove(index[child])
+    if between is not None:
+        nodes.append({"name": between, "children": [index[child]]})
+        nodes[old]["children"].append(len(nodes) - 1)
+    else:
+        nodes[index[new_parent]]["children"].append(index[child])
+    if not nodes[old]["children"]:
+        del nodes[old]["children"]  # glTF allows no empty array
+    model.write_text(json.dumps(doc))
+
+
+def test_a_model_whose_hierarchy_is_not_the_bvhs_is_an_error(tmp_path):
+    """LeftLeg's node under RightUpLeg's: the BVH's knee rotation would bend the right thigh's child."""
+    bvh = REAL[0]
+    model = write_model(bvh_oracle.parse(bvh), tmp_path / "rig.gltf")
+    _reparent(model, "LeftLeg", "RightUpLeg")
+    out = tmp_path / "out.glb"
+    result = convert(bvh, "--model", model, "-o", out)
+    assert result.exit_code == 3, result.stderr
+    assert (
+        f"{model}: the model's hierarchy is not the BVH's: 'LeftLeg' (/nodes/3) is under the node of "
+        "'RightUpLeg', in the BVH under 'LeftUpLeg'; a BVH rotation is local to its parent joint"
+    ) in result.stderr
+    assert "--node-map JOINT=NODE" in result.stderr and not out.exists()
+
+
+def test_a_node_no_joint_is_on_may_stand_between_two_joints(tmp_path):
+    """A model's extra bone (a twist bone with no rotation) between thigh and knee changes no pose."""
+    bvh = REAL[0]
+    parsed = bvh_oracle.parse(bvh)
+    model = write_model(parsed, tmp_path / "rig.gltf")
+    _reparent(model, "LeftLeg", None, between="LeftUpLeg_twist")
+    out = tmp_path / "out.glb"
+    result = convert(bvh, "--model", model, "-o", out)
+    assert result.exit_code == 0, result.stderr
+    names, positions, _ = gltf_pose.pose(out, frame_times(parsed)[:50])
+    moved = bvh_oracle.Parsed(
+        [
+            dataclasses.replace(j, offset=j.offset if j.parent < 0 else model_offsets(parsed)[i] / CM)
+            for i, j in enumerate(parsed.joints)
+        ],
+        parsed.frame_time,
+        parsed.motion[:50],
+    )
+    expected = bvh_oracle.world_positions(moved, CM)
+    np.testing.assert_allclose(
+        positions[:, : len(parsed.joints)], expected, atol=1e-4 * bvh_oracle.height(moved, CM)
+    )

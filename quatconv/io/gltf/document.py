@@ -104,3 +104,50 @@ class GltfDocument:
         path = sandboxed_path(self.folder, uri, self.at(pointer))
         staged = staged_path(str(path))
         return path if staged == str(path) else Path(staged)
+
+
+def node_tree(doc: GltfDocument) -> tuple[list[int], list[list[int]], list[int]]:
+    """(parent of each node, -1 for none; children of each node; the top nodes in order: the scene's,
+    then any other node without a parent). A node with two parents, or in a cycle, is an error: the
+    walks up and down the hierarchy need the trees glTF requires."""
+    nodes = doc.items("nodes")
+    parent = [-1] * len(nodes)
+    children: list[list[int]] = [[] for _ in nodes]
+    for index, node in enumerate(nodes):
+        for child in node.get("children", []) if isinstance(node, dict) else []:
+            if not (isinstance(child, int) and 0 <= child < len(nodes)):
+                raise InputDataError(f"{doc.at(f'/nodes/{index}/children')}: {quoted(child)} is no node")
+            if parent[child] != -1 or child == index:
+                raise InputDataError(
+                    f"{doc.at(f'/nodes/{index}/children')}: node {child} is already a child of node "
+                    f"{parent[child] if child != index else index}; a glTF node has one parent at most"
+                )
+            parent[child] = index
+            children[index].append(child)
+    scenes = doc.items("scenes")
+    scene = doc.json.get("scene", 0)
+    listed_top = scenes[scene].get("nodes", []) if isinstance(scene, int) and 0 <= scene < len(scenes) else []
+    top = list(
+        dict.fromkeys(n for n in listed_top if isinstance(n, int) and 0 <= n < len(nodes) and parent[n] == -1)
+    )
+    seen = set(top)
+    top += [n for n in range(len(nodes)) if parent[n] == -1 and n not in seen]
+    reached, stack = 0, list(top)
+    while stack:
+        reached += 1
+        stack += children[stack.pop()]
+    if reached != len(nodes):
+        on_loop = min(set(range(len(nodes))) - _below(top, children))
+        raise InputDataError(
+            f"{doc.at(f'/nodes/{on_loop}')}: the node is in a cycle of children; glTF nodes form trees"
+        )
+    return parent, children, top
+
+
+def _below(top: list[int], children: list[list[int]]) -> set[int]:
+    found, stack = set(top), list(top)
+    while stack:
+        for child in children[stack.pop()]:
+            found.add(child)
+            stack.append(child)
+    return found
