@@ -328,7 +328,7 @@ def test_a_node_no_joint_is_on_may_stand_between_two_joints(tmp_path):
     out = tmp_path / "out.glb"
     result = convert(bvh, "--model", model, "-o", out)
     assert result.exit_code == 0, result.stderr
-    names, positions, _ = gltf_pose.pose(out, frame_times(parsed)[:50])
+    _, positions, _ = gltf_pose.pose(out, frame_times(parsed)[:50])
     moved = bvh_oracle.Parsed(
         [
             dataclasses.replace(j, offset=j.offset if j.parent < 0 else model_offsets(parsed)[i] / CM)
