@@ -324,13 +324,13 @@ def describe_csv(info: Any) -> str:
 
 def _describe_format(info: Any) -> str:
     """The log format a CSV was read in, and whether the file's own lines told it (empty for none); an app
-    export's name. A Motive export's description says it all (io/motive.py reads its own preamble)."""
+    export's name. A format whose description stands alone (a Motive export's) is said as it is."""
     said = ""
     if info.app:
         said = f"{info.app} export ({'as told' if info.app_forced else 'recognised from its header'}): "
     if info.format is None:
         return said
-    if info.format == "motive":
+    if info.format_standalone:
         return f"{info.format_description}; {said}"
     how = ", recognised from its first lines" if info.format_recognised else ""
     return f"format {info.format} ({info.format_description}{how}); "

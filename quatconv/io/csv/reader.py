@@ -105,6 +105,7 @@ class CsvInfo:
     # per node and column, steps of about a full turn the output follows as turns (W-FULL-TURN-STEP)
     full_turns: list[FullTurns] = field(default_factory=list)
     format_recognised: bool = False  # a log format told from the file's first lines rather than named
+    format_standalone: bool = False  # format_description is the read line's whole phrase (FormatRead)
     files: list[str] = field(default_factory=list)  # other files read (KITTI's times)
 
 
@@ -228,6 +229,7 @@ def _format_decisions(chosen: FormatRead | None) -> dict[str, Any]:
         "format": chosen.name,
         "format_description": chosen.description,
         "format_recognised": chosen.recognised,
+        "format_standalone": chosen.standalone,
         "files": list(chosen.files),
     }
 

@@ -119,6 +119,8 @@ class FormatRead:
     app: str | None = None  # an app export's name (apps.APP_NAMES): its header is the app's, read so
     lengths: tuple[str, str] | None = None  # (unit, why) of the translations, when the format says
     notes: tuple[tuple[str, str], ...] = ()  # (code, message) of what the format's header said
+    standalone: bool = False  # the description is the read line's whole phrase (a Motive export's says
+    # its version, frame rate and rotation type), not a gloss after "format NAME"
 
 
 class Format(ABC):

@@ -32,6 +32,7 @@ class Motive(Format):
             data=export.source.data,
             lengths=lengths,
             notes=tuple(notes),
+            standalone=True,
         )
 
 
