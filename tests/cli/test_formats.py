@@ -343,3 +343,19 @@ def test_inspect_reads_the_time_unit_the_file_gives_unless_one_is_typed():
         assert said in result.stdout
     typed = invoke("inspect", FORMATS / "ros1_tf.csv", "--time-unit", "us")
     assert "time column 'field.header.stamp' in us" in typed.stdout
+
+
+def test_a_format_named_or_implied_on_another_formats_file_says_which_it_is(tmp_path):
+    """--message implies ros2; a ROS 1 log given it fails ros2's cell count, and the message says what
+    the file is and which option to drop, rather than only that a row has 41 cells."""
+    result = convert(FORMATS / "ros1_imu.csv", "-o", tmp_path / "o.glb", "--message", "sensor_msgs/msg/Imu")
+    assert result.exit_code == 3, result.output
+    assert (
+        "ros1_imu.csv:1: a `ros2 topic echo --csv` row of sensor_msgs/msg/Imu has 40 or 16" in result.stderr
+    )
+    assert (
+        "; the file's first lines are those of another format, ros1 (rostopic echo -p CSV of Imu, PoseStamped, "
+        "Odometry or TransformStamped messages): say --format ros1 without --message sensor_msgs/msg/Imu, or "
+        "leave the format out to have it recognised"
+    ) in result.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -11,7 +11,7 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from quatconv.errors import InputDataError
 from quatconv.io.csv import formats
@@ -175,8 +175,32 @@ def choose(
     name = reading.format or ("ros2" if reading.message else "kitti" if time.times else None)
     if name is not None:
         named = formats.load(name)
-        prepared = named.prepare(request)
-        _refuse_another_format(named, peek, src)
+        said = (
+            ("format", name)
+            if reading.format
+            else ("message", reading.message)
+            if reading.message
+            else ("times", time.times)
+        )
+        other = next(
+            (fmt for fmt in formats.every() if fmt.name != named.name and fmt.recognises(peek)), None
+        )
+        try:
+            prepared = named.prepare(request)
+        except InputDataError as exc:
+            if other is None:
+                raise
+            # "A row has 41 cells" is true; that the file is a ROS 1 log is what helps.
+            raise InputDataError(
+                f"{exc}; {_other_format(other, said)}", params=_params(exc.params, said)
+            ) from None
+        if other is not None:  # its own checks passed (a TUM file may have any header); it would misread
+            given = f"`{said[0]}={said[1]}`" + ("" if said[0] == "format" else f" (format {named.name})")
+            raise InputDataError(
+                f"{src.at(peek.line or None)}: {given} reads {formats.FORMATS[named.name]}; "
+                f"{_other_format(other, said)}",
+                params=_params((), said),
+            )
         return prepared
     found = [
         fmt for fmt in formats.every() if (reading.header is None or fmt.own_header) and fmt.recognises(peek)
@@ -192,18 +216,19 @@ def choose(
     return dataclasses.replace(found[0].prepare(request), recognised=True)
 
 
-def _refuse_another_format(named: Format, peek: Peek, src: CsvSource) -> None:
-    """An error where the file's first lines are beyond doubt another format's than the one named: its
-    own checks passed (a TUM file may have any header), but reading it as this one would misread it."""
-    other = next((fmt for fmt in formats.every() if fmt.name != named.name and fmt.recognises(peek)), None)
-    if other is None:
-        return
-    raise InputDataError(
-        f"{src.at(peek.line or None)}: `format={named.name}` reads {formats.FORMATS[named.name]}; the file's "
-        f"first lines are those of another format, {other.name} ({formats.FORMATS[other.name]}): say "
-        f"`format={other.name}`, or leave the format out to have it recognised",
-        params=("format",),
+def _other_format(other: Format, said: tuple[str, Any]) -> str:
+    """What to say of a file whose first lines are beyond doubt another format's than the one the option
+    `said` (name, value) names: format, or message for ros2 and times for kitti, which imply theirs."""
+    option, value = said
+    instead = f"say `format={other.name}`" + ("" if option == "format" else f" without `{option}={value}`")
+    return (
+        f"the file's first lines are those of another format, {other.name} ({formats.FORMATS[other.name]}): "
+        f"{instead}, or leave the format out to have it recognised"
     )
+
+
+def _params(params: tuple[str, ...], said: tuple[str, Any]) -> tuple[str, ...]:
+    return tuple(dict.fromkeys((*params, said[0], "format")))
 
 
 def headerless_hint(peek: Peek) -> str:
