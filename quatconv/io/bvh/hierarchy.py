@@ -183,23 +183,25 @@ def _step(reader: _Reader, line: int, words: list[str]) -> None:
 
 def read_hierarchy(src: BvhSource) -> tuple[tuple[BvhNode, ...], int]:
     """The nodes of the HIERARCHY section, and the line of MOTION that ends it."""
-    lines = src.lines
-    first = next((n for n in range(1, len(lines) + 1) if lines[n - 1].strip()), 0)
-    if not first:
+    first = 1
+    while (raw := src.line(first)) is not None and not raw.strip():
+        first += 1
+    if raw is None:
         raise InputDataError(f"{src.at(None)}: empty file; a BVH file starts with HIERARCHY")
     if [word.upper() for word in src.text(first).split()] != ["HIERARCHY"]:
         raise InputDataError(f"{src.at(first)}: expected HIERARCHY, found {quoted(src.text(first).strip())}")
     reader = _Reader(src)
-    for line in range(first + 1, len(lines) + 1):
-        words = src.text(line).split() if lines[line - 1].strip() else []
-        if not words:
-            continue
-        if words[0].upper() == "MOTION":
+    line = first + 1
+    while (raw := src.line(line)) is not None:
+        words = src.text(line).split() if raw.strip() else []
+        if words and words[0].upper() == "MOTION":
             if len(words) > 1:
                 raise InputDataError(f"{src.at(line)}: expected MOTION alone on its line")
             return _finished(reader, line), line
-        _step(reader, line, words)
-    end = len(lines)
+        if words:
+            _step(reader, line, words)
+        line += 1
+    end = line - 1
     if reader.open:
         node = reader.open[-1][1]
         raise InputDataError(

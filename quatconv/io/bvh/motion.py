@@ -21,24 +21,27 @@ from collections.abc import Sequence
 import numpy as np
 
 from quatconv.errors import InputDataError, printable, quoted
-from quatconv.io.bvh.text import NUMBER, BvhSource
+from quatconv.io.bvh.text import LINE_END, NUMBER, BvhSource
 
 FRAMES = re.compile(r"frames\s*:\s*(\S*)", re.IGNORECASE)
 FRAME_TIME = re.compile(r"frame\s+time\s*:\s*(\S*)", re.IGNORECASE)
 ROW = re.compile(rb"[ \t]*(?:" + NUMBER.pattern + rb"[ \t]+)*" + NUMBER.pattern + rb"[ \t]*")
 NOT_NUMERIC = re.compile(rb"[^0-9eE+\-. \t\n]")
-BLANK_LINE = re.compile(rb"\n[ \t]*\n")
 LONG_LINE = 1 << 16
 """A row longer than this is counted with numpy, not split into words (a hostile 10 MB line)."""
+CHUNK_BYTES = 1 << 20
+"""The fast path hands numpy's parser this much of the rows at a time (up to the end of a line)."""
+ROWS_AT_ONCE = 4096
+"""The line-by-line reader's rows go to numpy's parser this many at a time."""
 
 
 def _header_line(src: BvhSource, after: int, pattern: re.Pattern[str], expected: str) -> tuple[int, str]:
     """(line, value) of the header line after line `after` (blank lines skipped) that pattern matches."""
     line = after + 1
-    while line <= len(src.lines) and not src.lines[line - 1].strip():
+    while (raw := src.line(line)) is not None and not raw.strip():
         line += 1
-    if line > len(src.lines):
-        raise InputDataError(f"{src.at(len(src.lines))}: the file ends after MOTION: expected {expected!r}")
+    if raw is None:
+        raise InputDataError(f"{src.at(line - 1)}: the file ends after MOTION: expected {expected!r}")
     text = src.text(line).strip()
     found = pattern.fullmatch(text)
     if found is None:
@@ -137,28 +140,77 @@ def _loadtxt(body: bytes, width: int) -> np.ndarray | None:
     return values if values.shape[1:] == (width,) else None
 
 
+def _body_end(data: bytes, start: int) -> int:
+    """Where the rows from `start` end: before the blanks and line ends that close the file."""
+    end = len(data)
+    while end > start:
+        # A piece at a time: a file may end in megabytes of blanks, and data[start:].rstrip() is a copy.
+        piece_start = max(start, end - 4096)
+        kept = data[piece_start:end].rstrip()
+        if kept:
+            return piece_start + len(kept)
+        end = piece_start
+    return start
+
+
+def _rows_at_once(data: bytes, start: int, frames: int, width: int) -> np.ndarray | None:
+    """The rows from `start` on, parsed by numpy a chunk of lines at a time, when they are `frames` lines
+    of `width` numbers (blanks between, no blank line); None for anything else, which the line-by-line
+    reader then tells. numpy's parser makes copies of what it is given: a chunk's worth, not the body's."""
+    end = _body_end(data, start)
+    # Each row takes two bytes a number at least ("0 0 0\n"): a Frames that the bytes cannot hold is
+    # refused before the table is reserved, so that the table stays in proportion to the file.
+    if end - start < frames * 2 * width - 1:
+        return None
+    values = np.empty((frames, width))
+    done = 0
+    while start < end:
+        cut = LINE_END.search(data, min(start + CHUNK_BYTES, end), end)
+        stop = end if cut is None else cut.end()
+        chunk = data[start:stop]
+        if b"\r" in chunk:
+            chunk = b"\n".join(chunk.splitlines())
+        rows = chunk.count(b"\n") + (not chunk.endswith(b"\n"))
+        if done + rows > frames or NOT_NUMERIC.search(chunk) is not None:
+            return None
+        part = _loadtxt(chunk, width)
+        # numpy skips a blank line: fewer rows than lines is a blank line, for the careful reader
+        if part is None or len(part) != rows:
+            return None
+        values[done : done + rows] = part
+        done += rows
+        start = stop
+    return values if done == frames else None
+
+
+def _checked_rows(rows: list[bytes], width: int) -> np.ndarray:
+    """The careful reader's rows (each checked) parsed by numpy, ROWS_AT_ONCE rows at a time."""
+    values = np.empty((len(rows), width))
+    for done in range(0, len(rows), ROWS_AT_ONCE):
+        part = _loadtxt(b"\n".join(rows[done : done + ROWS_AT_ONCE]), width)
+        assert part is not None, "the careful reader passed rows numpy refuses"
+        values[done : done + len(part)] = part
+    return values
+
+
 def read_rows(
     src: BvhSource, time_line: int, frames: int, frames_line: int, labels: Sequence[str]
 ) -> tuple[np.ndarray, np.ndarray]:
     """The (frames, channels) numbers after Frame Time, and the line of each row. labels: how a message
     names each column's channel ("'Hips' Zrotation")."""
     first = time_line + 1
-    while first <= len(src.lines) and not src.lines[first - 1].strip():
+    while (raw := src.line(first)) is not None and not raw.strip():
         first += 1
-    body = b"\n".join(src.lines[first - 1 :]).rstrip()
-    values = None
-    if body and NOT_NUMERIC.search(body) is None and BLANK_LINE.search(body) is None:
-        if body.count(b"\n") + 1 == frames:
-            values = _loadtxt(body, len(labels))
+    values = None if raw is None else _rows_at_once(src.data, src.start(first), frames, len(labels))
     if values is not None:
         row_lines = np.arange(first, first + frames, dtype=np.int64)
     else:
         rows, row_lines = _rows_line_by_line(src, first, frames, frames_line, labels)
-        values = _loadtxt(b"\n".join(rows), len(labels))
-        assert values is not None, "the careful reader passed rows numpy refuses"
-    bad = np.argwhere(~np.isfinite(values))
-    if bad.size:
-        row, column = (int(i) for i in bad[0])
+        values = _checked_rows(rows, len(labels))
+    finite = np.isfinite(values).all(axis=1)
+    if not finite.all():
+        row = int(np.flatnonzero(~finite)[0])
+        column = int(np.flatnonzero(~np.isfinite(values[row]))[0])
         word = src.lines[row_lines[row] - 1].split()[column].decode("ascii")
         raise InputDataError(
             f"{src.at(int(row_lines[row]))}: channel {labels[column]}: {quoted(word)} is too large"

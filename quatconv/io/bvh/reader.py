@@ -170,9 +170,9 @@ def read_bvh(
     unit = length_unit or BVH_LENGTH_UNIT
     metres = metres_per(unit)
     motion, limits = motion or MotionOptions(), limits or Limits()
-    source_name, data, _ = read_input(source, "a BVH file", limits.get("max_input_size"))
-    src = BvhSource(source_name, data)
+    src = BvhSource(*read_input(source, "a BVH file", limits.get("max_input_size"))[:2])
     bvh = parse_bvh(src, limits.get("max_keys"))
+    src.release()  # the bytes are the size of the numbers: not held while the tracks are built
     skeleton = skeleton_of(src, bvh, metres)
     settings = MotionSettings(
         motion.get("max_step"), motion.get("unwrap"), limits.get("max_keys"), interpolation
