@@ -28,6 +28,8 @@ FLOAT32_MAX = float(np.finfo(np.float32).max)
 END_SITE_SUFFIX = "_End"
 """An End Site's node is named after its joint: LeftToeBase -> LeftToeBase_End (LeftToeBase_End.2 if
 a joint already has that name)."""
+QUATERNION_ROWS = 1 << 16
+"""Frames of Euler angles one from_euler call takes at most, over the joints it takes (euler_batches)."""
 
 
 @dataclass(frozen=True)
@@ -138,19 +140,35 @@ def joint_angles(bvh: BvhFile, index: int, column: int) -> JointAngles:
     return JointAngles(euler, angles, labels, [letter in by_letter for letter in euler])
 
 
-def joint_quaternions(joints: dict[int, JointAngles]) -> dict[int, np.ndarray]:
-    """Every joint's quaternions, one from_euler call per Euler sequence (not one per joint: a file may
-    have thousands of joints)."""
+def euler_batches(bvh: BvhFile, frames: int) -> dict[int, list[int]]:
+    """Rotating joint -> the joints whose quaternions one from_euler call makes with its own: joints of
+    the same Euler sequence, in file order, QUATERNION_ROWS frames in all (at least one joint). One call
+    per joint would be thousands of calls on a file of thousands of short joints; one call for all would
+    hold every joint's angles and the call's temporaries at once on a long take."""
+    per_call = max(1, QUATERNION_ROWS // max(frames, 1))
     by_sequence: dict[str, list[int]] = {}
-    for index, joint in joints.items():
-        by_sequence.setdefault(joint.euler, []).append(index)
-    found = {}
-    for euler, indices in by_sequence.items():
-        stacked = np.concatenate([joints[i].angles for i in indices])
-        quats = rotations.from_euler(euler, stacked, degrees=True)
-        for i, part in zip(indices, np.split(quats, len(indices)), strict=True):
-            found[i] = part
-    return found
+    for index, node in enumerate(bvh.nodes):
+        if node.axes("rotation"):
+            by_sequence.setdefault(node.euler, []).append(index)
+    batch_of = {}
+    for indices in by_sequence.values():
+        for k in range(0, len(indices), per_call):
+            for index in indices[k : k + per_call]:
+                batch_of[index] = indices[k : k + per_call]
+    return batch_of
+
+
+def joint_quaternions(
+    bvh: BvhFile, batch: list[int], columns: list[int]
+) -> dict[int, tuple[JointAngles, np.ndarray]]:
+    """The angles and quaternions of a batch of joints of one Euler sequence, with one from_euler call."""
+    joints = [joint_angles(bvh, i, columns[i]) for i in batch]
+    stacked = np.concatenate([joint.angles for joint in joints])
+    quats = rotations.from_euler(joints[0].euler, stacked, degrees=True)
+    del stacked
+    return {
+        i: (joint, part) for i, joint, part in zip(batch, joints, np.split(quats, len(batch)), strict=True)
+    }
 
 
 def _count_wraps(joint: JointAngles, unwrap: str, built: Built) -> None:
@@ -217,20 +235,20 @@ def _translation_track(
 
 def build_tracks(src: BvhSource, bvh: BvhFile, metres: float, settings: MotionSettings) -> Built:
     """Per joint in hierarchy order: its rotation track (if it has rotation channels), then its
-    translation track (if it has position channels)."""
+    translation track (if it has position channels). A joint's angles are gathered when its batch's
+    quaternions are made (euler_batches) and let go once its track is built."""
     times = frame_times(src, bvh)
     names = node_names(bvh)
     built = Built(clip_keys=bvh.frames * track_count(bvh.nodes))
     columns = bvh.columns()
-    joints = {
-        i: joint_angles(bvh, i, columns[i]) for i, node in enumerate(bvh.nodes) if node.axes("rotation")
-    }
-    quats = joint_quaternions(joints)
+    batch_of = euler_batches(bvh, bvh.frames)
+    ready: dict[int, tuple[JointAngles, np.ndarray]] = {}
     for index, (node, column) in enumerate(zip(bvh.nodes, columns, strict=True)):
-        if index in joints:
-            built.tracks.append(
-                _rotation_track(bvh, joints[index], quats[index], times, settings, built, names[index])
-            )
+        if index in batch_of:
+            if index not in ready:
+                ready.update(joint_quaternions(bvh, batch_of[index], columns))
+            joint, quats = ready.pop(index)
+            built.tracks.append(_rotation_track(bvh, joint, quats, times, settings, built, names[index]))
         if node.axes("position"):
             built.tracks.append(
                 _translation_track(
