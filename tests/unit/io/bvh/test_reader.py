@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import io
 import math
+import tracemalloc
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
 from quatconv import InputDataError
+from quatconv.io.bvh import motion, tracks
 from quatconv.io.bvh.reader import read_bvh
 from quatconv.options import Limits, MotionOptions
 from tests.paths import TESTS
@@ -349,3 +351,57 @@ def test_the_fast_and_the_careful_parser_agree():
     careful = read(one_joint("Zrotation Xrotation Yrotation", [r + "\n" for r in rows]))
     assert np.array_equal(fast.file.motion, careful.file.motion)
     assert careful.file.row_lines[:2].tolist() == [14, 16]
+
+
+def _take(frames: int, line_end: str = "\n") -> str:
+    rows = [" ".join(f"{40 * math.sin(0.05 * k + c):.4f}" for c in range(3)) for k in range(frames)]
+    return one_joint("Zrotation Xrotation Yrotation", rows).replace("\n", line_end)
+
+
+@pytest.mark.parametrize("line_end", ["\n", "\r\n", "\r"])
+@pytest.mark.parametrize("chunk", [1, 7, 64])
+def test_rows_parsed_a_chunk_at_a_time_are_the_rows_parsed_at_once(monkeypatch, line_end, chunk):
+    # Chunks end at a line end past CHUNK_BYTES (a CRLF never split): the numbers and their lines are the
+    # same as with the whole body in one chunk, and a fault is named at the same line.
+    whole = read(_take(200, line_end))
+    monkeypatch.setattr(motion, "CHUNK_BYTES", chunk)
+    monkeypatch.setattr(motion, "ROWS_AT_ONCE", 3)
+    careful = motion._rows_line_by_line
+    monkeypatch.setattr(motion, "_rows_line_by_line", None)  # good rows never need it
+    chunked = read(_take(200, line_end))
+    monkeypatch.setattr(motion, "_rows_line_by_line", careful)
+    assert np.array_equal(chunked.file.motion, whole.file.motion)
+    assert chunked.file.row_lines.tolist() == whole.file.row_lines.tolist() == list(range(14, 214))
+    lines = _take(200, line_end).split(line_end)
+    # a blank line 150, between rows 136 and 137: the careful reader takes the rows, skipping it
+    blank = read(line_end.join([*lines[:149], "  ", *lines[149:]]))
+    assert blank.file.row_lines[135:137].tolist() == [149, 151]
+    assert np.array_equal(blank.file.motion, whole.file.motion)
+    lines[179] += " 1"
+    assert (
+        error(line_end.join(lines)) == "t.bvh:180: frame 167: expected 3 numbers (one per channel), found 4"
+    )
+
+
+def test_a_frames_the_bytes_cannot_hold_reserves_no_table():
+    # Ten million frames of three numbers would be a 240 MB table; two rows of bytes cannot hold them,
+    # and the count is refused before anything that size is reserved.
+    tracemalloc.start()
+    try:
+        message = error(GOOD.replace("Frames: 2", "Frames: 10000000"))
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert message.startswith("t.bvh:15: the file has 2 rows, Frames says 10,000,000 (line 12)")
+    assert peak < 10_000_000, f"{peak:,} bytes"
+
+
+@pytest.mark.parametrize("rows", [1, 524 * 3, 10**9])
+def test_the_quaternions_are_the_same_whatever_the_joints_one_call_makes(monkeypatch, rows):
+    # euler_batches: one from_euler call a joint on a long take, many joints a call on a short one.
+    walk = read_bvh(BVH / "pybvh_cmu_12_01_walk.bvh")
+    monkeypatch.setattr(tracks, "QUATERNION_ROWS", rows)
+    again = read_bvh(BVH / "pybvh_cmu_12_01_walk.bvh")
+    assert [t.node for t in again.clip.tracks] == [t.node for t in walk.clip.tracks]
+    for mine, theirs in zip(again.clip.tracks, walk.clip.tracks, strict=True):
+        assert np.array_equal(mine.values, theirs.values) and np.array_equal(mine.times, theirs.times)
