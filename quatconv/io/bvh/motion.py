@@ -7,8 +7,10 @@ its line.
     0.0265 16.2134 ...           one row per frame, one number per channel in hierarchy order
 
 The rows must be exactly as many as Frames says (blank lines between them are skipped). --max-keys is
-checked from Frames before any row is parsed. numpy's parser reads a well-formed body at once; anything
-it refuses goes to the line-by-line reader, which names the first line at fault.
+checked from Frames before any row is parsed. numpy's parser reads a well-formed body straight from the
+file's bytes, a megabyte of lines at a time into one table (its copies are of a chunk, not of the body,
+and no list of lines is made); anything it refuses goes to the line-by-line reader, which names the
+first line at fault.
 """
 
 from __future__ import annotations

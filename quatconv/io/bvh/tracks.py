@@ -140,12 +140,12 @@ def joint_angles(bvh: BvhFile, index: int, column: int) -> JointAngles:
     return JointAngles(euler, angles, labels, [letter in by_letter for letter in euler])
 
 
-def euler_batches(bvh: BvhFile, frames: int) -> dict[int, list[int]]:
+def euler_batches(bvh: BvhFile) -> dict[int, list[int]]:
     """Rotating joint -> the joints whose quaternions one from_euler call makes with its own: joints of
     the same Euler sequence, in file order, QUATERNION_ROWS frames in all (at least one joint). One call
     per joint would be thousands of calls on a file of thousands of short joints; one call for all would
     hold every joint's angles and the call's temporaries at once on a long take."""
-    per_call = max(1, QUATERNION_ROWS // max(frames, 1))
+    per_call = max(1, QUATERNION_ROWS // max(bvh.frames, 1))
     by_sequence: dict[str, list[int]] = {}
     for index, node in enumerate(bvh.nodes):
         if node.axes("rotation"):
@@ -153,8 +153,8 @@ def euler_batches(bvh: BvhFile, frames: int) -> dict[int, list[int]]:
     batch_of = {}
     for indices in by_sequence.values():
         for k in range(0, len(indices), per_call):
-            for index in indices[k : k + per_call]:
-                batch_of[index] = indices[k : k + per_call]
+            batch = indices[k : k + per_call]
+            batch_of.update(dict.fromkeys(batch, batch))
     return batch_of
 
 
@@ -241,7 +241,7 @@ def build_tracks(src: BvhSource, bvh: BvhFile, metres: float, settings: MotionSe
     names = node_names(bvh)
     built = Built(clip_keys=bvh.frames * track_count(bvh.nodes))
     columns = bvh.columns()
-    batch_of = euler_batches(bvh, bvh.frames)
+    batch_of = euler_batches(bvh)
     ready: dict[int, tuple[JointAngles, np.ndarray]] = {}
     for index, (node, column) in enumerate(zip(bvh.nodes, columns, strict=True)):
         if index in batch_of:
