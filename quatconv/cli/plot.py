@@ -116,7 +116,7 @@ def plot_command(
       quatconv plot door.glb -o door.png
       quatconv plot fixtures/door_euler.csv -o door.svg --euler XYZ --degrees
       quatconv plot fixtures/arm_quat.csv --compare arm.glb -o arm.png --only elbow
-      quatconv plot walk.bvh --figure -o walk.png --at 0.5,1,1.5
+      quatconv plot fixtures/wave.bvh --figure -o wave.png --at 0.5,1,1.5
     """
     from quatconv.convert.inspection import read_keyframes
     from quatconv.convert.plotting import plot_rotations, require_matplotlib, rotation_tracks

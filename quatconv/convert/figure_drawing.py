@@ -35,6 +35,8 @@ VIEWS = {
 """Right-handed: the axis toward the viewer is right x up (for xz, the screen's up is -z)."""
 PANEL_HEIGHT = 3.2  # inches
 PANELS_PER_ROW = 6
+DEPTH_SHADE_SPAN = 0.2
+"""The least depth (a fraction of the figure's size) that shades a bone from the nearest to the lightest."""
 FAR_COLOR, NEAR_COLOR = np.array([0.72, 0.79, 0.88]), np.array([0.03, 0.19, 0.42])
 
 
@@ -60,14 +62,19 @@ def choose_view(figure: Figure, view: str | None) -> str:
 
 
 def _bone_shades(figure: Figure, toward: tuple[int, float]) -> np.ndarray:
-    """(F, bones) in [0, 1]: in each pose, 1 for the bone nearest the viewer, 0 for the farthest (a
-    figure walking toward the viewer keeps its contrast)."""
+    """(F, bones) in [0, 1]: in each pose, 1 for the bone nearest the viewer, lighter with the distance
+    behind it: the pose's own depth range (a figure walking toward the viewer keeps its contrast), but
+    at least DEPTH_SHADE_SPAN of the figure's size, so a figure seen flat on is not shaded by its
+    rounding."""
     axis, sign = toward
     depth = sign * figure.positions[:, :, axis]
     bones = np.array(figure.bones)
     middle = (depth[:, bones[:, 0]] + depth[:, bones[:, 1]]) / 2
-    low, span = middle.min(axis=1, keepdims=True), np.ptp(middle, axis=1, keepdims=True)
-    return np.divide(middle - low, span, out=np.ones_like(middle), where=span > 0)
+    size = float(np.ptp(figure.positions.reshape(-1, 3), axis=0).max())
+    span = np.maximum(np.ptp(middle, axis=1, keepdims=True), DEPTH_SHADE_SPAN * size)
+    if not size > 0:
+        return np.ones_like(middle)
+    return 1.0 - (middle.max(axis=1, keepdims=True) - middle) / span
 
 
 def draw_figure(

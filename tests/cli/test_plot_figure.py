@@ -81,4 +81,4 @@ def test_help_names_the_figure_options():
     result = invoke("plot", "--help", prog_name="quatconv")
     assert result.exit_code == 0
     assert "--figure" in result.output and "--at SECONDS,..." in result.output
-    assert "quatconv plot walk.bvh --figure -o walk.png --at 0.5,1,1.5" in result.output
+    assert "quatconv plot fixtures/wave.bvh --figure -o wave.png --at 0.5,1,1.5" in result.output

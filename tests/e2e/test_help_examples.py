@@ -28,5 +28,5 @@ def test_every_help_example_runs(tmp_path):
             assert result.returncode == 0, f"{line}\n{result.stderr}"
     for made in ("door.glb", "imu.gltf", "door2.glb", "door30.glb", "arm.glb", "arm2.glb", "door.csv",
                  "anim/arm_quat.glb", "anim/tumble_matrix.glb", "health.json", "door.png", "door.svg",
-                 "arm.png"):  # fmt: skip
+                 "arm.png", "wave.png"):  # fmt: skip
         assert (tmp_path / made).stat().st_size > 0, made

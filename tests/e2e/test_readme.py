@@ -29,7 +29,7 @@ def test_readme_examples_run(tmp_path):
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"}
     env["MPLCONFIGDIR"] = str(tmp_path / ".mpl")
     lines = readme_examples()
-    assert 5 <= len(lines) <= 8
+    assert 5 <= len(lines) <= 10  # a screenful
     for line in lines:
         assert line.startswith(("quatconv ", "cat fixtures/")), line
         result = subprocess.run(

@@ -13,7 +13,7 @@ def test_fixtures_match_their_generator():
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     rendered = module.render()
-    assert set(rendered) == {p.name for p in FIXTURES.glob("*.csv")}
+    assert set(rendered) == {p.name for p in FIXTURES.iterdir() if p.suffix in (".csv", ".bvh")}
     for name, data in rendered.items():
         assert (FIXTURES / name).read_bytes() == data, (
             f"fixtures/{name} differs from make_fixtures.py's output"
