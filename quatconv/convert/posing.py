@@ -8,8 +8,8 @@
   animation's channels sampled (slerp) at each time. A node's mesh, skin and other children are not
   drawn: the figure is the animation, whatever the file shows with it.
 - Times: --at's seconds, each within the animation's keys (a player holds the first and last key outside
-  them, which would draw a pose no key gives), else FIGURE_POSES times evenly spaced from the first key
-  to the last.
+  them, which would draw a pose no key gives; a rounding past an end, END_SLACK, is that end's key),
+  else FIGURE_POSES times evenly spaced from the first key to the last.
 """
 
 from __future__ import annotations
@@ -25,6 +25,11 @@ from quatconv.core.interpolate import sample
 from quatconv.core.model import Clip, Track
 from quatconv.defaults import FIGURE_POSES
 from quatconv.errors import UsageError, listed, quoted
+
+END_SLACK = 5e-4
+"""How far past an end key (a fraction of its time) an --at time still names it: the summary line gives
+times to 4 digits (wave.bvh's last frame, 60 * 0.0333333 = 1.999998 s, is "2 s"), a glTF key is a
+float32 (50/24 s is 2.08333325...), and the value copied from either must draw that key."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,18 +52,22 @@ def pose_times(clip: Clip, at: Sequence[float] | None, where: str) -> np.ndarray
     >>> pose_times(clip, None, "f").tolist(), pose_times(clip, [0.5], "f").tolist()
     ([0.0, 0.4, 0.8, 1.2, 1.6, 2.0], [0.5])
     """
-    first = min(float(t.times[0]) for t in clip.tracks)
-    last = max(float(t.times[-1]) for t in clip.tracks)
+    keys = np.unique(np.concatenate([t.times for t in clip.tracks]))
+    first, last = float(keys[0]), float(keys[-1])
     if at is None:
         return np.linspace(first, last, FIGURE_POSES) if last > first else np.array([first])
-    outside = [t for t in at if not first <= t <= last]
+    # A time an END_SLACK rounding past an end key names that key (the pose a player holds there; the
+    # panel says the key's time), never more than half a frame.
+    half = float(np.diff(keys).min()) / 2 if keys.size > 1 else 0.0
+    below, above = (min(half, END_SLACK * abs(end)) for end in (first, last))
+    outside = [t for t in at if not first - below <= t <= last + above]
     if outside:
         raise UsageError(
             f"--at: {where}: {', '.join(f'{t:g} s' for t in outside)} outside the animation "
             f"{quoted(clip.name)}, whose keys run from {first:g} s to {last:g} s",
             param="at",
         )
-    return np.asarray(at, dtype=np.float64)
+    return np.clip(np.asarray(at, dtype=np.float64), first, last)
 
 
 def _no_bones(name: str, clip: Clip, moved: Sequence[str]) -> UsageError:

@@ -121,6 +121,20 @@ def test_times_default_to_evenly_spaced_poses_and_must_lie_within_the_keys():
         pose_times(clip, [0.5, 2.0, 4.0], "f")
 
 
+def test_a_time_a_rounding_past_an_end_key_is_that_key():
+    """wave.bvh's last frame is 60 * 0.0333333 = 1.999998 s, which the summary line prints as 2 s, and a
+    glTF key is a float32 (50/24 s is stored as 2.08333325...): --at 2 and --at 50/24 name those keys.
+    A rounding (a 4-digit value's, at most half a frame) past an end is the end; beyond, it is refused."""
+    bvh = Clip("b", [Track("n", "rotation", np.arange(61) * 0.0333333, [IDENTITY] * 61)])
+    assert pose_times(bvh, [0.0, 2.0], "f").tolist() == [0.0, 60 * 0.0333333]
+    keys = np.arange(1, 51, dtype=np.float32) / np.float32(24)
+    gltf = Clip("g", [Track("n", "rotation", keys.astype(np.float64), [IDENTITY] * 50)])
+    assert pose_times(gltf, [1 / 24, 50 / 24], "f").tolist() == [float(keys[0]), float(keys[-1])]
+    assert pose_times(bvh, [2.0009], "f").tolist() == [60 * 0.0333333]
+    with pytest.raises(UsageError, match=r"2.002 s outside the animation 'b'"):
+        pose_times(bvh, [2.002], "f")
+
+
 def _walker(axis: int) -> Figure:
     """Two points a bone apart, standing up y, walking 3 along the axis over two poses."""
     positions = np.zeros((2, 2, 3))
