@@ -15,7 +15,7 @@ import pytest
 
 from quatconv.convert.posing import Figure, bvh_figure, gltf_figure, pose_times
 from quatconv.core.model import Clip, Track
-from quatconv.errors import UsageError
+from quatconv.errors import UnsupportedError, UsageError
 from tests import bvh_oracle
 from tests.gltf_builder import GltfBuilder
 from tests.paths import ROOT
@@ -104,6 +104,42 @@ def test_an_animation_of_single_nodes_has_no_figure_to_draw():
     door = ROOT / "tests" / "data" / "real-gltf" / "khronos" / "BoxAnimated.gltf"
     with pytest.raises(UsageError, match=r"no joint or End Site below.*without --figure"):
         gltf_figure("box", str(door), None, None)
+
+
+def test_a_node_moved_through_khr_animation_pointer_is_refused_not_drawn_still(tmp_path, allow_issues_of):
+    """The elbow bends by a channel, the shoulder turns by a KHR_animation_pointer channel the reader
+    passes through unread: drawn without it the figure would not turn as a player turns it."""
+    b = GltfBuilder()
+    site = b.add_node("tip", translation=[0.0, 1.0, 0.0])
+    elbow = b.add_node("elbow", translation=[0.0, 1.0, 0.0], children=[site])
+    b.add_node("shoulder", children=[elbow])
+    quarter = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]
+    times, turns = b.add_times([0.0, 1.0]), b.add_values([IDENTITY, quarter])
+    b.add_animation([(elbow, "rotation", times, turns, None), (None, "pointer", times, turns, None)])
+    b.json["animations"][0]["channels"][1]["target"]["extensions"] = {
+        "KHR_animation_pointer": {"pointer": "/nodes/2/rotation"}
+    }
+    b.json["extensionsUsed"] = ["KHR_animation_pointer"]
+    arm = b.write_glb(tmp_path / "arm.glb")
+    allow_issues_of(arm)  # the validator's note that it does not check the extension in full
+    with pytest.raises(UnsupportedError, match=r"/animations/0/channels/1: --figure: the channel moves node 2's "
+                       r"rotation through KHR_animation_pointer \(/nodes/2/rotation\)"):  # fmt: skip
+        gltf_figure("arm.glb", str(arm), None, None)
+
+
+def test_a_real_file_animated_through_pointers_only_is_refused_for_that():
+    """Blender's 24_animation_pointer moves its bones only through pointers: not 'moves no node'."""
+    real = (
+        ROOT
+        / "tests"
+        / "data"
+        / "real-gltf"
+        / "blender_io"
+        / "24_animation_pointer"
+        / "24_animation_pointer.gltf"
+    )
+    with pytest.raises(UnsupportedError, match=r"moves node 4's rotation through KHR_animation_pointer"):
+        gltf_figure("p", str(real), None, None)
 
 
 def test_an_unknown_animation_names_those_the_file_has(tmp_path):
