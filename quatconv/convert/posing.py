@@ -152,16 +152,23 @@ def _node_order(parent: list[int], children: list[list[int]], top: list[int]) ->
 
 def _gltf_local(doc: Any, tracks: dict[tuple[int, str], Track], times: np.ndarray) -> np.ndarray:
     """(F, nodes, 4, 4): every node's local matrix at the times; a channel's sampled values replace the
-    node's own (a node with a matrix has no channels: glTF forbids them)."""
+    node's own. glTF forbids channels on a node with a matrix; given them, a player (three.js) and BVH
+    output split the matrix into translation, rotation and scale for the channels to replace, and so
+    does this."""
     from quatconv.convert.csv_export import node_vector
+    from quatconv.io.gltf.edit import decompose_matrix
 
     nodes = doc.items("nodes")
     local = np.empty((times.size, len(nodes), 4, 4))
-    rest = {"translation": [0.0] * 3, "rotation": [0.0, 0.0, 0.0, 1.0], "scale": [1.0] * 3}
     for n, node in enumerate(nodes):
+        rest = {"translation": [0.0] * 3, "rotation": [0.0, 0.0, 0.0, 1.0], "scale": [1.0] * 3}
         if "matrix" in node:
-            local[:, n] = node_vector(doc, n, "matrix", node["matrix"], 16).reshape(4, 4).T  # column-major
-            continue
+            if not any((n, path) in tracks for path in rest):
+                local[:, n] = (
+                    node_vector(doc, n, "matrix", node["matrix"], 16).reshape(4, 4).T
+                )  # column-major
+                continue
+            rest.update(decompose_matrix(node["matrix"], doc.at(f"/nodes/{n}/matrix")))
         values = {}
         for path, default in rest.items():
             track = tracks.get((n, path))

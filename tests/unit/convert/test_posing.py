@@ -93,6 +93,24 @@ def test_a_gltf_figure_is_posed_through_its_unanimated_parents_matrix(tmp_path):
     np.testing.assert_allclose(figure.positions[1], [[0, 5, 0], [-3, 5, 0]], atol=1e-6)
 
 
+def test_a_channel_on_a_node_with_a_matrix_moves_it_as_a_player_does(tmp_path, allow_issues_of):
+    """glTF forbids it, but a file may animate a node that has a matrix: three.js splits the matrix into
+    translation, rotation and scale and the channel replaces the rotation, so at 1 s the elbow (a matrix
+    lifting it 1, scaling by 2) has turned a quarter about z and the tip points along -x."""
+    b = GltfBuilder()
+    site = b.add_node("tip", translation=[0.0, 1.0, 0.0])
+    matrix = [2.0, 0, 0, 0, 0, 2.0, 0, 0, 0, 0, 2.0, 0, 0, 1.0, 0, 1.0]  # column-major
+    elbow = b.add_node("elbow", matrix=matrix, children=[site])
+    b.add_node("shoulder", children=[elbow])
+    quarter = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]
+    b.add_animation([(elbow, "rotation", b.add_times([0.0, 1.0]), b.add_values([IDENTITY, quarter]), None)])
+    arm = b.write_glb(tmp_path / "arm.glb")
+    allow_issues_of(arm)  # the validator's error for the channel on a matrix node
+    figure = gltf_figure("arm.glb", str(arm), None, [0.0, 1.0])
+    np.testing.assert_allclose(figure.positions[0], [[0, 1, 0], [0, 3, 0]], atol=1e-6)
+    np.testing.assert_allclose(figure.positions[1], [[0, 1, 0], [-2, 1, 0]], atol=1e-6)
+
+
 def test_a_gltf_figure_takes_a_parents_rotation_and_translation(tmp_path):
     turned = {"rotation": [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)], "translation": [1.0, 0.0, 0.0]}
     figure = gltf_figure("chain.glb", str(_chain(tmp_path, turned)), None, [0.0])
