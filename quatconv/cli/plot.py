@@ -40,7 +40,7 @@ def _parse_times(ctx: click.Context, param: click.Parameter, value: str | None) 
     if value is None:
         return None
     try:
-        times = [float(t) for t in value.split(",") if t.strip()]
+        times = [float(t) + 0.0 for t in value.split(",") if t.strip()]  # + 0.0: "-0" is 0 s, not "-0 s"
     except ValueError:
         times = []
     if not times or not all(math.isfinite(t) for t in times):
@@ -214,7 +214,7 @@ def _plot_figure(
     image_format = os.path.splitext(output)[1].lower()[1:]
     drawn = draw_figure(posed, title=f"{name}: {posed.animation}", view=view, image_format=image_format)
     ((_, size),) = write_files_atomically([(output, [drawn.data])])
-    first, last = float(posed.times[0]), float(posed.times[-1])
+    first, last = float(posed.times.min()), float(posed.times.max())  # --at's times come in any order
     when = (
         f"at {first:.4g} s"
         if posed.times.size == 1

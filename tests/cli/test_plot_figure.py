@@ -45,6 +45,19 @@ def test_the_converted_gltf_draws_the_figure_its_bvh_does(tmp_path):
 
 
 @pytest.mark.parametrize(
+    ("at", "said"), [("1,0.5,1", "at 3 times from 0.5 to 1 s"), ("-0", "at 0 s"), ("2", "at 2 s")]
+)
+def test_the_summary_line_gives_the_times_drawn(tmp_path, at, said):
+    """--at in any order is the range of its times, not its first and last; "-0" is 0 s; wave.bvh's last
+    frame, 1.999998 s, is drawn for 2."""
+    result = AsProcess(
+        invoke("plot", str(FIXTURES / "wave.bvh"), "--figure", "--at", at, "-o", "w.png", cwd=tmp_path)
+    )
+    assert result.returncode == 0, result.stderr
+    assert f"drew the figure (10 joints and End Sites, 9 bones) {said}, x to the right" in result.stderr
+
+
+@pytest.mark.parametrize(
     ("args", "message"),
     [
         (["--view", "xz"], "--view poses the figure: it applies with --figure"),
