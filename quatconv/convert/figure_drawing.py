@@ -92,6 +92,7 @@ def draw_figure(
     highs = np.full(upward.shape[0], upward.max()) if seen.up == 1 else upward.max(axis=1)
     height = max(float((highs - lows).max()), 1e-9)
     width = max(float((across.max(axis=1) - across.min(axis=1)).max()), 0.4 * height)
+    height = max(height, 0.4 * width)  # a figure flat in the view (an arm on a table) is no sliver
     if seen.up != 1:
         width = height = max(width, height)  # from above a figure is as wide as deep, or near it
     pad = 0.06 * max(width, height)

@@ -8,6 +8,7 @@ drawing is checked for what it promises: the same bytes for the same figure, and
 from __future__ import annotations
 
 import functools
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -201,6 +202,21 @@ def test_the_view_is_chosen_from_the_side_of_the_walk():
     from quatconv.convert.figure_drawing import choose_view
 
     assert (choose_view(_walker(0), None), choose_view(_walker(2), None)) == ("xy", "zy")
+
+
+def test_a_figure_flat_in_the_view_is_drawn_in_panels_of_a_readable_shape():
+    """A two-bone arm lying along x, turning about y: no height in the xy view. Its panels were 9 times
+    as wide as tall (six of them an image 18,000 pixels wide): now at most 2.5 times, as a tall figure's."""
+    pytest.importorskip("matplotlib")
+    from quatconv.convert.figure_drawing import draw_figure
+
+    turn = np.radians(np.linspace(0, 30, 6))
+    elbow = np.stack([np.cos(turn), np.zeros(6), -np.sin(turn)], axis=1)
+    positions = np.stack([np.zeros((6, 3)), elbow, 2 * elbow], axis=1)
+    arm = Figure("arm", "a", 1, ["shoulder", "elbow", "hand"], [(0, 1), (1, 2)], np.arange(6.0), positions)
+    data = draw_figure(arm, title="arm", view="xy").data
+    width, height = struct.unpack(">II", data[16:24])
+    assert width < 6 * 2.6 * height / 1.1  # six panels side by side, under a title
 
 
 @pytest.mark.parametrize("view", ["xy", "zy", "xz", None])
