@@ -359,3 +359,16 @@ def test_a_format_named_or_implied_on_another_formats_file_says_which_it_is(tmp_
         "leave the format out to have it recognised"
     ) in result.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_named_format_missing_an_option_on_another_formats_file_says_which_it_is(tmp_path):
+    """--format ros2 on a ROS 1 log first lacks --message: saying only that would send the user to add
+    one and meet the cell count next; the file is a ROS 1 log, and the message says so (still exit 2)."""
+    result = convert(FORMATS / "ros1_imu.csv", "-o", tmp_path / "o.glb", "--format", "ros2")
+    assert result.exit_code == 2, result.output
+    assert "ros1_imu.csv: `ros2 topic echo --csv` does not write the message type" in result.stderr
+    assert (
+        "; the file's first lines are those of another format, ros1 (rostopic echo -p CSV of Imu, PoseStamped, "
+        "Odometry or TransformStamped messages): say --format ros1, or leave the format out to have it recognised"
+    ) in result.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
-from quatconv.errors import InputDataError
+from quatconv.errors import InputDataError, UsageError
 from quatconv.io.csv import formats
 from quatconv.io.csv.text import WHITESPACE, CsvSource
 from quatconv.options import CsvReading, Limits, TimeOptions
@@ -187,13 +187,15 @@ def choose(
         )
         try:
             prepared = named.prepare(request)
-        except InputDataError as exc:
+        except (InputDataError, UsageError) as exc:
             if other is None:
                 raise
-            # "A row has 41 cells" is true; that the file is a ROS 1 log is what helps.
-            raise InputDataError(
-                f"{exc}; {_other_format(other, said)}", params=_params(exc.params, said)
-            ) from None
+            # "A row has 41 cells" (or "name the type with --message") is true; that the file is a ROS 1
+            # log is what helps. The error keeps its kind (and exit code).
+            said_too = f"{exc}; {_other_format(other, said)}"
+            if isinstance(exc, UsageError):
+                raise UsageError(said_too, param=exc.param, params=_params(exc.params, said)) from None
+            raise InputDataError(said_too, params=_params(exc.params, said)) from None
         if other is not None:  # its own checks passed (a TUM file may have any header); it would misread
             given = f"`{said[0]}={said[1]}`" + ("" if said[0] == "format" else f" (format {named.name})")
             raise InputDataError(
