@@ -25,7 +25,7 @@ from quatconv.core import pose
 from quatconv.core.interpolate import sample
 from quatconv.core.model import Clip, Track
 from quatconv.defaults import FIGURE_POSES
-from quatconv.errors import UsageError, listed, quoted
+from quatconv.errors import InputDataError, UsageError, listed, quoted
 
 END_SLACK = 5e-4
 """How far past an end key (a fraction of its time) an --at time still names it: the summary line gives
@@ -164,9 +164,8 @@ def _gltf_local(doc: Any, tracks: dict[tuple[int, str], Track], times: np.ndarra
         rest = {"translation": [0.0] * 3, "rotation": [0.0, 0.0, 0.0, 1.0], "scale": [1.0] * 3}
         if "matrix" in node:
             if not any((n, path) in tracks for path in rest):
-                local[:, n] = (
-                    node_vector(doc, n, "matrix", node["matrix"], 16).reshape(4, 4).T
-                )  # column-major
+                matrix = node_vector(doc, n, "matrix", node["matrix"], 16)
+                local[:, n] = matrix.reshape(4, 4).T  # column-major
                 continue
             rest.update(decompose_matrix(node["matrix"], doc.at(f"/nodes/{n}/matrix")))
         values = {}
@@ -174,10 +173,11 @@ def _gltf_local(doc: Any, tracks: dict[tuple[int, str], Track], times: np.ndarra
             track = tracks.get((n, path))
             if track is not None:
                 values[path] = sample(track, times)
-            else:
-                values[path] = np.tile(
-                    node_vector(doc, n, path, node.get(path, default), len(default)), (times.size, 1)
-                )
+                continue
+            own = node_vector(doc, n, path, node.get(path, default), len(default))
+            if path == "rotation" and not np.linalg.norm(own) > 1e-12:
+                raise InputDataError(f"{doc.at(f'/nodes/{n}/rotation')}: zero quaternion, no rotation")
+            values[path] = np.tile(own, (times.size, 1))
         local[:, n] = pose.local_matrices(values["translation"], values["rotation"], values["scale"])
     return local
 

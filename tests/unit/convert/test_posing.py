@@ -16,7 +16,7 @@ import pytest
 
 from quatconv.convert.posing import Figure, bvh_figure, gltf_figure, pose_times
 from quatconv.core.model import Clip, Track
-from quatconv.errors import UnsupportedError, UsageError
+from quatconv.errors import InputDataError, UnsupportedError, UsageError
 from tests import bvh_oracle
 from tests.gltf_builder import GltfBuilder
 from tests.paths import ROOT
@@ -110,6 +110,16 @@ def test_a_channel_on_a_node_with_a_matrix_moves_it_as_a_player_does(tmp_path, a
     figure = gltf_figure("arm.glb", str(arm), None, [0.0, 1.0])
     np.testing.assert_allclose(figure.positions[0], [[0, 1, 0], [0, 3, 0]], atol=1e-6)
     np.testing.assert_allclose(figure.positions[1], [[0, 1, 0], [-2, 1, 0]], atol=1e-6)
+
+
+def test_a_zero_rest_rotation_is_an_error_at_its_node(tmp_path, allow_issues_of):
+    """A zero quaternion turns nothing; the error names the file and node, not 'element 0'."""
+    chain = _chain(tmp_path, {"rotation": [0.0, 0.0, 0.0, 0.0]})
+    allow_issues_of(chain)
+    with pytest.raises(
+        InputDataError, match=r"^\S+chain.glb: /nodes/3/rotation: zero quaternion, no rotation$"
+    ):
+        gltf_figure("chain.glb", str(chain), None, None)
 
 
 def test_a_gltf_figure_takes_a_parents_rotation_and_translation(tmp_path):
