@@ -120,11 +120,14 @@ def plot_command(
     """
     from quatconv.convert.inspection import read_keyframes
     from quatconv.convert.plotting import plot_rotations, require_matplotlib, rotation_tracks
-    from quatconv.io.atomic import write_files_atomically
+    from quatconv.io.atomic import check_target, write_files_atomically
     from quatconv.io.gltf.writer import format_size
     from quatconv.options import MotionOptions
 
     require_matplotlib()  # before reading anything: say at once what is missing
+    # The path rule (docs/reliability.md): a GLB named walk.png, given with -o walk.png, is not drawn over.
+    reads = [(input, "the input"), (compare, "the file --compare reads")]
+    check_target(output, [(path, what) for path, what in reads if path is not None and path != "-"])
     options = csv_options(settings)
     if figure or at is not None or view.lower() != "auto":
         _plot_figure(input, output, animation, at, None if view.lower() == "auto" else view.lower(),

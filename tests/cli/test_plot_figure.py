@@ -44,6 +44,21 @@ def test_the_converted_gltf_draws_the_figure_its_bvh_does(tmp_path):
     assert (tmp_path / "glb.svg").read_bytes().startswith(b"<?xml")
 
 
+@pytest.mark.parametrize("figure", [["--figure"], []])
+def test_the_image_is_not_written_over_the_input(tmp_path, figure):
+    """The path rule: a GLB named walk.png, plotted with -o walk.png, stays the GLB (exit 2)."""
+    converted = AsProcess(invoke("convert", str(FIXTURES / "wave.bvh"), "-o", "walk.glb", "-q", cwd=tmp_path))
+    assert converted.returncode == 0, converted.stderr
+    glb = (tmp_path / "walk.glb").read_bytes()
+    (tmp_path / "walk.glb").rename(tmp_path / "walk.png")
+    result = AsProcess(invoke("plot", "walk.png", *figure, "-o", "walk.png", cwd=tmp_path))
+    assert result.returncode == 2, result.stderr
+    assert "walk.png: is the input; quatconv does not write over what it reads or writes" in result.stderr
+    assert (tmp_path / "walk.png").read_bytes() == glb and [p.name for p in tmp_path.iterdir()] == [
+        "walk.png"
+    ]
+
+
 @pytest.mark.parametrize(
     ("at", "said"), [("1,0.5,1", "at 3 times from 0.5 to 1 s"), ("-0", "at 0 s"), ("2", "at 2 s")]
 )
