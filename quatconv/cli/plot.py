@@ -40,7 +40,7 @@ def _parse_times(ctx: click.Context, param: click.Parameter, value: str | None) 
     if value is None:
         return None
     try:
-        times = [float(t) for t in value.split(",") if t.strip()]
+        times = [float(t) + 0.0 for t in value.split(",") if t.strip()]  # + 0.0: "-0" is 0 s, not "-0 s"
     except ValueError:
         times = []
     if not times or not all(math.isfinite(t) for t in times):
@@ -120,11 +120,14 @@ def plot_command(
     """
     from quatconv.convert.inspection import read_keyframes
     from quatconv.convert.plotting import plot_rotations, require_matplotlib, rotation_tracks
-    from quatconv.io.atomic import write_files_atomically
+    from quatconv.io.atomic import check_target, write_files_atomically
     from quatconv.io.gltf.writer import format_size
     from quatconv.options import MotionOptions
 
     require_matplotlib()  # before reading anything: say at once what is missing
+    # The path rule (docs/reliability.md): a GLB named walk.png, given with -o walk.png, is not drawn over.
+    reads = [(input, "the input"), (compare, "the file --compare reads")]
+    check_target(output, [(path, what) for path, what in reads if path is not None and path != "-"])
     options = csv_options(settings)
     if figure or at is not None or view.lower() != "auto":
         _plot_figure(input, output, animation, at, None if view.lower() == "auto" else view.lower(),
@@ -214,7 +217,7 @@ def _plot_figure(
     image_format = os.path.splitext(output)[1].lower()[1:]
     drawn = draw_figure(posed, title=f"{name}: {posed.animation}", view=view, image_format=image_format)
     ((_, size),) = write_files_atomically([(output, [drawn.data])])
-    first, last = float(posed.times[0]), float(posed.times[-1])
+    first, last = float(posed.times.min()), float(posed.times.max())  # --at's times come in any order
     when = (
         f"at {first:.4g} s"
         if posed.times.size == 1

@@ -8,12 +8,13 @@
   animation's channels sampled (slerp) at each time. A node's mesh, skin and other children are not
   drawn: the figure is the animation, whatever the file shows with it.
 - Times: --at's seconds, each within the animation's keys (a player holds the first and last key outside
-  them, which would draw a pose no key gives), else FIGURE_POSES times evenly spaced from the first key
-  to the last.
+  them, which would draw a pose no key gives; a rounding past an end, END_SLACK, is that end's key),
+  else FIGURE_POSES times evenly spaced from the first key to the last.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -24,7 +25,12 @@ from quatconv.core import pose
 from quatconv.core.interpolate import sample
 from quatconv.core.model import Clip, Track
 from quatconv.defaults import FIGURE_POSES
-from quatconv.errors import UsageError, listed, quoted
+from quatconv.errors import InputDataError, UsageError, listed, quoted
+
+END_SLACK = 5e-4
+"""How far past an end key (a fraction of its time) an --at time still names it: the summary line gives
+times to 4 digits (wave.bvh's last frame, 60 * 0.0333333 = 1.999998 s, is "2 s"), a glTF key is a
+float32 (50/24 s is 2.08333325...), and the value copied from either must draw that key."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,18 +53,22 @@ def pose_times(clip: Clip, at: Sequence[float] | None, where: str) -> np.ndarray
     >>> pose_times(clip, None, "f").tolist(), pose_times(clip, [0.5], "f").tolist()
     ([0.0, 0.4, 0.8, 1.2, 1.6, 2.0], [0.5])
     """
-    first = min(float(t.times[0]) for t in clip.tracks)
-    last = max(float(t.times[-1]) for t in clip.tracks)
+    keys = np.unique(np.concatenate([t.times for t in clip.tracks]))
+    first, last = float(keys[0]), float(keys[-1])
     if at is None:
         return np.linspace(first, last, FIGURE_POSES) if last > first else np.array([first])
-    outside = [t for t in at if not first <= t <= last]
+    # A time an END_SLACK rounding past an end key names that key (the pose a player holds there; the
+    # panel says the key's time), never more than half a frame.
+    half = float(np.diff(keys).min()) / 2 if keys.size > 1 else 0.0
+    below, above = (min(half, END_SLACK * abs(end)) for end in (first, last))
+    outside = [t for t in at if not first - below <= t <= last + above]
     if outside:
         raise UsageError(
             f"--at: {where}: {', '.join(f'{t:g} s' for t in outside)} outside the animation "
             f"{quoted(clip.name)}, whose keys run from {first:g} s to {last:g} s",
             param="at",
         )
-    return np.asarray(at, dtype=np.float64)
+    return np.clip(np.asarray(at, dtype=np.float64), first, last)
 
 
 def _no_bones(name: str, clip: Clip, moved: Sequence[str]) -> UsageError:
@@ -108,6 +118,27 @@ def _pick(name: str, animations: list[Any], animation: str | None) -> Any:
     )
 
 
+NODE_POINTER = re.compile(r"/nodes/(\d+)/(translation|rotation|scale)")
+
+
+def _refuse_pointer_motion(doc: Any, chosen: Any) -> None:
+    """The reader passes KHR_animation_pointer channels through unread: one that moves a node would be
+    missing from the figure, which would stand still where a player moves it."""
+    from quatconv.errors import UnsupportedError
+
+    channels = doc.json["animations"][chosen.index]["channels"]
+    for c in chosen.passthrough_channels:
+        target = channels[c]["target"]
+        pointer = ((target.get("extensions") or {}).get("KHR_animation_pointer") or {}).get("pointer")
+        moves = NODE_POINTER.fullmatch(pointer) if isinstance(pointer, str) else None
+        if moves:
+            raise UnsupportedError(
+                f"{doc.at(f'/animations/{chosen.index}/channels/{c}')}: --figure: the channel moves node "
+                f"{moves[1]}'s {moves[2]} through KHR_animation_pointer ({pointer}), which quatconv does not "
+                "read: the figure would stand still where a player moves it"
+            )
+
+
 def _node_order(parent: list[int], children: list[list[int]], top: list[int]) -> list[int]:
     """The nodes parents first (depth first from the top nodes), as world_matrices needs them."""
     order: list[int] = []
@@ -121,25 +152,32 @@ def _node_order(parent: list[int], children: list[list[int]], top: list[int]) ->
 
 def _gltf_local(doc: Any, tracks: dict[tuple[int, str], Track], times: np.ndarray) -> np.ndarray:
     """(F, nodes, 4, 4): every node's local matrix at the times; a channel's sampled values replace the
-    node's own (a node with a matrix has no channels: glTF forbids them)."""
+    node's own. glTF forbids channels on a node with a matrix; given them, a player (three.js) and BVH
+    output split the matrix into translation, rotation and scale for the channels to replace, and so
+    does this."""
     from quatconv.convert.csv_export import node_vector
+    from quatconv.io.gltf.edit import decompose_matrix
 
     nodes = doc.items("nodes")
     local = np.empty((times.size, len(nodes), 4, 4))
-    rest = {"translation": [0.0] * 3, "rotation": [0.0, 0.0, 0.0, 1.0], "scale": [1.0] * 3}
     for n, node in enumerate(nodes):
+        rest = {"translation": [0.0] * 3, "rotation": [0.0, 0.0, 0.0, 1.0], "scale": [1.0] * 3}
         if "matrix" in node:
-            local[:, n] = node_vector(doc, n, "matrix", node["matrix"], 16).reshape(4, 4).T  # column-major
-            continue
+            if not any((n, path) in tracks for path in rest):
+                matrix = node_vector(doc, n, "matrix", node["matrix"], 16)
+                local[:, n] = matrix.reshape(4, 4).T  # column-major
+                continue
+            rest.update(decompose_matrix(node["matrix"], doc.at(f"/nodes/{n}/matrix")))
         values = {}
         for path, default in rest.items():
             track = tracks.get((n, path))
             if track is not None:
                 values[path] = sample(track, times)
-            else:
-                values[path] = np.tile(
-                    node_vector(doc, n, path, node.get(path, default), len(default)), (times.size, 1)
-                )
+                continue
+            own = node_vector(doc, n, path, node.get(path, default), len(default))
+            if path == "rotation" and not np.linalg.norm(own) > 1e-12:
+                raise InputDataError(f"{doc.at(f'/nodes/{n}/rotation')}: zero quaternion, no rotation")
+            values[path] = np.tile(own, (times.size, 1))
         local[:, n] = pose.local_matrices(values["translation"], values["rotation"], values["scale"])
     return local
 
@@ -157,6 +195,7 @@ def gltf_figure(name: str, source: Any, animation: str | None, at: Sequence[floa
 
     doc, animations = read_gltf_document(source)
     chosen = _pick(name, animations, animation)
+    _refuse_pointer_motion(doc, chosen)
     clip = chosen.clip
     tracks = {(t.target, t.path): t for t in clip.tracks if t.target is not None and t.path != "weights"}
     if not tracks:

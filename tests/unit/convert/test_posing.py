@@ -8,6 +8,7 @@ drawing is checked for what it promises: the same bytes for the same figure, and
 from __future__ import annotations
 
 import functools
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ import pytest
 
 from quatconv.convert.posing import Figure, bvh_figure, gltf_figure, pose_times
 from quatconv.core.model import Clip, Track
-from quatconv.errors import UsageError
+from quatconv.errors import InputDataError, UnsupportedError, UsageError
 from tests import bvh_oracle
 from tests.gltf_builder import GltfBuilder
 from tests.paths import ROOT
@@ -93,6 +94,34 @@ def test_a_gltf_figure_is_posed_through_its_unanimated_parents_matrix(tmp_path):
     np.testing.assert_allclose(figure.positions[1], [[0, 5, 0], [-3, 5, 0]], atol=1e-6)
 
 
+def test_a_channel_on_a_node_with_a_matrix_moves_it_as_a_player_does(tmp_path, allow_issues_of):
+    """glTF forbids it, but a file may animate a node that has a matrix: three.js splits the matrix into
+    translation, rotation and scale and the channel replaces the rotation, so at 1 s the elbow (a matrix
+    lifting it 1, scaling by 2) has turned a quarter about z and the tip points along -x."""
+    b = GltfBuilder()
+    site = b.add_node("tip", translation=[0.0, 1.0, 0.0])
+    matrix = [2.0, 0, 0, 0, 0, 2.0, 0, 0, 0, 0, 2.0, 0, 0, 1.0, 0, 1.0]  # column-major
+    elbow = b.add_node("elbow", matrix=matrix, children=[site])
+    b.add_node("shoulder", children=[elbow])
+    quarter = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]
+    b.add_animation([(elbow, "rotation", b.add_times([0.0, 1.0]), b.add_values([IDENTITY, quarter]), None)])
+    arm = b.write_glb(tmp_path / "arm.glb")
+    allow_issues_of(arm)  # the validator's error for the channel on a matrix node
+    figure = gltf_figure("arm.glb", str(arm), None, [0.0, 1.0])
+    np.testing.assert_allclose(figure.positions[0], [[0, 1, 0], [0, 3, 0]], atol=1e-6)
+    np.testing.assert_allclose(figure.positions[1], [[0, 1, 0], [-2, 1, 0]], atol=1e-6)
+
+
+def test_a_zero_rest_rotation_is_an_error_at_its_node(tmp_path, allow_issues_of):
+    """A zero quaternion turns nothing; the error names the file and node, not 'element 0'."""
+    chain = _chain(tmp_path, {"rotation": [0.0, 0.0, 0.0, 0.0]})
+    allow_issues_of(chain)
+    with pytest.raises(
+        InputDataError, match=r"^\S+chain.glb: /nodes/3/rotation: zero quaternion, no rotation$"
+    ):
+        gltf_figure("chain.glb", str(chain), None, None)
+
+
 def test_a_gltf_figure_takes_a_parents_rotation_and_translation(tmp_path):
     turned = {"rotation": [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)], "translation": [1.0, 0.0, 0.0]}
     figure = gltf_figure("chain.glb", str(_chain(tmp_path, turned)), None, [0.0])
@@ -104,6 +133,42 @@ def test_an_animation_of_single_nodes_has_no_figure_to_draw():
     door = ROOT / "tests" / "data" / "real-gltf" / "khronos" / "BoxAnimated.gltf"
     with pytest.raises(UsageError, match=r"no joint or End Site below.*without --figure"):
         gltf_figure("box", str(door), None, None)
+
+
+def test_a_node_moved_through_khr_animation_pointer_is_refused_not_drawn_still(tmp_path, allow_issues_of):
+    """The elbow bends by a channel, the shoulder turns by a KHR_animation_pointer channel the reader
+    passes through unread: drawn without it the figure would not turn as a player turns it."""
+    b = GltfBuilder()
+    site = b.add_node("tip", translation=[0.0, 1.0, 0.0])
+    elbow = b.add_node("elbow", translation=[0.0, 1.0, 0.0], children=[site])
+    b.add_node("shoulder", children=[elbow])
+    quarter = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]
+    times, turns = b.add_times([0.0, 1.0]), b.add_values([IDENTITY, quarter])
+    b.add_animation([(elbow, "rotation", times, turns, None), (None, "pointer", times, turns, None)])
+    b.json["animations"][0]["channels"][1]["target"]["extensions"] = {
+        "KHR_animation_pointer": {"pointer": "/nodes/2/rotation"}
+    }
+    b.json["extensionsUsed"] = ["KHR_animation_pointer"]
+    arm = b.write_glb(tmp_path / "arm.glb")
+    allow_issues_of(arm)  # the validator's note that it does not check the extension in full
+    with pytest.raises(UnsupportedError, match=r"/animations/0/channels/1: --figure: the channel moves node 2's "
+                       r"rotation through KHR_animation_pointer \(/nodes/2/rotation\)"):  # fmt: skip
+        gltf_figure("arm.glb", str(arm), None, None)
+
+
+def test_a_real_file_animated_through_pointers_only_is_refused_for_that():
+    """Blender's 24_animation_pointer moves its bones only through pointers: not 'moves no node'."""
+    real = (
+        ROOT
+        / "tests"
+        / "data"
+        / "real-gltf"
+        / "blender_io"
+        / "24_animation_pointer"
+        / "24_animation_pointer.gltf"
+    )
+    with pytest.raises(UnsupportedError, match=r"moves node 4's rotation through KHR_animation_pointer"):
+        gltf_figure("p", str(real), None, None)
 
 
 def test_an_unknown_animation_names_those_the_file_has(tmp_path):
@@ -121,6 +186,20 @@ def test_times_default_to_evenly_spaced_poses_and_must_lie_within_the_keys():
         pose_times(clip, [0.5, 2.0, 4.0], "f")
 
 
+def test_a_time_a_rounding_past_an_end_key_is_that_key():
+    """wave.bvh's last frame is 60 * 0.0333333 = 1.999998 s, which the summary line prints as 2 s, and a
+    glTF key is a float32 (50/24 s is stored as 2.08333325...): --at 2 and --at 50/24 name those keys.
+    A rounding (a 4-digit value's, at most half a frame) past an end is the end; beyond, it is refused."""
+    bvh = Clip("b", [Track("n", "rotation", np.arange(61) * 0.0333333, [IDENTITY] * 61)])
+    assert pose_times(bvh, [0.0, 2.0], "f").tolist() == [0.0, 60 * 0.0333333]
+    keys = np.arange(1, 51, dtype=np.float32) / np.float32(24)
+    gltf = Clip("g", [Track("n", "rotation", keys.astype(np.float64), [IDENTITY] * 50)])
+    assert pose_times(gltf, [1 / 24, 50 / 24], "f").tolist() == [float(keys[0]), float(keys[-1])]
+    assert pose_times(bvh, [2.0009], "f").tolist() == [60 * 0.0333333]
+    with pytest.raises(UsageError, match=r"2.002 s outside the animation 'b'"):
+        pose_times(bvh, [2.002], "f")
+
+
 def _walker(axis: int) -> Figure:
     """Two points a bone apart, standing up y, walking 3 along the axis over two poses."""
     positions = np.zeros((2, 2, 3))
@@ -133,6 +212,21 @@ def test_the_view_is_chosen_from_the_side_of_the_walk():
     from quatconv.convert.figure_drawing import choose_view
 
     assert (choose_view(_walker(0), None), choose_view(_walker(2), None)) == ("xy", "zy")
+
+
+def test_a_figure_flat_in_the_view_is_drawn_in_panels_of_a_readable_shape():
+    """A two-bone arm lying along x, turning about y: no height in the xy view. Its panels were 9 times
+    as wide as tall (six of them an image 18,000 pixels wide): now at most 2.5 times, as a tall figure's."""
+    pytest.importorskip("matplotlib")
+    from quatconv.convert.figure_drawing import draw_figure
+
+    turn = np.radians(np.linspace(0, 30, 6))
+    elbow = np.stack([np.cos(turn), np.zeros(6), -np.sin(turn)], axis=1)
+    positions = np.stack([np.zeros((6, 3)), elbow, 2 * elbow], axis=1)
+    arm = Figure("arm", "a", 1, ["shoulder", "elbow", "hand"], [(0, 1), (1, 2)], np.arange(6.0), positions)
+    data = draw_figure(arm, title="arm", view="xy").data
+    width, height = struct.unpack(">II", data[16:24])
+    assert width < 6 * 2.6 * height / 1.1  # six panels side by side, under a title
 
 
 @pytest.mark.parametrize("view", ["xy", "zy", "xz", None])
