@@ -14,7 +14,6 @@
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -118,27 +117,6 @@ def _pick(name: str, animations: list[Any], animation: str | None) -> Any:
     )
 
 
-NODE_POINTER = re.compile(r"/nodes/(\d+)/(translation|rotation|scale)")
-
-
-def _refuse_pointer_motion(doc: Any, chosen: Any) -> None:
-    """The reader passes KHR_animation_pointer channels through unread: one that moves a node would be
-    missing from the figure, which would stand still where a player moves it."""
-    from quatconv.errors import UnsupportedError
-
-    channels = doc.json["animations"][chosen.index]["channels"]
-    for c in chosen.passthrough_channels:
-        target = channels[c]["target"]
-        pointer = ((target.get("extensions") or {}).get("KHR_animation_pointer") or {}).get("pointer")
-        moves = NODE_POINTER.fullmatch(pointer) if isinstance(pointer, str) else None
-        if moves:
-            raise UnsupportedError(
-                f"{doc.at(f'/animations/{chosen.index}/channels/{c}')}: --figure: the channel moves node "
-                f"{moves[1]}'s {moves[2]} through KHR_animation_pointer ({pointer}), which quatconv does not "
-                "read: the figure would stand still where a player moves it"
-            )
-
-
 def _node_order(parent: list[int], children: list[list[int]], top: list[int]) -> list[int]:
     """The nodes parents first (depth first from the top nodes), as world_matrices needs them."""
     order: list[int] = []
@@ -191,11 +169,11 @@ def gltf_figure(name: str, source: Any, animation: str | None, at: Sequence[floa
     """The figure of a glTF/GLB file's animation (the first, or the one named)."""
     from quatconv.convert.bvh_export import joint_hierarchy
     from quatconv.io.gltf.document import node_tree
-    from quatconv.io.gltf.reader import read_gltf_document
+    from quatconv.io.gltf.reader import read_gltf_document, refuse_pointer_motion
 
     doc, animations = read_gltf_document(source)
     chosen = _pick(name, animations, animation)
-    _refuse_pointer_motion(doc, chosen)
+    refuse_pointer_motion(doc, chosen, "--figure", "the figure would stand still where a player moves it")
     clip = chosen.clip
     tracks = {(t.target, t.path): t for t in clip.tracks if t.target is not None and t.path != "weights"}
     if not tracks:

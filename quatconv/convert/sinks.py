@@ -339,6 +339,17 @@ def nodes_by_name(doc: Any) -> dict[str, list[int]]:
     return by_name
 
 
+def _refuse_pointer_motion(read: SourceRead, what: str) -> None:
+    """BVH and CSV output hold the clip alone: a node moved through KHR_animation_pointer would stand
+    still in them (glTF output keeps the channel as it is)."""
+    from quatconv.io.gltf.reader import refuse_pointer_motion
+
+    selected = {index for index, _ in read.clips}
+    for animation in read.animations:
+        if animation.index in selected:
+            refuse_pointer_motion(read.document, animation, what, f"{what} would hold that node still")
+
+
 def _bvh_output(output: str, options: ConvertOptions) -> bool:
     return (options.to or "").lower() == "bvh" or output.lower().endswith(".bvh")
 
@@ -355,6 +366,7 @@ class BvhSink(Sink):
             )
         if not self.read.clips:
             raise InputDataError(f"{self.read.name}: the file has no animations to write as BVH")
+        _refuse_pointer_motion(self.read, "BVH output")
         if len(self.read.clips) > 1:
             raise UsageError(
                 f"{self.read.name}: a BVH holds one animation and {len(self.read.clips)} are selected "
@@ -381,6 +393,8 @@ class CsvSink(Sink):
     def check(self) -> None:
         if not self.read.clips:
             raise InputDataError(f"{self.read.name}: the file has no animations to export to CSV")
+        if self.read.kind == "gltf":
+            _refuse_pointer_motion(self.read, "CSV output")
         if self.read.kind == "gltf" and len(self.read.clips) > 1:
             raise UsageError(
                 f"{self.read.name}: a CSV holds one animation and {len(self.read.clips)} are selected "

@@ -9,6 +9,7 @@ Tracks need no further checks. load_gltf (container.py) reads the file and its b
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any, BinaryIO
@@ -34,6 +35,32 @@ class GltfAnimation:
     index: int
     clip: Clip
     passthrough_channels: list[int]  # channel indices without a node (KHR_animation_pointer)
+
+
+NODE_POINTER = re.compile(r"/nodes/(\d+)/(translation|rotation|scale)")
+"""A KHR_animation_pointer target that moves a node as a channel's target.path would."""
+
+
+def refuse_pointer_motion(doc: GltfDocument, animation: GltfAnimation, what: str, why: str) -> None:
+    """UnsupportedError for the first passed-through channel that moves a node through
+    KHR_animation_pointer: the reader does not read it, so output made from the clip alone (`what`:
+    "--figure", "BVH output") would leave that motion out (`why`). glTF output keeps such channels."""
+    channels = doc.json["animations"][animation.index]["channels"]
+    for c in animation.passthrough_channels:
+        target = channels[c].get("target") if isinstance(channels[c], dict) else None
+        extension = (target.get("extensions") or {}) if isinstance(target, dict) else {}
+        pointer = (
+            (extension.get("KHR_animation_pointer") or {}).get("pointer")
+            if isinstance(extension, dict)
+            else None
+        )
+        moves = NODE_POINTER.fullmatch(pointer) if isinstance(pointer, str) else None
+        if moves:
+            raise UnsupportedError(
+                f"{doc.at(f'/animations/{animation.index}/channels/{c}')}: {what}: the channel moves node "
+                f"{moves[1]}'s {moves[2]} through KHR_animation_pointer ({pointer}), which quatconv does not "
+                f"read: {why}"
+            )
 
 
 @dataclass(frozen=True)
