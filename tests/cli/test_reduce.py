@@ -19,6 +19,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from tests import gltf_readback, spec_eval
 from tests.cli.runner import convert
+from tests.hypothesis_budget import examples
 from tests.paths import REAL_GLTF
 
 pytestmark = pytest.mark.usefixtures("walk_backend")
@@ -336,7 +337,7 @@ def test_max_error_zero_keeps_a_spline_as_it_is(tmp_path, allow_issues_of):
     assert np.allclose(v0, v1, atol=1e-7)
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)
+@settings(max_examples=examples(60), deadline=None, derandomize=True)
 @given(
     steps=hnp.arrays(np.float64, st.tuples(st.integers(2, 60), st.just(3)), elements=st.floats(-0.6, 0.6)),
     gaps=st.lists(st.floats(0.005, 0.5), min_size=59, max_size=59),

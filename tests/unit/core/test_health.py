@@ -21,6 +21,7 @@ from quatconv.core.health import (
     track_health,
 )
 from quatconv.core.model import Track
+from tests.hypothesis_budget import examples
 from tests.paths import ROOT
 
 
@@ -129,7 +130,7 @@ quaternion = st.lists(st.floats(-1, 1, allow_nan=False), min_size=4, max_size=4)
 )
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(st.lists(quaternion, min_size=2, max_size=12), st.data())
 def test_signs_change_flips_but_not_steps(keys, data):
     keys = np.asarray(keys)

@@ -26,6 +26,7 @@ from quatconv.core.motion import (
     turning_segments,
 )
 from quatconv.core.rotations import from_euler, from_rotvec
+from tests.hypothesis_budget import examples
 
 TAIT_BRYAN = ["xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]
 
@@ -93,7 +94,7 @@ def test_step_bound_euler_bounds_the_rotation_of_every_sub_step(seq):
     assert np.degrees((path[0].inv() * path[-1]).magnitude()) <= bound + 1e-9
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(
     st.lists(st.floats(-20, 20, allow_nan=False), min_size=6, max_size=6),
 )

@@ -21,6 +21,7 @@ from quatconv.core.reduce import reduce_clip, reduce_clip_with_stats, reduce_tra
 from quatconv.core.rotations import from_rotvec, make_continuous
 from quatconv.errors import UsageError
 from tests import spec_eval
+from tests.hypothesis_budget import examples
 
 pytestmark = pytest.mark.usefixtures("walk_backend")
 
@@ -226,7 +227,7 @@ def test_the_bound_holds_for_the_stored_values():
         reduce_track(source, max_error_deg=1e-4, store=short_storage)
 
 
-@settings(max_examples=40, deadline=None, derandomize=True)
+@settings(max_examples=examples(40), deadline=None, derandomize=True)
 @given(
     steps=hnp.arrays(np.float64, st.tuples(st.integers(2, 120), st.just(3)), elements=st.floats(-0.3, 0.3)),
     gaps=st.lists(st.floats(0.001, 2.0), min_size=119, max_size=119),

@@ -37,8 +37,9 @@ from quatconv.core.rotations import (
     rotate_vectors,
 )
 from quatconv.errors import InputDataError, RotationValueError
+from tests.hypothesis_budget import examples
 
-PROPERTY = settings(max_examples=200, deadline=None, derandomize=True, database=None)
+PROPERTY = settings(max_examples=examples(200), deadline=None, derandomize=True, database=None)
 
 TAIT_BRYAN = [s for s in EULER_SEQUENCES if s[0].lower() != s[2].lower()]
 PROPER = [s for s in EULER_SEQUENCES if s[0].lower() == s[2].lower()]

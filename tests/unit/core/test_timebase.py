@@ -31,6 +31,7 @@ from quatconv.core.timebase import (
     to_seconds,
 )
 from quatconv.errors import InputDataError, RotationValueError
+from tests.hypothesis_budget import examples
 
 EPOCH_NS = 1_700_000_000_000_000_000
 KEYS = 6000  # 60 s at 100 Hz
@@ -322,7 +323,7 @@ def test_sort_leaves_sorted_input_alone():
     assert order_rows(times, groups, sort=True).tolist() == list(range(150))
 
 
-@settings(derandomize=True, max_examples=200, deadline=None)
+@settings(derandomize=True, max_examples=examples(200), deadline=None)
 @given(st.lists(st.tuples(st.integers(0, 2), st.integers(0, 5)), max_size=30))
 def test_sort_property(rows):
     groups = np.array([g for g, _ in rows], dtype=np.int64)
@@ -436,7 +437,7 @@ def duplicate_oracle(times, groups, values, policy):
     return kept, out
 
 
-@settings(derandomize=True, max_examples=200, deadline=None)
+@settings(derandomize=True, max_examples=examples(200), deadline=None)
 @given(
     st.lists(st.tuples(st.integers(0, 2), st.integers(0, 4), st.integers(-8, 8)), max_size=25),
     st.sampled_from(["first", "last", "mean"]),

@@ -24,6 +24,7 @@ from quatconv.core import walk_backend as _walk_backend
 from quatconv.core.interpolate import NLERP_ANGLE
 from quatconv.core.reduce import MAX_KEY_ANGLE_DEG
 from quatconv.core.rotations import from_rotvec, make_continuous
+from tests.hypothesis_budget import examples
 
 C = _walk_backend.load("c")
 NUMPY = _walk_backend.load("numpy")
@@ -373,7 +374,9 @@ def random_cases(draw: st.DrawFn) -> Case:
     return replace(c, min_dot=min_dot, nlerp_phi=nlerp_phi)
 
 
-@settings(max_examples=400, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=examples(400), deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(c=random_cases())
 def test_hypothesis_tracks(c):
     assert_same_walk(c)

@@ -25,6 +25,7 @@ from quatconv.core.wraps import (
     find_wraps,
     unwrap,
 )
+from tests.hypothesis_budget import examples
 
 HALF = {"degrees": 180.0, "radians": math.pi}
 
@@ -248,7 +249,7 @@ def test_huge_and_non_finite_values_are_no_wraps():
     assert found.steps.size == 0
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=examples(80), deadline=None)
 @given(
     st.lists(st.floats(-2000, 2000, allow_nan=False), min_size=2, max_size=40),
     st.sampled_from(["auto", "always"]),

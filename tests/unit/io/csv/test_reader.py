@@ -17,6 +17,7 @@ from quatconv.io.csv.reader import CsvInfo
 from quatconv.io.csv.table import read_table
 from quatconv.io.csv.text import CsvSource
 from quatconv.options import ConvertOptions, CsvReading, MotionOptions
+from tests.hypothesis_budget import examples
 
 
 def read(text: str | bytes, on_warning=None, **kw):
@@ -187,7 +188,9 @@ def test_fixture_files_read(fixtures_dir):
 number = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
 
 
-@settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=examples(60), deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(
     st.lists(st.tuples(number, number, number), min_size=1, max_size=30),
     st.sampled_from([",", ";", "\t", " ", "   ", " \t"]),  # the last three: whitespace-separated
@@ -257,7 +260,9 @@ def test_an_integer_nanosecond_log_keeps_its_spacing():
 node_name = st.sampled_from(["hips", "spine", "arm.L", "Joint 2", "a", "mixamorig:Head"])
 
 
-@settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=examples(60), deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(
     st.lists(
         st.tuples(
@@ -298,7 +303,9 @@ def test_fast_and_careful_parsers_agree_with_a_node_column(rows, node_at, delimi
 extra_cell = st.one_of(number.map(repr), st.sampled_from(["ok", "status 3", "", "-", "1e5"]))
 
 
-@settings(max_examples=80, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=examples(80), deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(
     st.lists(st.tuples(node_name, number, number, number, extra_cell, extra_cell), min_size=1, max_size=30),
     st.permutations(["time", "qx", "qy", "qz", "qw", "extra", "more", "node"]),

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from quatconv import InputDataError, read_csv_with_info
 from quatconv.io.csv import text
+from tests.hypothesis_budget import examples
 
 MEMORY_PER_BYTE = 6  # peak memory of a read over the file's size; the old reader took 33-39 here
 
@@ -73,7 +74,7 @@ def test_many_columns_of_one_name_are_listed_a_few_at_a_time():
 CELLS = st.text(alphabet='a,"; ', max_size=40)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(300), deadline=None)
 @given(line=CELLS, run=st.integers(1, 6), delimiter=st.sampled_from([",", ";"]))
 def test_runs_of_cells_join_to_the_cells_of_the_whole_line(line, run, delimiter):
     original = text.RUN_CHARS

@@ -24,6 +24,7 @@ from quatconv.errors import UnsupportedError
 from quatconv.io.csv.reader import read_csv
 from quatconv.io.csv.writer import format_csv, format_numbers, rotation_columns, tabulate
 from quatconv.options import CsvReading, MotionOptions
+from tests.hypothesis_budget import examples
 
 ROUND_TRIP_DEG = 1e-6
 """Bound on the angle between a written and a read-back rotation (float64 text); measured ~1e-12."""
@@ -95,7 +96,7 @@ def test_every_representation_reads_back_to_the_same_clip(rotation, euler, degre
     np.testing.assert_array_equal(track(back, "b", "scale").values, 1.0)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),
     n=st.integers(1, 30),
