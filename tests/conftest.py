@@ -30,7 +30,6 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
-from _pytest.mark.expression import Expression
 
 from tests import hypothesis_budget
 from tests.paths import FIXTURES, REAL_GLTF, TESTS, THREE_PACKAGE, VALIDATOR_PACKAGE
@@ -46,15 +45,7 @@ def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line(
         "markers", "walk_c_only: a walk_backend test that runs on the compiled walk only (the test says why)"
     )
-    hypothesis_budget.FAST_TIER = slow_tests_deselected(config.getoption("markexpr"))
-
-
-def slow_tests_deselected(markexpr: str) -> bool:
-    """Whether a -m expression leaves out a test marked slow (`make test-fast`'s "not slow"): the fast
-    tier, whose hypothesis tests draw fewer examples (tests/hypothesis_budget.py)."""
-    if not markexpr:
-        return False
-    return not Expression.compile(markexpr).evaluate(lambda name, /, **kwargs: name == "slow")
+    hypothesis_budget.FAST_TIER = hypothesis_budget.slow_tests_deselected(config.getoption("markexpr"))
 
 
 WALK_BACKENDS = ("c", "numpy")

@@ -10,11 +10,20 @@ decorators call examples() at import time).
 
 from __future__ import annotations
 
+from _pytest.mark.expression import Expression
+
 FAST_SHARE = 4
 FAST_MINIMUM = 10
 
 FAST_TIER = False
-"""True in a run that deselects the slow tests (tests/conftest.py decides it from the -m expression)."""
+"""True in a run that deselects the slow tests (tests/conftest.py sets it with slow_tests_deselected)."""
+
+
+def slow_tests_deselected(markexpr: str) -> bool:
+    """Whether a -m expression leaves out a test marked slow, as `make test-fast`'s "not slow" does."""
+    if not markexpr:
+        return False
+    return not Expression.compile(markexpr).evaluate(lambda name, /, **kwargs: name == "slow")
 
 
 def examples(full: int) -> int:

@@ -10,6 +10,7 @@ conftest.checks(): when Node is installed or QUATCONV_REQUIRE_NODE=1. tests/e2e 
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 from tests.paths import TESTS
@@ -25,7 +26,9 @@ FAST_FILES = sorted((TESTS / "unit").rglob("*.py")) + sorted((TESTS / "cli").rgl
 CONFTESTS = [TESTS / "conftest.py", *(p for p in FAST_FILES if p.name == "conftest.py")]
 
 
+@functools.cache
 def parse(path: Path) -> ast.Module:
+    """The file's tree, parsed once for all the checks here (they read it and never change it)."""
     return ast.parse(path.read_text(), str(path))
 
 

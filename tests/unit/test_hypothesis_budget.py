@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from tests import hypothesis_budget
-from tests.conftest import slow_tests_deselected
+from tests.hypothesis_budget import slow_tests_deselected
 
 
 @pytest.mark.parametrize(
