@@ -15,7 +15,7 @@ The tiers (tests/unit, tests/cli, tests/e2e) differ only in what happens without
   it) makes the checks mandatory there too: a missing validator or three.js is then an error, not a pass.
 
 Nothing here starts a process or imports a module that does unless a test needs the check
-(tests/e2e/test_tiers.py holds the fixture layer to that).
+(tests/cli/test_tiers.py holds the fixture layer to that).
 """
 
 from __future__ import annotations
@@ -165,20 +165,24 @@ def _inherited_issues() -> Counter:
 
 
 @pytest.fixture(autouse=True)
-def _validate_written_gltf(request: pytest.FixtureRequest, tmp_path: Path, _inherited_issues: Counter):
+def _validate_written_gltf(request: pytest.FixtureRequest, _inherited_issues: Counter):
     """Every glTF/GLB a test leaves in its tmp_path goes through the real validator, and every one that
     quatconv wrote is played in three.js and compared with quatconv's sampler (tests/consumer.py), as
     checks() says for the test's tier.
 
-    Requesting tmp_path here makes it outlive this fixture's teardown, which is where the check runs.
+    Only a test that uses tmp_path (itself or through its fixtures) can leave a file there. For it, and
+    when a validator runs, tmp_path is asked for here, which makes it outlive this fixture's teardown,
+    where the check runs; the others get no folder made for them (about 0.6 ms each, thousands of times).
     """
     validate, play = checks(request.node)
     validator = request.getfixturevalue("validator") if validate else None
     three_player = request.getfixturevalue("three_player") if play else None
     STATS["unvalidated"] += not validate
     STATS["unplayed"] += not play
+    wrote_there = validator is not None and "tmp_path" in request.fixturenames
+    tmp_path = request.getfixturevalue("tmp_path") if wrote_there else None
     yield
-    if request.node.get_closest_marker("no_validate") or validator is None:
+    if request.node.get_closest_marker("no_validate") or tmp_path is None:
         return
     for path in gltf_files(tmp_path):
         validator.assert_valid(path, _inherited_issues)
