@@ -41,8 +41,23 @@ def test_a_named_format_reads_its_export_as_recognition_does(tmp_path, name):
     assert (tmp_path / "named.glb").read_bytes() == (tmp_path / "recognised.glb").read_bytes()
 
 
-@pytest.mark.parametrize("command", ["inspect", "plot"])
-@pytest.mark.parametrize("name", EXPORTS)
+# plot reads with read_keyframes and the reading options of inspect, whose run for every name is in the
+# fast tier; plot then draws a matplotlib figure (0.3 to 0.8 s each). So one name checks plot's --format
+# in `make test-fast`, and the other names' plots are marked slow: `make test` plots every name.
+PLOT_IN_THE_FAST_TIER = "sensorlog"
+COMMANDS_AND_NAMES = [
+    pytest.param(
+        command,
+        name,
+        id=f"{name}-{command}",
+        marks=[pytest.mark.slow] if command == "plot" and name != PLOT_IN_THE_FAST_TIER else [],
+    )
+    for name in EXPORTS
+    for command in ("inspect", "plot")
+]
+
+
+@pytest.mark.parametrize(("command", "name"), COMMANDS_AND_NAMES)
 def test_inspect_and_plot_take_every_format_name(tmp_path, command, name):
     fixture, extra, said = EXPORTS[name]
     out = ("-o", tmp_path / "plot.png") if command == "plot" else ()
