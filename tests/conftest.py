@@ -31,7 +31,7 @@ from types import ModuleType
 
 import pytest
 
-from tests import hypothesis_budget
+from tests import fast_tier
 from tests.paths import FIXTURES, REAL_GLTF, TESTS, THREE_PACKAGE, VALIDATOR_PACKAGE
 
 REQUIRE_NODE = os.environ.get("QUATCONV_REQUIRE_NODE") == "1"
@@ -45,7 +45,7 @@ def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line(
         "markers", "walk_c_only: a walk_backend test that runs on the compiled walk only (the test says why)"
     )
-    hypothesis_budget.FAST_TIER = hypothesis_budget.slow_tests_deselected(config.getoption("markexpr"))
+    fast_tier.ON = fast_tier.slow_tests_deselected(config.getoption("markexpr"))
 
 
 WALK_BACKENDS = ("c", "numpy")

@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from tests import gltf_readback, spec_eval
 from tests.cli.runner import convert
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples
 from tests.paths import REAL_GLTF
 
 pytestmark = pytest.mark.usefixtures("walk_backend")

@@ -21,7 +21,7 @@ from quatconv.core.health import (
     track_health,
 )
 from quatconv.core.model import Track
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples
 from tests.paths import ROOT
 
 

@@ -19,7 +19,7 @@ import quatconv.core.interpolate as interpolate
 from quatconv.core.interpolate import GRID_MARGIN_FRAMES, frame_times, resample, resample_clip, sample, slerp
 from quatconv.core.model import Clip, Track
 from quatconv.core.rotations import angle_between
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples
 
 PROPERTY = settings(max_examples=examples(200), deadline=None, derandomize=True, database=None)
 

@@ -26,7 +26,7 @@ from quatconv.core.motion import (
     turning_segments,
 )
 from quatconv.core.rotations import from_euler, from_rotvec
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples
 
 TAIT_BRYAN = ["xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]
 

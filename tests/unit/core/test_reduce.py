@@ -21,7 +21,7 @@ from quatconv.core.reduce import reduce_clip, reduce_clip_with_stats, reduce_tra
 from quatconv.core.rotations import from_rotvec, make_continuous
 from quatconv.errors import UsageError
 from tests import spec_eval
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples
 
 pytestmark = pytest.mark.usefixtures("walk_backend")
 

@@ -37,7 +37,7 @@ from quatconv.core.rotations import (
     rotate_vectors,
 )
 from quatconv.errors import InputDataError, RotationValueError
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples
 
 PROPERTY = settings(max_examples=examples(200), deadline=None, derandomize=True, database=None)
 

@@ -31,7 +31,7 @@ from quatconv.core.timebase import (
     to_seconds,
 )
 from quatconv.errors import InputDataError, RotationValueError
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples
 
 EPOCH_NS = 1_700_000_000_000_000_000
 KEYS = 6000  # 60 s at 100 Hz

@@ -24,7 +24,7 @@ from quatconv.core import walk_backend as _walk_backend
 from quatconv.core.interpolate import NLERP_ANGLE
 from quatconv.core.reduce import MAX_KEY_ANGLE_DEG
 from quatconv.core.rotations import from_rotvec, make_continuous
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples, keys
 
 C = _walk_backend.load("c")
 NUMPY = _walk_backend.load("numpy")
@@ -185,10 +185,14 @@ ROTATION_LIMITS = {"zero": 0.0, "tiny": chord(1e-5), "fine": chord(0.05), "coars
 VECTOR_LIMITS = {"zero": 0.0, "tiny": 1e-12, "fine": 1e-3, "coarse": 0.05, "huge": 1e9}
 
 
+# keys(): the fast tier walks half as many keys (tests/fast_tier.py), `make test` all of them. The size
+# is not the point of these tests: either way candidates run from 3 points to thousands, past
+# PRESCREEN_MIN_POINTS and PYTHON_MAX_POINTS (the numpy walk's ways for long candidates) and under
+# CHUNK_POINTS, whose chunks the 40,000 keys below and the CHUNK_POINTS knob reach.
 @pytest.mark.parametrize("bound", sorted(ROTATION_LIMITS))
 @pytest.mark.parametrize("kind", KINDS)
 def test_seeded_tracks_keep_the_same_keys_with_the_same_errors(kind, bound):
-    times, values, rotation, step = track(kind, 3000, seed=len(kind))
+    times, values, rotation, step = track(kind, keys(3000), seed=len(kind))
     limit = (ROTATION_LIMITS if rotation else VECTOR_LIMITS)[bound]
     kept = assert_same_walk(case(times, values, rotation, step, limit))
     if bound == "zero" and kind == "noisy":
@@ -205,7 +209,7 @@ def test_seeded_tracks_keep_the_same_keys_with_the_same_errors(kind, bound):
 @pytest.mark.parametrize("kind", ["smooth", "jitter", "holds", "half-turns"])
 def test_step_limits_and_nlerp_thresholds(kind, min_dot, nlerp_phi):
     # nlerp_phi 0.05 mixes slerp and normalized lerp among the segments of one batch; 10 is lerp only.
-    times, values, rotation, step = track(kind, 2000, seed=3)
+    times, values, rotation, step = track(kind, keys(2000), seed=3)
     for limit in (chord(0.05), chord(5.0), 2.0):
         assert_same_walk(case(times, values, rotation, step, limit, min_dot=min_dot, nlerp_phi=nlerp_phi))
 
@@ -246,7 +250,7 @@ def test_how_the_numpy_walk_works_does_not_change_what_it_keeps(monkeypatch, kno
     for name, value in knobs.items():
         monkeypatch.setattr(_walk_numpy, name, value)
     for kind in ("jitter", "holds", "half-turns", "step-rotation", "translation", "weights2"):
-        times, values, rotation, step = track(kind, 600, seed=7)
+        times, values, rotation, step = track(kind, keys(600), seed=7)
         for limit in (chord(0.05), 2.0) if rotation else (1e-3, 1e9):
             assert_same_walk(case(times, values, rotation, step, limit, nlerp_phi=0.02))
     for c in ieee_cases():

@@ -25,7 +25,7 @@ from quatconv.core.wraps import (
     find_wraps,
     unwrap,
 )
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples
 
 HALF = {"degrees": 180.0, "radians": math.pi}
 

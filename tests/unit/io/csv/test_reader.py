@@ -17,7 +17,7 @@ from quatconv.io.csv.reader import CsvInfo
 from quatconv.io.csv.table import read_table
 from quatconv.io.csv.text import CsvSource
 from quatconv.options import ConvertOptions, CsvReading, MotionOptions
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples
 
 
 def read(text: str | bytes, on_warning=None, **kw):

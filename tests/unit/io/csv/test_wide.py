@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from quatconv import InputDataError, read_csv_with_info
 from quatconv.io.csv import text
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples
 
 MEMORY_PER_BYTE = 6  # peak memory of a read over the file's size; the old reader took 33-39 here
 

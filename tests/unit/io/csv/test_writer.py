@@ -24,7 +24,7 @@ from quatconv.errors import UnsupportedError
 from quatconv.io.csv.reader import read_csv
 from quatconv.io.csv.writer import format_csv, format_numbers, rotation_columns, tabulate
 from quatconv.options import CsvReading, MotionOptions
-from tests.hypothesis_budget import examples
+from tests.fast_tier import examples
 
 ROUND_TRIP_DEG = 1e-6
 """Bound on the angle between a written and a read-back rotation (float64 text); measured ~1e-12."""
