@@ -60,9 +60,12 @@ test: $(VENV)/.installed-test $(VALIDATOR) $(THREE)
 
 # The unit and cli tiers, without npm: they validate their glTF outputs only if the validator and
 # three.js happen to be installed (tests/cli/test_tiers.py holds them to starting no process). Tests
-# marked slow (a million keys through the numpy walk) run in `make test` only.
+# marked slow (a million keys through the numpy walk) run in `make test` only, and the others draw fewer
+# hypothesis examples on shorter seeded tracks (tests/fast_tier.py). PYTHONDONTWRITEBYTECODE is cleared:
+# pytest keeps its assert-rewritten test modules in __pycache__ only when it may write bytecode, and
+# without them every run rewrites the 190 modules again (about 3.5 s).
 test-fast: $(VENV)/.installed-test
-	$(BIN)/python -m pytest tests/unit tests/cli -q -m "not slow"
+	PYTHONDONTWRITEBYTECODE= $(BIN)/python -m pytest tests/unit tests/cli -q -m "not slow"
 
 # The picture in docs/plot.md: the arm fixture against its conversion resampled at 3 fps (`make docs/plot.png`).
 docs/plot.png: fixtures/arm_quat.csv quatconv/convert/plotting.py quatconv/core/curves.py | $(VENV)/.installed-test
