@@ -194,8 +194,8 @@ def test_mesh_none_and_mesh_file(tmp_path):
     with_mesh = tmp_path / "tetra.glb"
     result = convert(src, "-o", str(with_mesh), "--euler", "XYZ", "--degrees", "--mesh", str(obj))
     assert result.exit_code == 0, result.output
-    doc = gltf_readback.load(with_mesh)
-    positions = gltf_readback.accessor(doc, with_mesh, doc.meshes[0].primitives[0].attributes.POSITION)
+    doc = gltf_readback.document(with_mesh)
+    positions = gltf_readback.accessor(doc, doc.json["meshes"][0]["primitives"][0]["attributes"]["POSITION"])
     assert positions.shape == (4, 3)
     missing = convert(src, "-o", str(tmp_path / "x.glb"), "--euler", "XYZ", "--degrees", "--mesh", "nope.stl")
     assert missing.exit_code == 2 and "nope.stl" in missing.stderr

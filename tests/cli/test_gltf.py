@@ -35,15 +35,15 @@ def _json(path: Path) -> dict:
 
 def _resolved(path: Path) -> tuple[list, list]:
     """Meshes and skins with each accessor index replaced by (type, componentType, data rounded to 6
-    decimals): renumbering-proof. One pygltflib load (its parse is most of these tests' time)."""
-    doc = gltf_readback.load(path)
+    decimals): renumbering-proof."""
+    doc = gltf_readback.document(path)
     document = _json(path)
     meshes, skins = document.get("meshes", []), document.get("skins", [])
 
     def resolve(index: int):
-        acc = doc.accessors[index]
-        data = gltf_readback.accessor(doc, path, index).round(6) + 0.0  # + 0.0: -0.0 becomes 0.0
-        return (acc.type, acc.componentType, data.shape, data.tobytes())
+        acc = doc.json["accessors"][index]
+        data = gltf_readback.accessor(doc, index).round(6) + 0.0  # + 0.0: -0.0 becomes 0.0
+        return (acc["type"], acc["componentType"], data.shape, data.tobytes())
 
     for mesh in meshes:
         for primitive in mesh["primitives"]:
@@ -203,13 +203,12 @@ def test_animation_pointer_channels_pass_through(tmp_path, allow_issues_of):
     assert convert(str(source), "-o", str(out), "--fps", "30").exit_code == 0
     before, after = _json(source)["animations"][0], _json(out)["animations"][0]
     assert [c["target"] for c in after["channels"]] == [c["target"] for c in before["channels"]]
-    src_doc, out_doc = gltf_readback.load(source), gltf_readback.load(out)
+    src_doc, out_doc = gltf_readback.document(source), gltf_readback.document(out)
     for c_before, c_after in zip(before["channels"], after["channels"], strict=True):
         s_before, s_after = before["samplers"][c_before["sampler"]], after["samplers"][c_after["sampler"]]
         for key in ("input", "output"):
             np.testing.assert_array_equal(
-                gltf_readback.accessor(src_doc, source, s_before[key]),
-                gltf_readback.accessor(out_doc, out, s_after[key]),
+                gltf_readback.accessor(src_doc, s_before[key]), gltf_readback.accessor(out_doc, s_after[key])
             )
 
 
