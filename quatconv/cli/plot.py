@@ -133,7 +133,9 @@ def plot_command(
         _plot_figure(input, output, animation, at, None if view.lower() == "auto" else view.lower(),
                      figure=figure, compare=compare, only=only, length_unit=options.get("length_unit"))  # fmt: skip
         return
-    clip, name = _pick(read_keyframes(input, options, motion=MotionOptions()), animation)
+    data = read_keyframes(input, options, motion=MotionOptions())
+    clip, name = _pick(data, animation)
+    referenced = [(path, f"a file {name} references") for path in data.references]
     tracks = rotation_tracks(clip, only)
     if not only and len(tracks) > MAX_NODES:
         click.echo(
@@ -144,7 +146,9 @@ def plot_command(
     others = []
     labels = (name, "")
     if compare:
-        other_clip, other_name = _pick(read_keyframes(compare, options, motion=MotionOptions()), animation)
+        other = read_keyframes(compare, options, motion=MotionOptions())
+        other_clip, other_name = _pick(other, animation)
+        referenced += [(path, f"a file {other_name} references") for path in other.references]
         others = [t for t in other_clip.tracks if t.path == "rotation"]
         labels = (name, other_name)
         unmatched = sorted({t.node for t in tracks} - {t.node for t in others})
@@ -155,6 +159,7 @@ def plot_command(
     title = f"{name} vs {labels[1]}" if compare else name
     image_format = os.path.splitext(output)[1].lower()[1:]
     result = plot_rotations(tracks, title=title, image_format=image_format, others=others, labels=labels)
+    check_target(output, referenced)  # a model's texture is no place for its plot
     ((_, size),) = write_files_atomically([(output, [result.data])])
     compared = ""
     if result.worst_error is not None:
@@ -184,7 +189,7 @@ def _plot_figure(
     from quatconv.convert.posing import bvh_figure, gltf_figure
     from quatconv.convert.sources import input_kind
     from quatconv.errors import UsageError
-    from quatconv.io.atomic import write_files_atomically
+    from quatconv.io.atomic import check_target, write_files_atomically
     from quatconv.io.gltf.writer import format_size
     from quatconv.io.source import open_once
 
@@ -216,6 +221,7 @@ def _plot_figure(
         )
     image_format = os.path.splitext(output)[1].lower()[1:]
     drawn = draw_figure(posed, title=f"{name}: {posed.animation}", view=view, image_format=image_format)
+    check_target(output, [(path, f"a file {name} references") for path in posed.references])
     ((_, size),) = write_files_atomically([(output, [drawn.data])])
     first, last = float(posed.times.min()), float(posed.times.max())  # --at's times come in any order
     when = (

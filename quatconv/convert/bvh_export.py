@@ -82,7 +82,7 @@ def bvh_euler(given: str | None) -> str:
     return seq if seq.isupper() else seq[::-1].upper()
 
 
-def _rest(doc: Any, index: int) -> Rest:
+def rest_transform(doc: Any, index: int) -> Rest:
     from quatconv.io.gltf.edit import decompose_matrix
 
     node = doc.items("nodes")[index]
@@ -261,7 +261,7 @@ def _above(doc: Any, chain: list[int]) -> tuple[np.ndarray, np.ndarray]:
     """The transform (translation, rotation) of a ROOT's unanimated parents, top first; no scale."""
     translation, rotation = np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0])
     for node in chain:
-        rest = _rest(doc, node)
+        rest = rest_transform(doc, node)
         _check_scale(doc, node, rest, None)
         translation = translation + rotations.rotate_vectors(rotation, rest.translation)
         rotation = rotations.multiply(rotation, rest.rotation)
@@ -273,7 +273,7 @@ def _joint_motion(
 ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     """(OFFSET, translation at each frame or None when it is the OFFSET throughout, rotations) in metres,
     a ROOT's in its top parent's frame."""
-    rest = _rest(doc, node)
+    rest = rest_transform(doc, node)
     _check_scale(doc, node, rest, tracks.get("scale"))
     n = times.size
     q = sample(tracks["rotation"], times) if "rotation" in tracks else np.tile(rest.rotation, (n, 1))
@@ -321,7 +321,14 @@ def bvh_from_gltf(doc: Any, clip: Clip, options: Any, events: Events, index: int
         )
         for site in hierarchy.end_sites[node]:
             nodes.append(
-                BvhNode("End Site", None, position, _written(_rest(doc, site).translation / metres), (), 0)
+                BvhNode(
+                    "End Site",
+                    None,
+                    position,
+                    _written(rest_transform(doc, site).translation / metres),
+                    (),
+                    0,
+                )
             )
     motion = np.concatenate(columns, axis=1)
     return BvhFile(clip.name, tuple(nodes), frame_time, motion, np.zeros(times.size, dtype=np.int64))

@@ -59,6 +59,7 @@ class KeyframeFile:
     # same tracks in the same order, keys added for turns included), and a CSV's full-turn steps
     converted: list[Clip] = field(default_factory=list)
     full_turns: list[Any] = field(default_factory=list)  # core.motion.FullTurns
+    references: list[str] = field(default_factory=list)  # glTF: the files its buffers and images name
 
 
 def _source(path: str) -> tuple[str, Any, bytes]:
@@ -173,7 +174,7 @@ def _read_gltf(name: str, source: Any) -> KeyframeFile:
         f"glTF{' (GLB)' if doc.binary else ''}, {_plural(len(animations), 'animation')}, "
         f"{_plural(channels, 'channel')} on {_plural(nodes, 'node')}"
     )
-    return KeyframeFile(
+    data = KeyframeFile(
         name,
         "glb" if doc.binary else "gltf",
         read_as,
@@ -181,6 +182,8 @@ def _read_gltf(name: str, source: Any) -> KeyframeFile:
         [a.index for a in animations],
         stored_all,
     )
+    data.references = [str(path) for path in doc.referenced_files()]
+    return data
 
 
 def _plural(n: int, word: str) -> str:

@@ -43,6 +43,7 @@ class Figure:
     bones: list[tuple[int, int]]  # (from point, to point)
     times: np.ndarray
     positions: np.ndarray
+    references: tuple[str, ...] = ()  # the files a glTF's buffers and images name (not to be drawn over)
 
 
 def pose_times(clip: Clip, at: Sequence[float] | None, where: str) -> np.ndarray:
@@ -200,4 +201,5 @@ def gltf_figure(name: str, source: Any, animation: str | None, at: Sequence[floa
     if not bones:
         raise _no_bones(name, clip, names)
     positions = world[:, [place[n] for n in points]]
-    return Figure(name, clip.name, len(animations), names, bones, times, positions)
+    references = tuple(map(str, doc.referenced_files()))
+    return Figure(name, clip.name, len(animations), names, bones, times, positions, references)

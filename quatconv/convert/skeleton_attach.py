@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from quatconv.convert.report import Events, FilesRead, ReadNote
@@ -37,6 +37,7 @@ class AttachPlan:
     mapped: int
     positions_left_out: list[str]
     no_node: list[str]
+    turned_between: list[str] = field(default_factory=list)  # W-BVH-REST-TURN messages
 
 
 def _joint_label(name: str, node_map: dict[str, str]) -> str:
@@ -88,7 +89,7 @@ def plan_attach(
             "each joint needs a node of its own",
             param="node_map",
         )
-    _check_hierarchy(model, doc, skeleton, targets)
+    turned = _check_hierarchy(model, doc, skeleton, targets)
     roots = {skeleton.names[j] for j in skeleton.roots()}
     left_out = (
         []
@@ -96,29 +97,64 @@ def plan_attach(
         else [t.node for t in clip.tracks if t.path == "translation" and t.node not in roots]
     )
     mapped = sum(name in node_map for name in targets)
-    return AttachPlan(targets, mapped, left_out, no_node)
+    return AttachPlan(targets, mapped, left_out, no_node, turned)
 
 
-def _check_hierarchy(model: str, doc: Any, skeleton: Any, targets: dict[str, int]) -> None:
+def _turned(model: str, doc: Any, between: list[int], lower: str, upper: str) -> list[str]:
+    """W-BVH-REST-TURN messages for the nodes between two joints' nodes that turn or scale: the model's
+    rest pose keeps them, so every bone below is turned from the BVH's pose by that much."""
+    from quatconv.convert.bvh_export import UNIT_SCALE_TOLERANCE, rest_transform
+    from quatconv.core.rotations import angle_between
+
+    found = []
+    for node in between:
+        rest = rest_transform(doc, node)
+        degrees = float(angle_between(rest.rotation, [0.0, 0.0, 0.0, 1.0], degrees=True))
+        scaled = float(abs(rest.scale - 1.0).max()) > UNIT_SCALE_TOLERANCE
+        if degrees > REST_TURN_TOLERANCE_DEG or scaled:
+            name = doc.items("nodes")[node].get("name")
+            what = " and ".join(
+                ([f"a rest rotation of {degrees:.3g} degrees"] if degrees > REST_TURN_TOLERANCE_DEG else [])
+                + ([f"a scale of {rest.scale.tolist()}"] if scaled else [])
+            )
+            found.append(
+                f"{model}: /nodes/{node}{f' ({quoted(name)})' if isinstance(name, str) else ''}, between the "
+                f"nodes of {quoted(upper)} and {quoted(lower)}, has {what}, which the BVH's skeleton does not: "
+                f"{quoted(lower)} and the bones below it move as the BVH's turned by it"
+            )
+    return found
+
+
+REST_TURN_TOLERANCE_DEG = 1e-4
+"""A node between two joints' nodes with a rest rotation under this (degrees) turns nothing: float32's
+rounding of an identity."""
+
+
+def _check_hierarchy(model: str, doc: Any, skeleton: Any, targets: dict[str, int]) -> list[str]:
     """Each placed joint's node must be below the node of its nearest placed BVH ancestor, with no other
     joint's node between: a BVH rotation is local to its parent joint, so on a node under another
     joint's node it would turn the wrong bones (a wrong animation, not a different rest pose). Nodes
-    between that no joint is on are allowed (a model's extra bones); End Sites carry no motion."""
+    between that no joint is on are allowed (a model's extra bones); those that turn or scale are
+    returned as W-BVH-REST-TURN messages. End Sites carry no motion."""
     from quatconv.io.gltf.document import node_tree
 
     parent = node_tree(doc)[0]
     joints = {name: node for name, node in targets.items() if not skeleton.leaves[skeleton.index(name)]}
     name_of = {node: name for name, node in joints.items()}
     wrong: list[str] = []
+    turned: list[str] = []
     for name, node in joints.items():
         up = skeleton.parents[skeleton.index(name)]
         while up >= 0 and skeleton.names[up] not in joints:
             up = skeleton.parents[up]
         want = skeleton.names[up] if up >= 0 else None
-        above = parent[node]
+        above, between = parent[node], []
         while above >= 0 and above not in name_of:
+            between.append(above)
             above = parent[above]
         found = name_of.get(above)
+        if found is not None and found == want:
+            turned += _turned(model, doc, between, name, found)
         if found != want:
             under = f"the node of {quoted(found)}" if found else "no joint's node"
             in_bvh = f"in the BVH under {quoted(want)}" if want else "in the BVH a root"
@@ -130,6 +166,7 @@ def _check_hierarchy(model: str, doc: Any, skeleton: Any, targets: dict[str, int
             "is local to its parent joint, so it would turn the wrong bones: name the right nodes with "
             "--node-map JOINT=NODE"
         )
+    return turned
 
 
 def describe_attach(model: str, plan: AttachPlan, skeleton: Any, clip: Clip, bvh_offsets: bool) -> str:
@@ -176,6 +213,8 @@ class SkeletonAttachSink(AttachSink):
         )
         note = describe_attach(model, self.plan, self.read.skeleton, clip, bvh_offsets)
         events.emit(ReadNote(note, clip.key_count))
+        for message in self.plan.turned_between:
+            events.warn("W-BVH-REST-TURN", message)
 
     def rest_of(self, doc: Any) -> Callable[[Track], Any]:
         model_rest = super().rest_of(doc)

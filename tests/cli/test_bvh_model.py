@@ -341,3 +341,25 @@ def test_a_node_no_joint_is_on_may_stand_between_two_joints(tmp_path):
     np.testing.assert_allclose(
         positions[:, : len(parsed.joints)], expected, atol=1e-4 * bvh_oracle.height(moved, CM)
     )
+
+
+def test_a_node_between_two_joints_that_turns_is_warned_about_by_name(tmp_path):
+    """A twist node with a rest rotation of its own stays in the pose: the shin and foot turn by it."""
+    bvh = REAL[0]
+    model = write_model(bvh_oracle.parse(bvh), tmp_path / "rig.gltf")
+    _reparent(model, "LeftLeg", None, between="LeftUpLeg_twist")
+    doc = json.loads(model.read_text())
+    doc["nodes"][-1]["rotation"] = Rotation.from_euler("x", 20, degrees=True).as_quat().tolist()
+    model.write_text(json.dumps(doc))
+    out = tmp_path / "out.glb"
+    result = convert(bvh, "--model", model, "-o", out)
+    assert result.exit_code == 0, result.stderr
+    twist = len(doc["nodes"]) - 1
+    assert (
+        f"Warning: {model}: /nodes/{twist} ('LeftUpLeg_twist'), between the nodes of 'LeftUpLeg' and "
+        "'LeftLeg', has a rest rotation of 20 degrees, which the BVH's skeleton does not: 'LeftLeg' and the "
+        "bones below it move as the BVH's turned by it"
+    ) in result.stderr
+    strict = convert(bvh, "--model", model, "-o", tmp_path / "strict.glb", "--error-on", "W-BVH-REST-TURN")
+    assert strict.exit_code == 3, strict.stderr  # the warning as an error about the input
+    assert not (tmp_path / "strict.glb").exists()

@@ -9,6 +9,7 @@ import pytest
 
 from tests.cli.runner import AsProcess, invoke
 from tests.cli.test_plot import png_size
+from tests.gltf_builder import GltfBuilder
 from tests.paths import FIXTURES, ROOT
 
 pytest.importorskip("matplotlib")  # the test extra installs it; only a bare environment skips
@@ -57,6 +58,29 @@ def test_the_image_is_not_written_over_the_input(tmp_path, figure):
     assert (tmp_path / "walk.png").read_bytes() == glb and [p.name for p in tmp_path.iterdir()] == [
         "walk.png"
     ]
+
+
+@pytest.mark.parametrize("figure", [["--figure"], []])
+def test_the_image_is_not_written_over_a_texture_the_model_names(tmp_path, allow_issues_of, figure):
+    """The path rule: a .gltf's images are files it references, read or not; a plot named like one
+    (walk.png beside walk.gltf) would replace the texture (exit 2, the texture as it was)."""
+    b = GltfBuilder()
+    site = b.add_node("tip", translation=[0.0, 1.0, 0.0])
+    elbow = b.add_node("elbow", translation=[0.0, 1.0, 0.0], children=[site])
+    b.add_node("shoulder", children=[elbow])
+    quarter = [0.0, 0.0, 0.7071068, 0.7071068]
+    b.add_animation(
+        [(elbow, "rotation", b.add_times([0.0, 1.0]), b.add_values([[0, 0, 0, 1.0], quarter]), None)]
+    )
+    b.json["images"] = [{"uri": "walk.png"}]
+    (tmp_path / "walk.png").write_bytes(b"the texture")
+    model = b.write_gltf(tmp_path / "walk.gltf")
+    allow_issues_of(model)  # an image no texture uses, of no format the validator knows
+    result = AsProcess(invoke("plot", "walk.gltf", *figure, "-o", "walk.png", cwd=tmp_path))
+    assert result.returncode == 2, result.stderr
+    assert "walk.png: is a file walk.gltf references" in result.stderr, result.stderr
+    assert (tmp_path / "walk.png").read_bytes() == b"the texture"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["walk.bin", "walk.gltf", "walk.png"]
 
 
 @pytest.mark.parametrize(

@@ -105,6 +105,21 @@ class GltfDocument:
         staged = staged_path(str(path))
         return path if staged == str(path) else Path(staged)
 
+    def referenced_files(self) -> list[Path]:
+        """Every file the document's buffers and images name, read or not: what a command that writes
+        beside the input must not write over (a plot named like the model's texture)."""
+        found: list[Path] = []
+        for key in ("buffers", "images"):
+            for index, item in enumerate(self.items(key)):
+                uri = item.get("uri") if isinstance(item, dict) else None
+                if not isinstance(uri, str) or uri.startswith("data:"):
+                    continue
+                try:
+                    found.append(sandboxed_path(self.folder, uri, self.at(f"/{key}/{index}")))
+                except InputDataError:
+                    continue  # outside the folder or from a stream: never read, so never a target
+        return found
+
 
 def node_tree(doc: GltfDocument) -> tuple[list[int], list[list[int]], list[int]]:
     """(parent of each node, -1 for none; children of each node; the top nodes in order: the scene's,
