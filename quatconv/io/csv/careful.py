@@ -1,19 +1,33 @@
 """The careful parser: line by line with the csv module's rules, the authority on what a CSV means.
 
 It names the line and column of the first problem. The fast parser (fast.py) must agree with it on every
-file it accepts; everything it declines comes here.
+file it accepts; everything it declines comes here. It reads the body a block of lines at a time
+(text.keyframe_blocks) into numpy arrays made for every line the file could hold, its node names as
+numbers into a list of the distinct names: what it holds grows with the rows as numbers, never as a
+Python string or float per line or cell.
 """
 
 from __future__ import annotations
 
 import math
 import re
+from collections.abc import Iterator
+from dataclasses import dataclass
 
 import numpy as np
 
 from quatconv.errors import InputDataError, quoted
-from quatconv.io.csv.header import HeaderCells, Layout
-from quatconv.io.csv.text import RUN_CHARS, CsvSource, cells, normalized, picked_cells, shown
+from quatconv.io.csv.header import HeaderCells, HeaderLine, Layout
+from quatconv.io.csv.text import (
+    RUN_CHARS,
+    CsvSource,
+    cells,
+    keyframe_blocks,
+    line_ends,
+    normalized,
+    picked_cells,
+    shown,
+)
 
 # An integer cell as numpy's int64 parser reads one (fast.parse_integers): sign, ASCII digits, blanks.
 _INTEGER = re.compile(r"[ \t\x0b\x0c]*[+-]?[0-9]+[ \t\x0b\x0c]*")
@@ -21,17 +35,23 @@ _INT64 = (-(2**63), 2**63 - 1)
 _NOT_FINITE = frozenset({"nan", "-nan", "+nan", "inf", "-inf", "+inf", "infinity", "-infinity", "+infinity"})
 
 
-def kept_lines(body_lines: list[str], first_line: int) -> tuple[list[str], list[int]]:
-    """The keyframe lines (neither blank nor comments) and their line numbers."""
-    kept: list[str] = []
-    line_numbers: list[int] = []
-    for offset, text in enumerate(body_lines):
-        stripped = text.strip()
-        if not stripped or stripped.startswith("#"):
-            continue
-        kept.append(text)
-        line_numbers.append(first_line + offset)
-    return kept, line_numbers
+def body_blocks(
+    src: CsvSource, header: HeaderLine, block: int | None = None
+) -> Iterator[tuple[list[str], list[int]]]:
+    """The keyframe lines after the header and their line numbers, a block at a time (keyframe_blocks)."""
+    return keyframe_blocks(src, header.index + 1, header.body_start, block)
+
+
+def kept_line_numbers(src: CsvSource, header: HeaderLine) -> np.ndarray:
+    """The line of each keyframe line after the header (neither blank nor a comment), as int64."""
+    parts = [np.asarray(numbers, dtype=np.int64) for _, numbers in body_blocks(src, header)]
+    return np.concatenate(parts) if parts else np.empty(0, dtype=np.int64)
+
+
+def _line_capacity(src: CsvSource, header: HeaderLine) -> int:
+    """At least the keyframe lines after the header: every line end of the bytes it could be read from,
+    and one (the text after the last). Arrays this long cost only the pages the rows fill."""
+    return line_ends(src, max(header.body_start, 0)) + 1
 
 
 def _not_a_number(src: CsvSource, line: int, header: str, cell: str, channel: bool = False) -> InputDataError:
@@ -94,86 +114,101 @@ def _number(cell: str) -> float | None:
         return None
 
 
+def _rows_read(
+    texts: list[str], numbers: list[int], lines: np.ndarray | None, done: int
+) -> tuple[list[str], list[int], int]:
+    """Of a block of keyframe lines, those parse_careful read (on `lines`, where it skipped some: an app's
+    blank rows), and how many of `lines` are then done."""
+    if lines is None:
+        return texts, numbers, done + len(texts)
+    end = done + int(np.searchsorted(lines[done:], numbers[-1], side="right"))
+    if end - done == len(texts):
+        return texts, numbers, end
+    wanted = set(lines[done:end].tolist())
+    pairs = [(text, n) for text, n in zip(texts, numbers, strict=True) if n in wanted]
+    return [text for text, _ in pairs], [n for _, n in pairs], end
+
+
 def _parse_column(
     src: CsvSource,
-    body_lines: list[str],
-    first_line: int,
+    header: HeaderLine,
     layout: Layout,
     column: int,
     integers: bool,
     lines: np.ndarray | None = None,
 ) -> np.ndarray | None:
-    kept, line_numbers = kept_lines(body_lines, first_line)
-    if lines is not None and len(lines) != len(kept):  # parse_careful skipped some rows (an app's blanks)
-        wanted = set(lines.tolist())
-        pairs = [(text, n) for text, n in zip(kept, line_numbers, strict=True) if n in wanted]
-        kept, line_numbers = [text for text, _ in pairs], [n for _, n in pairs]
-    out = np.empty(len(kept), dtype=np.int64 if integers else np.float64)
+    capacity = len(lines) if lines is not None else _line_capacity(src, header)
+    out = np.empty(capacity, dtype=np.int64 if integers else np.float64)
     convert = _integer if integers else _number
-    for row_index, (text, line) in enumerate(zip(kept, line_numbers, strict=True)):
-        text = normalized(text, layout.delimiter)
-        row = cells(src, line, text, layout.delimiter) if '"' in text else text.split(layout.delimiter)
-        value = convert(row[column])
-        if value is None:
-            return None
-        out[row_index] = value
-    return out
+    row_index = done = 0
+    for texts, numbers in body_blocks(src, header):
+        texts, numbers, done = _rows_read(texts, numbers, lines, done)
+        for text, line in zip(texts, numbers, strict=True):
+            text = normalized(text, layout.delimiter)
+            row = cells(src, line, text, layout.delimiter) if '"' in text else text.split(layout.delimiter)
+            value = convert(row[column])
+            if value is None:
+                return None
+            out[row_index] = value
+            row_index += 1
+    return out[:row_index]
 
 
 def parse_integers(
-    src: CsvSource,
-    body_lines: list[str],
-    first_line: int,
-    layout: Layout,
-    column: int,
-    lines: np.ndarray | None = None,
+    src: CsvSource, header: HeaderLine, layout: Layout, column: int, lines: np.ndarray | None = None
 ) -> np.ndarray | None:
     """One column of the rows parse_careful read (those on `lines`, when it skipped some), as int64 (the
     time column of a nanosecond log, whose digits float64 loses); None when a cell is not an integer or is
     beyond int64, as for the fast parser's parse_integers."""
-    return _parse_column(src, body_lines, first_line, layout, column, integers=True, lines=lines)
+    return _parse_column(src, header, layout, column, integers=True, lines=lines)
 
 
 def parse_numbers(
-    src: CsvSource,
-    body_lines: list[str],
-    first_line: int,
-    layout: Layout,
-    column: int,
-    lines: np.ndarray | None = None,
+    src: CsvSource, header: HeaderLine, layout: Layout, column: int, lines: np.ndarray | None = None
 ) -> np.ndarray | None:
     """One column of the rows parse_careful read (those on `lines`, when it skipped some), as float64 (a
     column quatconv does not otherwise read, such as a covariance a format checks); None when a cell is
     not a number."""
-    return _parse_column(src, body_lines, first_line, layout, column, integers=False, lines=lines)
+    return _parse_column(src, header, layout, column, integers=False, lines=lines)
 
 
-def parse_careful(
+@dataclass
+class CarefulRows:
+    """What parse_careful read: values in the columns of Layout.parse_columns; per row the number of its
+    node and the distinct names in first-seen order (None without a node column); per row its line; and
+    the keyframe lines read (more than the rows when skip_blank left some out)."""
+
+    values: np.ndarray
+    groups: tuple[np.ndarray, list[str]] | None
+    lines: np.ndarray
+    kept: int
+
+
+@dataclass
+class _Block:
+    """One block's rows as parse_careful reads them, before they go into its arrays at once (a numpy
+    item set per cell costs more than the parse)."""
+
+    values: list[list[float]]
+    lines: list[int]
+    nodes: list[int]
+
+
+def _read_block(
     src: CsvSource,
-    body_lines: list[str],
-    first_line: int,
+    texts: list[str],
+    numbers: list[int],
     layout: Layout,
-    tolerant: frozenset[int] = frozenset(),
-    skip_blank: bool = False,
-) -> tuple[np.ndarray, list[str] | None, np.ndarray]:
-    """Row by row, with the exact location of the first problem. Returns (values, nodes, line numbers):
-    values in the columns of layout.parse_columns, nodes None without a node column.
-
-    Cells of the tolerant columns (rotation, translation and scale columns under --on-invalid other than
-    error) that are blank or not finite become NaN instead of an error: the row is then a dropout for the
-    policy to handle. Elsewhere, a blank cell of such a column is an error that names --on-invalid.
-    skip_blank: a row whose every numeric cell but the time is empty is no row of this file's series
-    (PlotJuggler's export leaves them empty at the times of other series' samples), and is left out.
-    """
-    kept, line_numbers = kept_lines(body_lines, first_line)
+    tolerant: frozenset[int],
+    skip_blank: bool,
+    number: dict[str, int],
+) -> _Block:
+    """The rows of a block of keyframe lines (parse_careful), new node names numbered into `number`."""
     delimiter, ncols, headers, node_index = layout.delimiter, layout.ncols, layout.headers, layout.node_index
-    channels = frozenset(layout.channel_columns)
-    order = layout.parse_columns
+    order, channels = layout.parse_columns, frozenset(layout.channel_columns)
     read = [*order, *([node_index] if node_index is not None else [])]
-    values = np.empty((len(kept), len(order)))
-    nodes: list[str] = []
-    rows = 0  # rows kept so far (all of them unless skip_blank leaves some out)
-    for text, line in zip(kept, line_numbers, strict=True):
+    block = _Block([], [], [])
+    for text, line in zip(texts, numbers, strict=True):
         # Line by line, so a quote left open cannot swallow the next lines and shift every location.
         row: list[str] | dict[int, str]
         if len(text) > RUN_CHARS:  # a wide row: the cells read, and a count of the others
@@ -189,13 +224,48 @@ def parse_careful(
             )
         if skip_blank and not any(row[col].strip() for col in order[1:]):
             continue
-        values[rows] = _row_values(src, line, row, order, tolerant, headers, channels)
-        line_numbers[rows] = line  # in place: the rows kept so far, in order (never past this one)
-        rows += 1
+        block.values.append(_row_values(src, line, row, order, tolerant, headers, channels))
+        block.lines.append(line)
         if node_index is not None:
             node = row[node_index].strip()
             if not node:
                 raise InputDataError(f"{src.at(line)}: column {quoted(headers[node_index])}: empty node name")
-            nodes.append(node)
-    lines = np.asarray(line_numbers[:rows], dtype=np.int64)
-    return values[:rows], (nodes if node_index is not None else None), lines
+            block.nodes.append(number.setdefault(node, len(number)))
+    return block
+
+
+def parse_careful(
+    src: CsvSource,
+    header: HeaderLine,
+    layout: Layout,
+    tolerant: frozenset[int] = frozenset(),
+    skip_blank: bool = False,
+    block_chars: int | None = None,
+) -> CarefulRows:
+    """Row by row, with the exact location of the first problem, a block of lines at a time (of about
+    block_chars characters, text.BLOCK_CHARS by default).
+
+    Cells of the tolerant columns (rotation, translation and scale columns under --on-invalid other than
+    error) that are blank or not finite become NaN instead of an error: the row is then a dropout for the
+    policy to handle. Elsewhere, a blank cell of such a column is an error that names --on-invalid.
+    skip_blank: a row whose every numeric cell but the time is empty is no row of this file's series
+    (PlotJuggler's export leaves them empty at the times of other series' samples), and is left out.
+    """
+    capacity = _line_capacity(src, header)
+    values = np.empty((capacity, len(layout.parse_columns)))
+    lines = np.empty(capacity, dtype=np.int64)
+    ids = np.empty(capacity, dtype=np.int64) if layout.node_index is not None else None
+    number: dict[str, int] = {}  # node name -> its number, in first-seen order
+    rows = kept = 0  # rows read so far, and keyframe lines (all of them unless skip_blank left some out)
+    for texts, numbers in body_blocks(src, header, block_chars):
+        kept += len(texts)
+        block = _read_block(src, texts, numbers, layout, tolerant, skip_blank, number)
+        end = rows + len(block.lines)
+        if block.lines:
+            values[rows:end] = block.values
+            lines[rows:end] = block.lines
+        if ids is not None and block.nodes:
+            ids[rows:end] = block.nodes
+        rows = end
+    groups = (ids[:rows], list(number)) if ids is not None else None
+    return CarefulRows(values[:rows], groups, lines[:rows], kept)

@@ -28,6 +28,7 @@ from quatconv.io.csv.text import (
     CsvSource,
     cell_runs,
     cells,
+    decoded_lines,
     listed,
     shown,
 )
@@ -72,7 +73,7 @@ def _lines_with_offsets(src: CsvSource) -> Iterator[tuple[int, str, int]]:
             yield index, data[start:end].decode("ascii").rstrip("\r"), end + 1
             start, index = end + 1, index + 1
         return
-    for index, text in enumerate(src.lines):
+    for index, text in enumerate(decoded_lines(src)):
         yield index, text, -1
 
 

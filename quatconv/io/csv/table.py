@@ -14,10 +14,10 @@ import numpy as np
 
 from quatconv.errors import InputDataError
 from quatconv.io.csv import careful, fast
-from quatconv.io.csv.careful import kept_lines, parse_careful
-from quatconv.io.csv.fast import first_seen, parse_labels, parse_numeric, rows_are_whole
+from quatconv.io.csv.careful import body_blocks, kept_line_numbers, parse_careful
+from quatconv.io.csv.fast import parse_labels, parse_numeric, rows_are_whole
 from quatconv.io.csv.header import HeaderLine, Layout
-from quatconv.io.csv.text import WHITESPACE, CsvSource
+from quatconv.io.csv.text import WHITESPACE, CsvSource, line_ends
 
 _SKIPPED_LINE = re.compile(rb"(?m)^[ \t\r]*(?:#[^\n]*)?(?:\n|\Z)")
 
@@ -36,10 +36,10 @@ def _keyframe_rows(src: CsvSource, header: HeaderLine, limit: int) -> int:
     The line count bounds it and is cheap; the exact count is only needed when that bound exceeds limit.
     """
     if header.body_start < 0:
-        body = src.lines[header.index + 1 :]
-        if len(body) <= limit:
-            return len(body)
-        return sum(1 for line in body if line.strip() and not line.lstrip().startswith("#"))
+        lines = line_ends(src) + 1  # the file's lines, which bound the body's
+        if lines <= limit:
+            return lines
+        return sum(len(texts) for texts, _ in body_blocks(src, header))
     data = src.data
     lines = (
         data.count(b"\n", header.body_start) + 1
@@ -59,11 +59,6 @@ def check_row_count(src: CsvSource, header: HeaderLine, max_keys: int, channels:
             f"{src.at(None)}: {row_count:,} keyframe rows{each}, more than the limit of {max_keys:,} keys "
             "(raise it with --max-keys N)"
         )
-
-
-def _body_lines(src: CsvSource, header: HeaderLine) -> list[str]:
-    body = src.lines[header.index + 1 :]
-    return body[:-1] if body and body[-1] == "" else body
 
 
 @dataclass
@@ -93,8 +88,7 @@ class RowTable:
     def file_line(self, parsed_row: int) -> int:
         """The line of a row as parsed (the fast path's lines are found on the first ask)."""
         if self.line_numbers is None:
-            _, lines = kept_lines(_body_lines(self.src, self.header), self.header.line + 1)
-            self.line_numbers = np.asarray(lines, dtype=np.int64)
+            self.line_numbers = kept_line_numbers(self.src, self.header)
         return int(self.line_numbers[parsed_row])
 
     def line_of(self, row: int) -> int:
@@ -173,34 +167,25 @@ def read_table(
     export leaves other series' cells empty (layout.app.skip_blank_rows) has those rows left out
     (RowTable.skipped counts them); the fast parser never sees an empty cell."""
     fast = header.body_start >= 0 and layout.ncols <= FAST_MAX_COLUMNS
-    values, fast_groups = _parse_fast(src, header, layout, parallel) if fast else (None, None)
+    values, groups = _parse_fast(src, header, layout, parallel) if fast else (None, None)
     line_numbers: np.ndarray | None = None
-    node_names: list[str] | None = None
     skipped = 0
     parser = "fast" if values is not None else "careful"
     if values is None:
         channels = frozenset(layout.channel_columns)
         skip_blank = layout.app is not None and layout.app.skip_blank_rows
-        values, node_names, line_numbers = parse_careful(
-            src,
-            _body_lines(src, header),
-            header.line + 1,
-            layout,
-            channels if on_invalid != "error" else frozenset(),
-            skip_blank,
+        careful_rows = parse_careful(
+            src, header, layout, channels if on_invalid != "error" else frozenset(), skip_blank
         )
-        skipped = (
-            len(kept_lines(_body_lines(src, header), header.line + 1)[0]) - len(values) if skip_blank else 0
-        )
+        values, groups, line_numbers = careful_rows.values, careful_rows.groups, careful_rows.lines
+        skipped = careful_rows.kept - len(values)
     if values.shape[0] == 0:
         raise InputDataError(f"{src.at(header.line)}: no keyframe rows after the header")
     # Node ids per row, numbered in first-seen order, for the per-node time rules and the grouping.
     group_ids: np.ndarray | None = None
     group_names: list[str] = [default_node]
-    if node_names is not None:
-        fast_groups = first_seen(node_names)
-    if fast_groups is not None:
-        group_ids, group_names = fast_groups
+    if groups is not None:
+        group_ids, group_names = groups
     table = RowTable(src, header, values, group_ids, group_names, parser, line_numbers, skipped=skipped)
     table.integer_times = _integer_times(table, layout)
     if layout.bodies:
@@ -223,9 +208,7 @@ def integer_column(table: RowTable, layout: Layout, column: int) -> np.ndarray |
     src, header = table.src, table.header
     if table.parser == "fast":
         return fast.parse_integers(src.data, header.index + 1, layout.delimiter, column, table.rows)
-    return careful.parse_integers(
-        src, _body_lines(src, header), header.line + 1, layout, column, table.line_numbers
-    )
+    return careful.parse_integers(src, header, layout, column, table.line_numbers)
 
 
 def number_column(table: RowTable, layout: Layout, column: int) -> np.ndarray | None:
@@ -234,6 +217,4 @@ def number_column(table: RowTable, layout: Layout, column: int) -> np.ndarray | 
     src, header = table.src, table.header
     if table.parser == "fast":
         return fast.parse_numbers(src.data, header.index + 1, layout.delimiter, column, table.rows)
-    return careful.parse_numbers(
-        src, _body_lines(src, header), header.line + 1, layout, column, table.line_numbers
-    )
+    return careful.parse_numbers(src, header, layout, column, table.line_numbers)

@@ -1,4 +1,4 @@
-"""A CSV source: its bytes, its text lines on demand, and how a message names a line or shows a cell."""
+"""A CSV source: its bytes, its lines a block at a time, and how a message names a line or shows a cell."""
 
 from __future__ import annotations
 
@@ -13,6 +13,10 @@ SHOWN_HEADERS = SHOWN_ITEMS
 RUN_CHARS = 1 << 16
 """A line longer than this is split into cells about this many characters at a time (cell_runs), so a
 header or row of 50 million cells never becomes 50 million strings at once."""
+BLOCK_CHARS = 1 << 20
+"""The careful reader takes the body about this many characters at a time, in whole lines (keyframe_blocks),
+so a file of millions of short rows never becomes millions of strings at once: a Python string is about 50
+bytes before its first character, more than such a row has."""
 
 
 WHITESPACE = " "
@@ -34,25 +38,17 @@ def normalized(text: str, delimiter: str) -> str:
 
 
 class CsvSource:
-    """The bytes of a CSV source, its text lines on demand, and how to name a line in a message."""
+    """The bytes of a CSV source, and how to name a line in a message."""
 
     def __init__(self, name: str, data: bytes):
         self.name = name
         self.data = data
-        self._lines: list[str] | None = None
 
     def at(self, line: int | None) -> str:
         """The place for a message: file:line, the file, or (line 0) the header --header gave."""
         if line == 0:
             return f"{self.name} (--header)"
         return f"{self.name}:{line}" if line is not None else self.name
-
-    @property
-    def lines(self) -> list[str]:
-        """The decoded text split into lines (line n of the file is lines[n - 1])."""
-        if self._lines is None:
-            self._lines = decode(self).split("\n")
-        return self._lines
 
 
 def decode(src: CsvSource) -> str:
@@ -75,6 +71,74 @@ def decode(src: CsvSource) -> str:
         raise InputDataError(f"{src.at(line)}: NUL byte in the file: not a text CSV (UTF-16 without a BOM?)")
     # CRLF and lone CR line ends are read as LF.
     return text.replace("\r\n", "\n").replace("\r", "\n")
+
+
+def decoded_lines(src: CsvSource) -> Iterator[str]:
+    """The decoded text's lines, one at a time (line n of the file is the n-th; the text after the last
+    line end is a line, maybe empty)."""
+    text = decode(src)
+    start = 0
+    while (end := text.find("\n", start)) >= 0:
+        yield text[start:end]
+        start = end + 1
+    yield text[start:]
+
+
+def line_ends(src: CsvSource, start: int = 0) -> int:
+    """How many line ends (LF, CRLF or a lone CR) the bytes from start hold: one less than the lines the
+    careful reader can find there, whatever they decode to."""
+    data = src.data
+    return data.count(b"\n", start) + data.count(b"\r", start) - data.count(b"\r\n", start)
+
+
+def _text_blocks(src: CsvSource, skip_lines: int, body_start: int, block: int) -> Iterator[str]:
+    """The text after the first skip_lines lines, in blocks of whole lines of about `block` characters (a
+    longer line is a block of its own), line ends as LF: straight from the bytes when body_start (the
+    body's offset in them) is known, the file being plain ASCII without lone CRs; else from the decoded
+    text, which is then held until the last block."""
+    if body_start >= 0:
+        data, view, start = src.data, memoryview(src.data), body_start
+        while start < len(data):
+            end = data.find(b"\n", start + block)
+            end = len(data) if end < 0 else end + 1
+            text = str(view[start:end], "ascii")
+            yield text.replace("\r\n", "\n") if "\r" in text else text
+            start = end
+        return
+    decoded, start = decode(src), 0
+    for _ in range(skip_lines):
+        start = decoded.find("\n", start) + 1
+        if start == 0:
+            return
+    while start < len(decoded):
+        end = decoded.find("\n", start + block)
+        end = len(decoded) if end < 0 else end + 1
+        yield decoded[start:end]
+        start = end
+
+
+def keyframe_blocks(
+    src: CsvSource, skip_lines: int, body_start: int, block: int | None = None
+) -> Iterator[tuple[list[str], list[int]]]:
+    """The keyframe lines after the first skip_lines lines (the lines neither blank nor comments) and
+    their line numbers, a block of lines at a time (about `block` characters, BLOCK_CHARS by default).
+    body_start: the offset of line skip_lines + 1 in the bytes, or -1 when the file has to be decoded
+    (HeaderLine.body_start)."""
+    line = skip_lines + 1
+    for text in _text_blocks(src, skip_lines, body_start, block or BLOCK_CHARS):
+        lines = text.split("\n")
+        if text.endswith("\n"):
+            lines.pop()  # the block ends a line: what follows its last LF is the next block's
+        kept: list[str] = []
+        numbers: list[int] = []
+        for offset, row in enumerate(lines):
+            stripped = row.strip()
+            if stripped and not stripped.startswith("#"):
+                kept.append(row)
+                numbers.append(line + offset)
+        line += len(lines)
+        if kept:
+            yield kept, numbers
 
 
 def cells(src: CsvSource, line: int, text: str, delimiter: str) -> list[str]:

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from quatconv.errors import InputDataError, UsageError, quoted
-from quatconv.io.csv.careful import kept_lines
+from quatconv.io.csv.careful import body_blocks
 from quatconv.io.csv.formats.base import Format, FormatRead, Peek, Request, filled, number
 from quatconv.io.csv.formats.imu import no_orientation_rows
 from quatconv.io.csv.formats.messages import MESSAGES, flattened, resolve, ros2_name
@@ -71,14 +71,14 @@ def _not_integer(
     src: CsvSource, header: HeaderLine, layout: Layout, column: int, name: str
 ) -> InputDataError:
     """The error for the first row whose cell in column (named name) is not a whole number."""
-    kept, lines = kept_lines(src.lines[header.index + 1 :], header.line + 1)
-    for text, line in zip(kept, lines, strict=True):
-        cell = cells(src, line, text, layout.delimiter)[column]
-        if not _INTEGER.fullmatch(cell):
-            return InputDataError(
-                f"{src.at(line)}: column {quoted(name)}: {shown(cell)} is not a whole "
-                "number (a ROS 2 stamp is int32 sec and uint32 nanosec)"
-            )
+    for texts, lines in body_blocks(src, header):
+        for text, line in zip(texts, lines, strict=True):
+            cell = cells(src, line, text, layout.delimiter)[column]
+            if not _INTEGER.fullmatch(cell):
+                return InputDataError(
+                    f"{src.at(line)}: column {quoted(name)}: {shown(cell)} is not a whole "
+                    "number (a ROS 2 stamp is int32 sec and uint32 nanosec)"
+                )
     return InputDataError(f"{src.at(None)}: column {quoted(name)}: a cell is beyond int64")
 
 
