@@ -13,7 +13,7 @@ SHOWN_HEADERS = SHOWN_ITEMS
 RUN_CHARS = 1 << 16
 """A line longer than this is split into cells about this many characters at a time (cell_runs), so a
 header or row of 50 million cells never becomes 50 million strings at once."""
-BLOCK_CHARS = 1 << 20
+BLOCK_CHARS = 1 << 18
 """The careful reader takes the body about this many characters at a time, in whole lines (keyframe_blocks),
 so a file of millions of short rows never becomes millions of strings at once: a Python string is about 50
 bytes before its first character, more than such a row has."""
