@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from quatconv import InputDataError, UsageError, read_csv_with_info
-from quatconv.io.csv import text
+from quatconv.io.csv import careful, text
 from quatconv.io.csv.careful import CarefulRows, parse_careful
 from quatconv.io.csv.header import locate_header, read_layout
 from quatconv.io.csv.table import read_table
@@ -147,8 +147,8 @@ def test_a_faulty_row_is_refused_at_its_line_at_any_block_size(row, message):
 def test_an_integer_time_column_is_read_again_the_same_at_any_block_size(monkeypatch):
     stamps = [1_718_030_736_912_338_018 + 10_000_017 * k for k in range(30)]
     data = ("time,qx,qy,qz,qw\n" + "".join(f'{t},0,0,0,"1"\n\n' for t in stamps)).encode()
-    for block in (1, 9, None):
-        monkeypatch.setattr(text, "BLOCK_CHARS", block or 1 << 18)
+    for block in (1, 9, text.BLOCK_CHARS):
+        monkeypatch.setattr(text, "BLOCK_CHARS", block)
         src = CsvSource("t.csv", data)
         header = locate_header(src)
         table = read_table(src, header, read_layout(src, header, None), "error", "n")
@@ -205,3 +205,15 @@ def test_every_test_file_reads_the_same_in_blocks_of_a_few_characters(monkeypatc
     whole = _read(data, _reading(path))
     monkeypatch.setattr(text, "BLOCK_CHARS", 7)
     assert _read(data, _reading(path)) == whole
+
+
+def test_a_column_is_read_again_for_the_rows_read_only_at_any_block_size(monkeypatch):
+    # The rows parse_careful left out (an app's blank rows) are not read again: only those on `lines`.
+    data = b'time,qx,qy,qz,qw,extra\n0,0,0,0,1,"10"\n1,,,,,11\n\n2,0,0,0,1,12\n3,,,,,13\n4,0,0,0,1,14\n'
+    src = CsvSource("t.csv", data)
+    header = locate_header(src)
+    layout = read_layout(src, header, None)
+    for block in (1, 9, text.BLOCK_CHARS):
+        monkeypatch.setattr(text, "BLOCK_CHARS", block)
+        read = careful.parse_numbers(src, header, layout, 5, np.array([2, 5, 7]))
+        assert read is not None and read.tolist() == [10, 12, 14]
