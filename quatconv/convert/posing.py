@@ -71,17 +71,32 @@ def pose_times(clip: Clip, at: Sequence[float] | None, where: str) -> np.ndarray
     return np.clip(np.asarray(at, dtype=np.float64), first, last)
 
 
-def _no_bones(name: str, clip: Clip, moved: Sequence[str]) -> UsageError:
+def _no_bones(name: str, clip: Clip, moved: Sequence[str], others: Sequence[str] = ()) -> UsageError:
+    """others: the file's other animations, when this one was taken as the first (one may have bones)."""
     what = (
         f"moves {listed(moved)}, with no joint or End Site below"
         if moved
         else "moves no node's translation, rotation or scale"
     )
+    instead = f"pick another with `animation=NAME` ({listed(others)}), or " if others else ""
     return UsageError(
         f"--figure: {name}: the animation {quoted(clip.name)} {what}; a figure needs bones between joints: "
-        "plot the rotations without --figure",
+        f"{instead}plot the rotations without --figure",
         param="figure",
+        params=("animation",) if others else (),
     )
+
+
+def _refuse_a_point(name: str, clip: Clip, positions: np.ndarray) -> None:
+    """A figure whose joints all stand at one place at every time drawn (every bone of length 0, as
+    in a rig whose rest translations are all zero) has nothing to draw but a dot."""
+    if not float(np.ptp(positions, axis=1).max()) > 0.0:  # each pose's own extent: a dot may move
+        raise UsageError(
+            f"--figure: {name}: in the animation {quoted(clip.name)} every joint stands at one place at "
+            "every time drawn (its bones have no length): there is no figure to draw; plot the rotations "
+            "without --figure",
+            param="figure",
+        )
 
 
 def bvh_figure(name: str, source: Any, length_unit: str | None, at: Sequence[float] | None) -> Figure:
@@ -101,6 +116,7 @@ def bvh_figure(name: str, source: Any, length_unit: str | None, at: Sequence[flo
     bones = [(p, j) for j, p in enumerate(skeleton.parents) if p >= 0]
     if not bones:
         raise _no_bones(name, clip, skeleton.names)
+    _refuse_a_point(name, clip, positions)
     return Figure(name, clip.name, 1, list(skeleton.names), bones, times, positions)
 
 
@@ -161,6 +177,15 @@ def _gltf_local(doc: Any, tracks: dict[tuple[int, str], Track], times: np.ndarra
     return local
 
 
+def _has_bones(doc: Any, animation: Any) -> bool:
+    """Whether the animation's moved nodes make a figure: a joint below another, or with an End Site."""
+    from quatconv.convert.bvh_export import joint_hierarchy
+
+    moved = {t.target for t in animation.clip.tracks if t.target is not None and t.path != "weights"}
+    hierarchy = joint_hierarchy(doc, moved)
+    return any(p >= 0 for p in hierarchy.parents) or any(hierarchy.end_sites.values())
+
+
 def _node_name(doc: Any, index: int) -> str:
     name = doc.items("nodes")[index].get("name")
     return name if isinstance(name, str) and name else f"node{index}"
@@ -176,9 +201,14 @@ def gltf_figure(name: str, source: Any, animation: str | None, at: Sequence[floa
     chosen = _pick(name, animations, animation)
     refuse_pointer_motion(doc, chosen, "--figure", "the figure would stand still where a player moves it")
     clip = chosen.clip
+    others = (
+        [a.clip.name for a in animations if a is not chosen and _has_bones(doc, a)]
+        if animation is None
+        else []
+    )
     tracks = {(t.target, t.path): t for t in clip.tracks if t.target is not None and t.path != "weights"}
     if not tracks:
-        raise _no_bones(name, clip, [])
+        raise _no_bones(name, clip, [], others)
     times = pose_times(Clip(clip.name, list(tracks.values())), at, name)
     parent, children, top = node_tree(doc)
     order = _node_order(parent, children, top)
@@ -199,7 +229,8 @@ def gltf_figure(name: str, source: Any, animation: str | None, at: Sequence[floa
             points.append(site)
     names = [_node_name(doc, n) for n in points]
     if not bones:
-        raise _no_bones(name, clip, names)
+        raise _no_bones(name, clip, names, others)
     positions = world[:, [place[n] for n in points]]
+    _refuse_a_point(name, clip, positions)
     references = tuple(map(str, doc.referenced_files()))
     return Figure(name, clip.name, len(animations), names, bones, times, positions, references)

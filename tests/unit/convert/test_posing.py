@@ -241,3 +241,45 @@ def test_the_drawing_is_the_same_bytes_for_the_same_figure(view, image_format):
     assert first.data.startswith(b"\x89PNG" if image_format == "png" else b"<?xml")
     if image_format == "svg":
         assert b"<dc:date>" not in first.data
+
+
+def test_a_first_animation_without_a_figure_names_the_others_that_have_one(tmp_path):
+    """The lid's animation comes first and moves one node; the arm's, second, bends a chain."""
+    b = GltfBuilder()
+    site = b.add_node("tip", translation=[0.0, 1.0, 0.0])
+    elbow = b.add_node("elbow", translation=[0.0, 1.0, 0.0], children=[site])
+    b.add_node("shoulder", children=[elbow])
+    lid = b.add_node("lid")
+    quarter = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]
+    times, turns = b.add_times([0.0, 1.0]), b.add_values([IDENTITY, quarter])
+    b.add_animation([(lid, "rotation", times, turns, None)], name="open")
+    b.add_animation([(lid, "rotation", times, turns, None)], name="shut")
+    b.add_animation([(elbow, "rotation", times, turns, None)], name="bend")
+    path = b.write_glb(tmp_path / "two.glb")
+    with pytest.raises(
+        UsageError, match=r"'open' moves 'lid', .*pick another with `animation=NAME` \('bend'\), or"
+    ):
+        gltf_figure("two.glb", str(path), None, None)
+    assert gltf_figure("two.glb", str(path), "bend", None).bones == [(0, 1)]
+    with pytest.raises(UsageError, match=r"'shut' moves 'lid'.*: plot the rotations"):  # named: no advice
+        gltf_figure("two.glb", str(path), "shut", None)
+
+
+def test_a_figure_whose_joints_all_stand_at_one_place_is_refused(tmp_path):
+    """Rest translations all zero: the elbow turns, but every pose is a dot (its root moving or not)."""
+    b = GltfBuilder()
+    site = b.add_node("tip")
+    elbow = b.add_node("elbow", children=[site])
+    shoulder = b.add_node("shoulder", children=[elbow])
+    quarter = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]
+    times = b.add_times([0.0, 1.0])
+    b.add_animation(
+        [
+            (elbow, "rotation", times, b.add_values([IDENTITY, quarter]), None),
+            (shoulder, "translation", times, b.add_values([[0.0, 0, 0], [3.0, 0, 0]]), None),
+        ],
+        name="bend",
+    )
+    path = b.write_glb(tmp_path / "dot.glb")
+    with pytest.raises(UsageError, match=r"every joint stands at one place at every time drawn"):
+        gltf_figure("dot.glb", str(path), None, None)
