@@ -103,6 +103,7 @@ def test_the_summary_line_gives_the_times_drawn(tmp_path, at, said):
         (["--at", "1"], "--at poses the figure: it applies with --figure"),
         (["--figure", "--at", "9"], "--at: .*: 9 s outside the animation 'pybvh_cmu_12_01_walk', whose keys run from 0 s to 4.35832 s"),
         (["--figure", "--at", "one"], "'one': expected times in seconds separated by commas"),
+        (["--figure", "--at", "1_0"], "'1_0': expected times in seconds separated by commas"),
         (["--figure", "--at", ",".join(["1"] * 25)], "25 times; at most 24 poses fit one picture"),
         (["--figure", "--only", "Hips"], "--only plots rotations; it does not apply with --figure"),
         (["--figure", "--animation", "take"], "--animation picks a glTF animation; a BVH file has one"),
