@@ -40,11 +40,10 @@ def _parse_times(ctx: click.Context, param: click.Parameter, value: str | None) 
     if value is None:
         return None
     try:
-        # "1_0" is no time (float() would read 10), as it is no number in a CSV or BVH file.
-        times = [float(t) + 0.0 for t in value.split(",") if t.strip() and "_" not in t]  # + 0.0: "-0" is 0 s
+        times = [float(t) + 0.0 for t in value.split(",") if t.strip()]  # + 0.0: "-0" is 0 s, not "-0 s"
     except ValueError:
         times = []
-    if "_" in value:
+    if "_" in value:  # "1_0" is no time (float() reads 10), as it is no number in a CSV or BVH file
         times = []
     if not times or not all(math.isfinite(t) for t in times):
         raise click.BadParameter(f"{value!r}: expected times in seconds separated by commas (0.5,1,1.5)")
