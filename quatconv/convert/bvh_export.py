@@ -5,7 +5,8 @@
   joint without an animated ancestor is a ROOT (several roots are several ROOTs). They are written in
   the document's hierarchy order: depth first, children in their order, top nodes in the scene's order.
 - End Sites: a joint's children that are not joints and have no children (the BVH reader's
-  `<joint>_End` nodes), each with its translation as OFFSET. Other nodes are not written.
+  `<joint>_End` nodes), each with its translation as OFFSET; a mesh, camera, skin or light is an
+  object the joint carries, not a bone's end. Other nodes are not written.
 - A ROOT's parents (nodes no channel animates) are folded into it: its OFFSET, positions and rotations
   are the ones in the top node's frame, so the figure stands where the glTF puts it.
 - Channels: Xposition Yposition Zposition on every ROOT and on each joint whose translation is animated
@@ -107,6 +108,20 @@ class Hierarchy:
     above: dict[int, list[int]]
 
 
+OBJECT_KEYS = ("mesh", "camera", "skin")
+"""A node with one of these (or a KHR_lights_punctual light) is an object a joint carries (a hat on the
+head, a camera in the hand), not the end of a bone."""
+
+
+def _bone_end(doc: Any, index: int) -> bool:
+    node = doc.items("nodes")[index]
+    if not isinstance(node, dict):
+        return False
+    extensions = node.get("extensions")
+    light = isinstance(extensions, dict) and "KHR_lights_punctual" in extensions
+    return not light and not any(key in node for key in OBJECT_KEYS)
+
+
 def joint_hierarchy(doc: Any, animated: set[int]) -> Hierarchy:
     """The BVH joints of a document whose nodes in `animated` have channels (the module's rules)."""
     from quatconv.io.gltf.document import node_tree
@@ -129,7 +144,9 @@ def joint_hierarchy(doc: Any, animated: set[int]) -> Hierarchy:
         if node in is_joint:
             joint_parent[node] = enclosing
             joints.append(node)
-            end_sites[node] = [c for c in children[node] if c not in is_joint and not children[c]]
+            end_sites[node] = [
+                c for c in children[node] if c not in is_joint and not children[c] and _bone_end(doc, c)
+            ]
             enclosing = node
         stack += [(c, enclosing) for c in reversed(children[node])]
     above: dict[int, list[int]] = {}

@@ -198,3 +198,20 @@ def test_a_long_take_s_float32_key_times_are_still_its_frames():
 def test_a_node_hierarchy_that_is_no_tree_is_an_error(nodes, message):
     with pytest.raises(InputDataError, match=message):
         convert(document(nodes, []), [turn(0, "a", np.zeros(5))])
+
+
+def test_a_mesh_camera_or_light_a_joint_carries_is_no_end_site():
+    """The head carries a hat (a mesh), a camera and a light besides its head_End: only head_End is a
+    bone's end; written as End Sites, the others would be bones to a hat and a camera."""
+    doc = arm()
+    nodes = doc.json["nodes"]
+    nodes += [
+        {"name": "hat", "mesh": 0, "translation": [0, 0.2, 0]},
+        {"name": "eye", "camera": 0},
+        {"name": "lamp", "extensions": {"KHR_lights_punctual": {"light": 0}}},
+    ]
+    nodes[2]["children"] = [3, 6, 7, 8]
+    bvh, _ = convert(doc, [turn(0, "hips", np.zeros(5)), turn(2, "head", np.linspace(0, 40, 5))])
+    assert [(n.kind, n.name, n.parent) for n in bvh.nodes] == [
+        ("ROOT", "hips", -1), ("JOINT", "chest", 0), ("JOINT", "head", 1), ("End Site", None, 2),
+    ]  # fmt: skip
