@@ -337,6 +337,7 @@ class _Generation:
         self.last_started: dict[int, int] = {}  # a worker's pid: the id of the task it started last
         self.died_first: dict[int, int] | None = None  # the workers dead before the pool stopped any
         self.broken = False
+        self._manager: threading.Thread | None = None  # the pool's manager thread, kept by release()
         self._thread = threading.Thread(target=self._read, name="quatconv-task-starts", daemon=True)
         self._thread.start()
 
@@ -367,6 +368,20 @@ class _Generation:
         for process in list(self.processes.values()):
             if process.is_alive():
                 process.terminate()
+
+    def release(self) -> None:
+        """The pool's shutdown(wait=False): it ends once its tasks have. CPython then forgets the pool's
+        manager thread, so a later shutdown(wait=True) would not wait for it, and at exit its
+        `_python_exit` would race the thread closing its wake-up pipe (an "Exception ignored ... Bad file
+        descriptor" traceback after a quiet exit 141): ended() joins it."""
+        self._manager = getattr(self.pool, "_executor_manager_thread", None) or self._manager
+        self.pool.shutdown(wait=False)
+
+    def ended(self) -> None:
+        """The pool's shutdown(wait=True), its manager thread joined even after release()."""
+        self.pool.shutdown(wait=True)
+        if self._manager is not None:
+            self._manager.join()
 
     def close(self) -> None:
         """After the pool has ended: every start its workers told has been read."""
@@ -530,7 +545,7 @@ class _RecoveringPool(Executor):
                     self._changed.notify_all()
                     return
             try:
-                generation.pool.shutdown(wait=True)  # it has failed its tasks and ended its workers
+                generation.ended()  # it has failed its tasks and ended its workers
                 generation.close()
                 if not generation.died_first:
                     # No worker was seen dead first: a stop signal to the whole group looks the same.
@@ -601,7 +616,7 @@ class _RecoveringPool(Executor):
     def _release_pool_if_shut(self) -> None:
         """After shutdown(wait=False): the current pool ends once no task waits for it. Under the lock."""
         if self._shut and self._generation is not None and not self._waiting():
-            self._generation.pool.shutdown(wait=False)
+            self._generation.release()
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
         with self._lock:
@@ -617,7 +632,7 @@ class _RecoveringPool(Executor):
             self._changed.wait_for(lambda: not self._tasks and self._supervisor is None)
             generation, self._generation = self._generation, None
         if generation is not None:
-            generation.pool.shutdown(wait=True)
+            generation.ended()
             generation.close()
 
     def __exit__(self, exc_type: Any, exc: Any, traceback: Any) -> Any:

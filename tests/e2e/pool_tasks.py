@@ -17,6 +17,12 @@ def value(number: int) -> int:
     return number
 
 
+def sleep_then(seconds: float, number: int) -> int:
+    """number, after a while: a task still running when the pool is told to shut down."""
+    time.sleep(seconds)
+    return number
+
+
 def kill_own_worker(sig: int) -> int:
     time.sleep(PAUSE)
     os.kill(os.getpid(), sig)

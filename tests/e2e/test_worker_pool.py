@@ -136,3 +136,18 @@ def test_tasks_cancelled_before_the_pool_breaks_leave_its_manager_thread_working
     assert found == [("WorkerDied", "its worker process was killed (signal 9, SIGKILL)"), 1]
     assert all(future.cancelled() for future in queued)
     assert thread_errors == []
+
+
+def test_a_shutdown_that_waits_after_one_that_did_not_joins_the_pools_manager_thread():
+    """shutdown(wait=False) then shutdown(wait=True), as a batch does when a report write fails: CPython
+    forgets the pool's manager thread at the first, so the second returned with it still closing its
+    wake-up pipe, and the interpreter's exit raced it ("Exception ignored ... Bad file descriptor")."""
+    from concurrent.futures.process import _ExecutorManagerThread
+
+    pool = process_pool(2)
+    futures = [pool.submit(pool_tasks.sleep_then, 0.3, n) for n in range(2)]
+    pool.shutdown(wait=False)
+    pool.shutdown(wait=True)
+    assert outcomes(futures) == [0, 1]
+    alive = [t for t in threading.enumerate() if isinstance(t, _ExecutorManagerThread)]
+    assert alive == [], "the pool's manager thread outlived shutdown(wait=True)"
