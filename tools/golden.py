@@ -15,7 +15,7 @@ Each command runs in a fresh temporary working folder (outside the repository an
 tmp_path, so the test suite's validator does not see outputs of deliberately bad commands), with its
 input copied in (a glTF/GLB input with the whole folder it lies in, for the buffers and images it
 references) and named by its base name, so that paths in messages are relative and stable. The
-environment is PATH, HOME (an empty folder per command), LANG=C.UTF-8, PYTHONHASHSEED=0 and
+environment is PATH, HOME (an empty folder per command), PYTHONPATH when set, LANG=C.UTF-8, PYTHONHASHSEED=0 and
 NPY_DISABLE_CPU_FEATURES (numpy's code paths beyond the x86-64-v2 baseline off: with AVX-512 numpy takes
 float64 arctan2, arcsin and the like from SVML, whose last bits differ from the other paths', and a CSV
 of Euler angles prints all 17 digits; numpy itself is pinned by constraints.txt); stdin is
@@ -249,13 +249,7 @@ def run_command(command: Command, python: str) -> Result:
         home.mkdir()
         _copy_inputs(command, work)
         before = _snapshot(work)
-        env = {
-            "PATH": os.environ.get("PATH", os.defpath),
-            "HOME": str(home),
-            "LANG": "C.UTF-8",
-            "PYTHONHASHSEED": HASH_SEED,
-            "NPY_DISABLE_CPU_FEATURES": NUMPY_BASELINE_ONLY,
-        }
+        env = command_env(home)
         feed: dict[str, Any] = (
             {"input": (ROOT / command.stdin).read_bytes()} if command.stdin else {"stdin": subprocess.DEVNULL}
         )
@@ -300,13 +294,31 @@ def run_command(command: Command, python: str) -> Result:
         shutil.rmtree(scratch, ignore_errors=True)
 
 
+def command_env(home: Path) -> dict[str, str]:
+    """The commands' environment (the module docstring); PYTHONPATH, when set, is kept, so a checkout
+    run with another checkout's interpreter (PYTHONPATH=$PWD .../python tools/golden.py) checks its own
+    code, as check_interpreter makes sure."""
+    env = {
+        "PATH": os.environ.get("PATH", os.defpath),
+        "HOME": str(home),
+        "LANG": "C.UTF-8",
+        "PYTHONHASHSEED": HASH_SEED,
+        "NPY_DISABLE_CPU_FEATURES": NUMPY_BASELINE_ONLY,
+    }
+    if os.environ.get("PYTHONPATH"):
+        env["PYTHONPATH"] = os.environ["PYTHONPATH"]
+    return env
+
+
 def check_interpreter(python: str) -> None:
-    """Refuse to record or check a quatconv that is not this repository's (a stale install elsewhere)."""
+    """Refuse to record or check a quatconv that is not this repository's (a stale install elsewhere),
+    probed in the environment the commands run in."""
     probe = subprocess.run(
         [python, "-c", "import quatconv, sys; sys.stdout.write(quatconv.__file__)"],
         capture_output=True,
         text=True,
         cwd=tempfile.gettempdir(),
+        env=command_env(Path(tempfile.gettempdir())),
     )
     location = Path(probe.stdout).resolve() if probe.returncode == 0 else None
     if location is None or ROOT not in location.parents:
