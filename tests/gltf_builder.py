@@ -278,3 +278,20 @@ def door_builder() -> GltfBuilder:
     keys = b.add_values([[0, 0, 0, 1], [0, 0, 0.38268343, 0.9238795], [0, 0, 0.70710677, 0.70710677]])
     b.add_animation([(node, "rotation", times, keys, "LINEAR")], name="open")
     return b
+
+
+def pointer_arm_builder() -> GltfBuilder:
+    """shoulder (2) > elbow (1) > tip (0): the elbow bends a quarter turn by a channel, the shoulder by a
+    KHR_animation_pointer channel (/nodes/2/rotation) that quatconv's reader passes through unread."""
+    b = GltfBuilder()
+    site = b.add_node("tip", translation=[0.0, 1.0, 0.0])
+    elbow = b.add_node("elbow", translation=[0.0, 1.0, 0.0], children=[site])
+    b.add_node("shoulder", children=[elbow])
+    times = b.add_times([0.0, 1.0])
+    turns = b.add_values([[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.70710677, 0.70710677]])
+    b.add_animation([(elbow, "rotation", times, turns, None), (None, "pointer", times, turns, None)], "bend")
+    b.json["animations"][0]["channels"][1]["target"]["extensions"] = {
+        "KHR_animation_pointer": {"pointer": "/nodes/2/rotation"}
+    }
+    b.json["extensionsUsed"] = ["KHR_animation_pointer"]
+    return b

@@ -6,29 +6,16 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
 import pytest
 
 from tests.cli.runner import convert
-from tests.gltf_builder import GltfBuilder
-
-IDENTITY = [0.0, 0.0, 0.0, 1.0]
+from tests.gltf_builder import pointer_arm_builder
 
 
 @pytest.fixture
 def arm(tmp_path, allow_issues_of):
     """An elbow bent by a channel, its shoulder turned by a KHR_animation_pointer channel."""
-    b = GltfBuilder()
-    site = b.add_node("tip", translation=[0.0, 1.0, 0.0])
-    elbow = b.add_node("elbow", translation=[0.0, 1.0, 0.0], children=[site])
-    b.add_node("shoulder", children=[elbow])
-    quarter = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]
-    times, turns = b.add_times([0.0, 1.0]), b.add_values([IDENTITY, quarter])
-    b.add_animation([(elbow, "rotation", times, turns, None), (None, "pointer", times, turns, None)], "bend")
-    b.json["animations"][0]["channels"][1]["target"]["extensions"] = {
-        "KHR_animation_pointer": {"pointer": "/nodes/2/rotation"}
-    }
-    b.json["extensionsUsed"] = ["KHR_animation_pointer"]
+    b = pointer_arm_builder()
     path = b.write_glb(tmp_path / "arm.glb")
     allow_issues_of(path)  # the validator's note that it does not check the extension in full
     return path

@@ -18,7 +18,7 @@ from quatconv.convert.posing import Figure, bvh_figure, gltf_figure, pose_times
 from quatconv.core.model import Clip, Track
 from quatconv.errors import InputDataError, UnsupportedError, UsageError
 from tests import bvh_oracle
-from tests.gltf_builder import GltfBuilder
+from tests.gltf_builder import GltfBuilder, pointer_arm_builder
 from tests.paths import ROOT
 
 BVH = ROOT / "tests" / "data" / "bvh"
@@ -138,17 +138,7 @@ def test_an_animation_of_single_nodes_has_no_figure_to_draw():
 def test_a_node_moved_through_khr_animation_pointer_is_refused_not_drawn_still(tmp_path, allow_issues_of):
     """The elbow bends by a channel, the shoulder turns by a KHR_animation_pointer channel the reader
     passes through unread: drawn without it the figure would not turn as a player turns it."""
-    b = GltfBuilder()
-    site = b.add_node("tip", translation=[0.0, 1.0, 0.0])
-    elbow = b.add_node("elbow", translation=[0.0, 1.0, 0.0], children=[site])
-    b.add_node("shoulder", children=[elbow])
-    quarter = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]
-    times, turns = b.add_times([0.0, 1.0]), b.add_values([IDENTITY, quarter])
-    b.add_animation([(elbow, "rotation", times, turns, None), (None, "pointer", times, turns, None)])
-    b.json["animations"][0]["channels"][1]["target"]["extensions"] = {
-        "KHR_animation_pointer": {"pointer": "/nodes/2/rotation"}
-    }
-    b.json["extensionsUsed"] = ["KHR_animation_pointer"]
+    b = pointer_arm_builder()
     arm = b.write_glb(tmp_path / "arm.glb")
     allow_issues_of(arm)  # the validator's note that it does not check the extension in full
     with pytest.raises(UnsupportedError, match=r"/animations/0/channels/1: --figure: the channel moves node 2's "
