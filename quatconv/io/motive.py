@@ -18,7 +18,7 @@ become blank, so every line keeps its number; the CSV reader then reads the file
 about X, then the new Y, then the new Z, the sequence `XYZ`. Length Units give the translations' unit.
 
 The format registry's entry (io/csv/formats/motive.py) recognises an export by `detect` and reads it
-with `prepare`; `read` reads a file as one.
+with `prepare`; `read_csv_with_info(reading=CsvReading(format="motive"))` reads a file as one.
 """
 
 from __future__ import annotations
@@ -26,18 +26,16 @@ from __future__ import annotations
 import csv
 import dataclasses
 import io
-import os
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, BinaryIO
+from typing import TYPE_CHECKING
 
 from quatconv.core.units import LENGTH_UNITS
 from quatconv.errors import InputDataError, UsageError, quoted
 from quatconv.io.csv.text import CsvSource, cells, shown
-from quatconv.options import CsvReading, Limits, MotionOptions, TimeOptions
+from quatconv.options import CsvReading
 
 if TYPE_CHECKING:
-    from quatconv.core.model import Clip
-    from quatconv.io.csv.reader import CsvInfo, WarningHandler
+    from quatconv.io.csv.reader import WarningHandler
 
 NAME = "motive"
 MAGIC = b"Format Version,"
@@ -315,26 +313,3 @@ def not_an_export(src: CsvSource) -> InputDataError | None:
         f"{src.at(1)}: not an OptiTrack Motive CSV export: its first line starts `Format Version,`, "
         f"this one is {shown(first)}"
     )
-
-
-def read(
-    source: str | os.PathLike[str] | BinaryIO,
-    *,
-    reading: CsvReading | None = None,
-    time: TimeOptions | None = None,
-    motion: MotionOptions | None = None,
-    limits: Limits | None = None,
-    on_warning: WarningHandler | None = None,
-    parallel: bool = False,
-    keep_stored: bool = False,
-    length_unit: str | None = None,
-) -> tuple[Clip, CsvInfo]:
-    """Read a file as a Motive export (what `--format motive` asks): as io.csv.reader.read_csv_with_info
-    does, with an error where the file does not start as one."""
-    from quatconv.io.csv import reader
-
-    forced = dataclasses.replace(reading or CsvReading(), format=NAME)
-    return reader.read_csv_with_info(
-        source, reading=forced, time=time, motion=motion, limits=limits, on_warning=on_warning,
-        parallel=parallel, keep_stored=keep_stored, length_unit=length_unit,
-    )  # fmt: skip

@@ -167,14 +167,16 @@ def test_an_error_in_the_rows_names_the_files_own_line():
 
 
 def test_read_forces_the_format_and_refuses_another_file():
-    clip, info = motive.read(
-        FORMATS / "motive_quaternion.csv", reading=CsvReading(on_invalid="drop"), on_warning=lambda c, m: None
+    clip, info = read_csv_with_info(
+        FORMATS / "motive_quaternion.csv",
+        reading=CsvReading(on_invalid="drop", format="motive"),
+        on_warning=lambda c, m: None,
     )
     assert info.format == "motive" and clip.nodes == ["Wand", "Helmet"]
     with pytest.raises(
         InputDataError, match=r":1: not an OptiTrack Motive CSV export: its first line starts"
     ):
-        motive.read(io.BytesIO(b"time,qx,qy,qz,qw\n0,0,0,0,1\n"))
+        read_csv_with_info(io.BytesIO(b"time,qx,qy,qz,qw\n0,0,0,0,1\n"), reading=CsvReading(format="motive"))
 
 
 def test_crlf_and_a_bom_read_as_the_same_export():
