@@ -174,16 +174,15 @@ def _read_gltf(name: str, source: Any) -> KeyframeFile:
         f"glTF{' (GLB)' if doc.binary else ''}, {_plural(len(animations), 'animation')}, "
         f"{_plural(channels, 'channel')} on {_plural(nodes, 'node')}"
     )
-    data = KeyframeFile(
+    return KeyframeFile(
         name,
         "glb" if doc.binary else "gltf",
         read_as,
         [a.clip for a in animations],
         [a.index for a in animations],
         stored_all,
+        references=[str(path) for path in doc.referenced_files()],
     )
-    data.references = [str(path) for path in doc.referenced_files()]
-    return data
 
 
 def _plural(n: int, word: str) -> str:

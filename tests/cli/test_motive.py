@@ -52,6 +52,20 @@ def oracle_keys(name: str, times: np.ndarray, rotation: np.ndarray, position: np
     return times, _expected_rotations(name, angles), filled
 
 
+def assert_bodies_as_read(channels: dict, name: str, times: np.ndarray, bodies: dict, policy: str) -> None:
+    """Each body's written rotation and translation keys are the oracle's reading of the export under
+    the --on-invalid policy: times within 1e-6 s, rotations within 1e-4 degrees, positions within 1e-6 m."""
+    for body in BODIES:
+        key_times, rotations, positions = oracle_keys(
+            name, times, bodies[body]["rotation"], bodies[body]["position"], policy
+        )
+        written_times, keys, _ = channels[(body, "rotation")]
+        np.testing.assert_allclose(written_times, key_times, atol=1e-6)
+        assert oracle.max_angle_deg(keys, rotations) < 1e-4
+        np.testing.assert_allclose(channels[(body, "translation")][0], key_times, atol=1e-6)
+        np.testing.assert_allclose(channels[(body, "translation")][1], positions, atol=1e-6)
+
+
 @pytest.mark.parametrize("policy", ["drop", "hold", "interpolate"])
 @pytest.mark.parametrize("name", ["motive_quaternion.csv", "motive_euler_xyz.csv"])
 def test_a_motive_export_converts_in_one_command_and_matches_scipy(tmp_path, name, policy):
@@ -63,15 +77,7 @@ def test_a_motive_export_converts_in_one_command_and_matches_scipy(tmp_path, nam
     assert preamble["Length Units"] == "Millimeters"
     channels = _channels(out)
     assert sorted(channels) == sorted((b, path) for b in BODIES for path in ("rotation", "translation"))
-    for body in BODIES:
-        key_times, rotations, positions = oracle_keys(
-            name, times, bodies[body]["rotation"], bodies[body]["position"], policy
-        )
-        written_times, keys, _ = channels[(body, "rotation")]
-        np.testing.assert_allclose(written_times, key_times, atol=1e-6)
-        assert oracle.max_angle_deg(keys, rotations) < 1e-4
-        np.testing.assert_allclose(channels[(body, "translation")][0], key_times, atol=1e-6)
-        np.testing.assert_allclose(channels[(body, "translation")][1], positions, atol=1e-6)
+    assert_bodies_as_read(channels, name, times, bodies, policy)
 
 
 def test_the_read_line_names_the_format_its_units_and_what_was_dropped(tmp_path):

@@ -441,31 +441,35 @@ def _writer_of_a_temporary(group: int, out: Path, proc: subprocess.Popen) -> tup
     raise AssertionError("no worker was seen writing a temporary output")
 
 
+def _run_killing_a_writer(command: list, out: Path) -> tuple[subprocess.Popen, str, bytes, bytes]:
+    """Run command in a session of its own, SIGKILL the worker seen writing a temporary output in out,
+    and wait for the run: (the process, the killed worker's output name, stdout, stderr). The group is
+    killed if the run outlives a failure here."""
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        worker, killed = _writer_of_a_temporary(proc.pid, out, proc)
+        assert worker != proc.pid
+        os.kill(worker, signal.SIGKILL)
+        stdout, stderr = proc.communicate(timeout=TIMEOUT)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    return proc, killed, stdout, stderr
+
+
 def test_a_killed_worker_fails_its_own_file_and_the_batch_goes_on(tmp_path, eight_clips):
     """SIGKILL (the OOM killer, kill -9) to a -j 2 worker while it writes: that file alone fails, with a
     one-line reason; every other file is converted as -j 1 converts it, and nothing is left behind."""
     clips, reference = eight_clips
     out = tmp_path / "out"
     out.mkdir()
-    proc = subprocess.Popen(
-        [*QUATCONV, "convert", *map(str, clips), "-d", str(out), "-j", "2", "--fps", LONG_CLIP_FPS],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        start_new_session=True,
-    )
-    try:
-        worker, killed = _writer_of_a_temporary(proc.pid, out, proc)
-        assert worker != proc.pid
-        os.kill(worker, signal.SIGKILL)
-        _, stderr_bytes = proc.communicate(timeout=TIMEOUT)
-        deadline = time.monotonic() + TIMEOUT
-        while _live_members(proc.pid) and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert _live_members(proc.pid) == [], "a process of the run outlived it"
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+    command = [*QUATCONV, "convert", *map(str, clips), "-d", str(out), "-j", "2", "--fps", LONG_CLIP_FPS]
+    proc, killed, _, stderr_bytes = _run_killing_a_writer(command, out)
+    deadline = time.monotonic() + TIMEOUT
+    while _live_members(proc.pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert _live_members(proc.pid) == [], "a process of the run outlived it"
     stderr = stderr_bytes.decode("utf-8", "replace")
     assert_no_traceback(stderr)
     assert proc.returncode == 1, stderr
@@ -619,21 +623,9 @@ def test_a_killed_worker_of_convert_many_fails_its_own_pair_and_leaves_no_tempor
         "for r in convert_many(pairs, options):\n"
         "    print(r.exit_code, r.error)\n"
     )
-    proc = subprocess.Popen(
-        [sys.executable, "-c", code, str(out), *map(str, clips)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        start_new_session=True,
+    proc, killed, stdout_bytes, stderr_bytes = _run_killing_a_writer(
+        [sys.executable, "-c", code, str(out), *map(str, clips)], out
     )
-    try:
-        worker, killed = _writer_of_a_temporary(proc.pid, out, proc)
-        assert worker != proc.pid
-        os.kill(worker, signal.SIGKILL)
-        stdout_bytes, stderr_bytes = proc.communicate(timeout=TIMEOUT)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
     assert proc.returncode == 0, stderr_bytes.decode("utf-8", "replace")
     source = next(path for path in clips if path.stem == Path(killed).stem)
     lines = stdout_bytes.decode().splitlines()

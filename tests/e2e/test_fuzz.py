@@ -116,6 +116,21 @@ def _byte_mutations(draw, data: bytes) -> bytes:
     return bytes(out)
 
 
+def _move_lines(draw, lines: list[bytes], op: str, i: int) -> bool:
+    """The line mutations CSV and BVH share, on line i and a second line drawn here: delete (unless it
+    is the last line), repeat, swap. False for another op (the caller's own), which draws no line."""
+    if op not in ("delete", "repeat", "swap"):
+        return False
+    j = draw(st.integers(0, len(lines) - 1))
+    if op == "delete" and len(lines) > 1:
+        del lines[i]
+    elif op == "repeat":
+        lines.insert(i, lines[j])
+    elif op == "swap":
+        lines[i], lines[j] = lines[j], lines[i]
+    return True
+
+
 @st.composite
 def mutated_csv(draw) -> tuple[bytes, dict]:
     data, options = draw(st.sampled_from(CSV_SEEDS))
@@ -123,19 +138,13 @@ def mutated_csv(draw) -> tuple[bytes, dict]:
     for _ in range(draw(st.integers(0, 3))):
         op = draw(st.sampled_from(["delete", "repeat", "swap", "cell"]))
         i = draw(st.integers(0, len(lines) - 1))
-        j = draw(st.integers(0, len(lines) - 1))
-        if op == "delete" and len(lines) > 1:
-            del lines[i]
-        elif op == "repeat":
-            lines.insert(i, lines[j])
-        elif op == "swap":
-            lines[i], lines[j] = lines[j], lines[i]
-        elif op == "cell":
-            separator = b";" if b";" in lines[i] else b","
-            cells = lines[i].split(separator)
-            k = draw(st.integers(0, len(cells) - 1))
-            cells[k] = draw(st.sampled_from(HOSTILE_CELLS)).encode("utf-8")
-            lines[i] = separator.join(cells)
+        if _move_lines(draw, lines, op, i):
+            continue
+        separator = b";" if b";" in lines[i] else b","  # op "cell"
+        cells = lines[i].split(separator)
+        k = draw(st.integers(0, len(cells) - 1))
+        cells[k] = draw(st.sampled_from(HOSTILE_CELLS)).encode("utf-8")
+        lines[i] = separator.join(cells)
     return _byte_mutations(draw, b"\n".join(lines)), options
 
 
@@ -145,18 +154,12 @@ def mutated_bvh(draw) -> bytes:
     for _ in range(draw(st.integers(0, 3))):
         op = draw(st.sampled_from(["delete", "repeat", "swap", "word", "word"]))
         i = draw(st.integers(0, len(lines) - 1))
-        j = draw(st.integers(0, len(lines) - 1))
-        if op == "delete" and len(lines) > 1:
-            del lines[i]
-        elif op == "repeat":
-            lines.insert(i, lines[j])
-        elif op == "swap":
-            lines[i], lines[j] = lines[j], lines[i]
-        elif op == "word":
-            words = lines[i].split() or [b""]
-            k = draw(st.integers(0, len(words) - 1))
-            words[k] = draw(st.sampled_from(HOSTILE_WORDS)).encode("utf-8")
-            lines[i] = b" ".join(words)
+        if _move_lines(draw, lines, op, i):
+            continue
+        words = lines[i].split() or [b""]  # op "word"
+        k = draw(st.integers(0, len(words) - 1))
+        words[k] = draw(st.sampled_from(HOSTILE_WORDS)).encode("utf-8")
+        lines[i] = b" ".join(words)
     return _byte_mutations(draw, b"\n".join(lines) + b"\n")
 
 

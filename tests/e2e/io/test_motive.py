@@ -7,11 +7,10 @@ from __future__ import annotations
 
 import shutil
 
-import numpy as np
 import pytest
 
 from tests import gltf_readback, oracle
-from tests.cli.test_motive import BODIES, FORMATS, oracle_keys
+from tests.cli.test_motive import BODIES, FORMATS, assert_bodies_as_read
 from tests.processes import run
 
 
@@ -28,14 +27,7 @@ def test_a_motive_export_converts_in_a_real_process(tmp_path, name, output, poli
     assert "translations in mm (Length Units Millimeters) x 0.001 to metres" in proc.stderr
     _, times, bodies = oracle.read_motive(FORMATS / name)
     (channels,) = gltf_readback.animations(out).values()
-    for body in BODIES:
-        key_times, rotations, positions = oracle_keys(
-            name, times, bodies[body]["rotation"], bodies[body]["position"], policy
-        )
-        written_times, keys, _ = channels[(body, "rotation")]
-        np.testing.assert_allclose(written_times, key_times, atol=1e-6)
-        assert oracle.max_angle_deg(keys, rotations) < 1e-4
-        np.testing.assert_allclose(channels[(body, "translation")][1], positions, atol=1e-6)
+    assert_bodies_as_read(channels, name, times, bodies, policy)
 
 
 def test_a_wide_csv_of_two_bodies_converts_in_a_real_process(tmp_path):

@@ -113,3 +113,14 @@ def flattened(message: str, arrays_whole: bool = False) -> list[str]:
         else:
             out.append(field)
     return out
+
+
+def message_columns(message: str, stamp: str, prefix: str = "") -> dict[str, str]:
+    """The canonical columns of a message's CSV: time from the stamp column, qx..qw from its rotation
+    field, tx..tz from its translation field when it has one; each field's column named prefix + path
+    (ROS 1's rostopic writes `field.pose.orientation.x`, ROS 2's `pose.orientation.x`)."""
+    fields = MESSAGES[message]
+    columns = {"time": stamp, **{f"q{axis}": f"{prefix}{fields.rotation}.{axis}" for axis in "xyzw"}}
+    if fields.translation is not None:
+        columns.update({f"t{axis}": f"{prefix}{fields.translation}.{axis}" for axis in "xyz"})
+    return columns

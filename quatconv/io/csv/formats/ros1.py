@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 from quatconv.errors import InputDataError
 from quatconv.io.csv.formats.base import Format, FormatRead, Peek, Request, filled
 from quatconv.io.csv.formats.imu import no_orientation_rows
-from quatconv.io.csv.formats.messages import MESSAGES
+from quatconv.io.csv.formats.messages import MESSAGES, message_columns
 from quatconv.io.csv.text import listed, shown
 
 if TYPE_CHECKING:
@@ -46,14 +46,6 @@ def _message(names: list[str]) -> str | None:
     )
 
 
-def _columns(message: str) -> dict[str, str]:
-    fields = MESSAGES[message]
-    columns = {"time": STAMP, **{f"q{axis}": f"field.{fields.rotation}.{axis}" for axis in "xyzw"}}
-    if fields.translation is not None:
-        columns.update({f"t{axis}": f"field.{fields.translation}.{axis}" for axis in "xyz"})
-    return columns
-
-
 class Ros1(Format):
     name = "ros1"
 
@@ -71,7 +63,7 @@ class Ros1(Format):
                 f"{src.at(peek.line or None)}: `rostopic echo -p` of {kinds} starts with a header "
                 f"'%time,field.header.seq,field.header.stamp,...'; found {shown(peek.row or '')}"
             )
-        columns = _columns(message)
+        columns = message_columns(message, STAMP, "field.")
         given = request.reading.columns or {}
         if STAMP not in names and "time" not in given:
             raise InputDataError(

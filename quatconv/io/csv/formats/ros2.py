@@ -27,7 +27,7 @@ from quatconv.errors import InputDataError, UsageError, quoted
 from quatconv.io.csv.careful import body_blocks
 from quatconv.io.csv.formats.base import Format, FormatRead, Peek, Request, filled, number
 from quatconv.io.csv.formats.imu import no_orientation_rows
-from quatconv.io.csv.formats.messages import MESSAGES, flattened, resolve, ros2_name
+from quatconv.io.csv.formats.messages import MESSAGES, flattened, message_columns, resolve, ros2_name
 from quatconv.io.csv.header import HeaderLine, Layout
 from quatconv.io.csv.table import RowTable, integer_column
 from quatconv.io.csv.text import CsvSource, cells, shown
@@ -57,14 +57,6 @@ LAYOUTS = _layouts()
 
 def _names(message: str, whole: bool) -> tuple[str, ...]:
     return tuple(STAMP if name == f"{STAMP}.sec" else name for name in flattened(message, whole))
-
-
-def _columns(message: str) -> dict[str, str]:
-    fields = MESSAGES[message]
-    columns = {"time": STAMP, **{f"q{axis}": f"{fields.rotation}.{axis}" for axis in "xyzw"}}
-    if fields.translation is not None:
-        columns.update({f"t{axis}": f"{fields.translation}.{axis}" for axis in "xyz"})
-    return columns
 
 
 def _not_integer(
@@ -155,7 +147,7 @@ class Ros2(Format):
         return FormatRead(
             self.name,
             f"ros2 topic echo --csv of {ros2_name(message)}",
-            filled(reading, delimiter=",", header=names, columns=_columns(message)),
+            filled(reading, delimiter=",", header=names, columns=message_columns(message, STAMP)),
             request.time,
             unit=("ns", "format ros2: header.stamp sec + nanosec"),
             rows=(partial(stamp_times, names.index(NANOSEC)), *_imu_rows(names, reading)),
